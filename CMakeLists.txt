@@ -1,0 +1,63 @@
+cmake_minimum_required(VERSION 3.22)
+project(mrcs VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+option(MRCS_NATIVE "Optimise for the building machine's CPU (-march=native)" ON)
+option(MRCS_BUILD_TESTS "Build the GoogleTest suite" ON)
+
+find_package(embree 3.13 REQUIRED)
+find_package(TBB REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(PkgConfig REQUIRED)
+# OpenImageIO's CMake config is broken on Debian 12 (it wants opencv4 headers): use pkg-config.
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+pkg_check_modules(TINYGLTF REQUIRED IMPORTED_TARGET tinygltf)
+
+add_library(mrcs_core
+  src/camera.cpp
+  src/compare.cpp
+  src/full_renderer.cpp
+  src/gather.cpp
+  src/gltf_loader.cpp
+  src/hemicube.cpp
+  src/image.cpp
+  src/image_io.cpp
+  src/overlay.cpp
+  src/path_tracer.cpp
+  src/progress.cpp
+  src/ray_tracer.cpp
+  src/report.cpp
+  src/scene.cpp
+  src/threading.cpp
+  src/vpl.cpp
+)
+target_include_directories(mrcs_core PUBLIC include)
+target_link_libraries(mrcs_core
+  PUBLIC nlohmann_json::nlohmann_json Eigen3::Eigen TBB::tbb
+  PRIVATE embree PkgConfig::OIIO PkgConfig::TINYGLTF)
+target_compile_options(mrcs_core PRIVATE -Wall -Wextra)
+if(MRCS_NATIVE)
+  target_compile_options(mrcs_core PUBLIC -march=native)
+endif()
+
+add_executable(mrcs
+  src/cli/main.cpp
+  src/cli/bench_command.cpp
+  src/cli/compare_command.cpp
+  src/cli/render_command.cpp
+  src/cli/scene_options.cpp
+)
+target_link_libraries(mrcs PRIVATE mrcs_core CLI11::CLI11)
+target_compile_options(mrcs PRIVATE -Wall -Wextra)
+
+if(MRCS_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

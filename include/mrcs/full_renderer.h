@@ -1,0 +1,39 @@
+// The exact sum of every VPL's direct light at every gather point: A.1, the ground truth.
+#pragma once
+
+#include "mrcs/gather.h"
+#include "mrcs/vpl.h"
+
+#include <vector>
+
+namespace mrcs {
+
+struct ShadingOptions {
+    float clamp_distance = 0.0f;  // absolute: d^2 is replaced by max(d^2, clamp_distance^2); 0 = off
+};
+
+// Entry A_ij without visibility: the light VPL j sends to gather point i (zero when facing away).
+inline Color unshadowed_contribution(const Vpl& vpl, const vec3& x, const vec3& n_x, const Color& weight,
+                                     float clamp2, vec3* to_light, float* distance) {
+    const vec3 w = x - vpl.position;
+    const float d2 = glm::dot(w, w);
+    const float d = std::sqrt(d2);
+    const vec3 omega = w / d;
+    const float cos_x = -glm::dot(n_x, omega);
+    *to_light = -omega;
+    *distance = d;
+    if (!(cos_x > 0.0f) || !(d > 0.0f)) return Color(0.0f);
+    return weight * vpl.intensity(omega) * (cos_x / glm::max(d2, clamp2));
+}
+
+struct FullRenderResult {
+    std::vector<dvec3> radiance;  // per pixel, VPL light only (add GatherPoints::emission for the image)
+    uint64_t shadow_rays = 0;     // rays actually traced (lanes whose unshadowed contribution is > 0)
+};
+
+// Every gather point against every VPL, tiles in parallel, VPLs in order: the result is the same
+// for any thread count.
+FullRenderResult render_full(const RayTracer& tracer, const GatherPoints& gather, const std::vector<Vpl>& vpls,
+                             const ShadingOptions& options, bool show_progress = true);
+
+}  // namespace mrcs

@@ -1,0 +1,38 @@
+// Gather points: where primary rays meet the scene, one or more per pixel, grouped into tiles
+// of neighbouring pixels so that a tile against one VPL makes coherent shadow-ray packets.
+#pragma once
+
+#include "mrcs/camera.h"
+#include "mrcs/ray_tracer.h"
+
+#include <vector>
+
+namespace mrcs {
+
+struct GatherPoints {
+    static constexpr int kTile = 8;  // tiles of 8 x 8 pixels, packets of 4 x 4 pixels
+    int width = 0, height = 0, spp = 1;
+
+    // Structure of arrays, one entry per gather point that can receive light (albedo > 0).
+    std::vector<vec3> position, shading_normal, geometric_normal;
+    std::vector<Color> weight;      // albedo / (pi spp): A_ij = weight . I_j(w) . cos / d^2 . V
+    std::vector<uint32_t> pixel;    // its pixel, y * width + x
+    std::vector<uint32_t> tile_begin;  // gather points of tile t: [tile_begin[t], tile_begin[t+1])
+
+    // Per pixel, averaged over its samples.
+    std::vector<Color> emission;  // Le seen directly
+    std::vector<Color> albedo;
+    std::vector<vec3> normal;
+    std::vector<float> depth;     // distance to the first hit, 0 for a miss
+
+    size_t size() const { return pixel.size(); }
+    size_t tiles() const { return tile_begin.size() - 1; }
+};
+
+// Pixel centres for spp = 1, else spp stratified jittered samples per pixel (keyed by seed, pixel).
+GatherPoints make_gather_points(const RayTracer& tracer, const PinholeCamera& camera, int spp, uint64_t seed);
+
+// The sub-pixel offsets in [0,1)^2 of a pixel's samples.
+std::vector<vec2> pixel_samples(int spp, uint64_t seed, uint32_t pixel);
+
+}  // namespace mrcs

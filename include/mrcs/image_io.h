@@ -1,0 +1,32 @@
+// Image files through OpenImageIO, always written under a temporary name and renamed, so an
+// interrupted run never leaves a truncated file behind.
+#pragma once
+
+#include "mrcs/image.h"
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace mrcs {
+
+// An extra EXR layer (AOV): channels named NAME.R/G/B (or NAME.Z for one channel).
+struct ImageLayer {
+    std::string name;
+    int channels = 3;
+    std::vector<float> data;  // width * height * channels
+};
+
+// 32-bit float RGB EXR, with optional extra layers.
+void write_exr(const std::string& path, const Image& image, const std::vector<ImageLayer>& layers = {});
+// 8-bit RGB PNG of already-converted pixels.
+void write_png(const std::string& path, int width, int height, const std::vector<uint8_t>& rgb);
+// Preview PNG: exposure and sRGB.
+void write_preview_png(const std::string& path, const Image& image, float exposure);
+// The RGB channels of any image file OpenImageIO reads.
+Image read_image(const std::string& path);
+
+// Calls write(tmp) with a temporary path next to `path` and renames it over `path` on success.
+void write_atomically(const std::string& path, const std::function<void(const std::string&)>& write);
+
+}  // namespace mrcs

@@ -1,0 +1,26 @@
+// An independent, unbiased estimate of the same light transport: a diffuse path tracer with
+// next-event estimation to the area and punctual lights, and no clamping.
+#pragma once
+
+#include "mrcs/camera.h"
+#include "mrcs/ray_tracer.h"
+
+#include <vector>
+
+namespace mrcs {
+
+struct PathTracerOptions {
+    int spp = 64;
+    int max_bounces = 1;  // diffuse bounces after the first hit: 0 = direct light only
+    uint64_t seed = 1;
+};
+
+struct PathTracerResult {
+    std::vector<dvec3> radiance;  // per pixel, including emission seen directly
+    uint64_t rays = 0;            // primary, bounce and shadow rays
+};
+
+PathTracerResult render_path_traced(const RayTracer& tracer, const PinholeCamera& camera,
+                                    const PathTracerOptions& options, bool show_progress = true);
+
+}  // namespace mrcs

@@ -1,0 +1,38 @@
+// The JSON report of a run (DESIGN.md section 7): its key names are a contract.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <string>
+
+namespace mrcs {
+
+// Seconds of each phase of a run; absent phases stay 0.
+struct Timings {
+    double load = 0, bvh = 0, vpls = 0, rows = 0, clustering = 0, columns = 0, total = 0;
+    nlohmann::json to_json() const;
+};
+
+struct ShadowRayCounts {
+    uint64_t rows = 0, columns = 0;
+    nlohmann::json to_json() const;
+};
+
+// Shadow rays of the render phases over their seconds, in millions per second.
+double mrays_per_second(const ShadowRayCounts& rays, const Timings& t);
+
+// Writes indented JSON atomically.
+void write_json(const std::string& path, const nlohmann::json& json);
+
+// Seconds since construction.
+class Stopwatch {
+public:
+    Stopwatch() : start_(std::chrono::steady_clock::now()) {}
+    double seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+
+private:
+    std::chrono::steady_clock::time_point start_;
+};
+
+}  // namespace mrcs

@@ -1,0 +1,66 @@
+// Virtual point lights: the scene's lights (level 0) and the bounces shot from them through
+// ray-grid hemicubes (levels 1..L).
+#pragma once
+
+#include "mrcs/ray_tracer.h"
+
+#include <vector>
+
+namespace mrcs {
+
+struct Vpl {
+    enum class Kind : uint8_t { Cosine, Point, Spot };
+    vec3 position{0.0f};
+    vec3 normal{0.0f, 0.0f, 1.0f};  // cosine: the surface normal it emits around; spot: the axis
+    Color flux{0.0f};               // cosine: total flux; point and spot: 4 pi x peak intensity
+    float cos_outer = -1.0f, cos_inner = -1.0f;  // spot cone
+    Kind kind = Kind::Cosine;
+    uint8_t level = 0;
+
+    // Radiant intensity I(w) towards unit direction w (W/sr).
+    Color intensity(const vec3& w) const {
+        switch (kind) {
+        case Kind::Cosine: return flux * (glm::max(0.0f, glm::dot(normal, w)) * kInvPi);
+        case Kind::Point: return flux * (0.25f * kInvPi);
+        case Kind::Spot: return flux * (0.25f * kInvPi * spot_falloff(w));
+        }
+        return Color(0.0f);
+    }
+    // glTF's smooth spot falloff in [0, 1].
+    float spot_falloff(const vec3& w) const {
+        const float scale = 1.0f / glm::max(0.001f, cos_inner - cos_outer);
+        const float a = glm::clamp((glm::dot(normal, w) - cos_outer) * scale, 0.0f, 1.0f);
+        return a * a;
+    }
+};
+
+enum class VplWeights { FormFactor, Seed };
+enum class VplSampling { Hemicube, Random };
+
+struct VplOptions {
+    int levels = 1;                  // deepest level kept (0 = the lights alone)
+    int area_samples = 64;           // level-0 VPLs per area light
+    std::vector<int> hemicube{8};    // resolution per level; the last one repeats
+    bool jitter = false;             // jitter each ray inside its texel
+    VplWeights weights = VplWeights::FormFactor;
+    VplSampling sampling = VplSampling::Hemicube;
+    uint64_t seed = 1;
+
+    int resolution_for_source_level(int level) const {
+        return hemicube[std::min<size_t>(static_cast<size_t>(level), hemicube.size() - 1)];
+    }
+};
+
+struct VplSet {
+    std::vector<Vpl> vpls;
+    std::vector<size_t> per_level;  // count of VPLs at each level 0..levels
+    uint64_t rays = 0;              // rays shot to place them
+};
+
+// Deterministic for a given seed, whatever the thread count.
+VplSet generate_vpls(const RayTracer& tracer, const VplOptions& options);
+
+// The level-0 VPL of a punctual light.
+Vpl punctual_vpl(const PunctualLight& light);
+
+}  // namespace mrcs

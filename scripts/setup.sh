@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Installs every dependency of mrcs from Debian 12 packages and builds it (Release) into build/.
+# Run as root on a fresh machine; safe to run again (apt-get and cmake skip what is done).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+packages=(
+  build-essential cmake ninja-build pkg-config
+  libembree-dev libtbb-dev libopenimageio-dev openimageio-tools libopenexr-dev
+  libtinygltf-dev libglm-dev libgtest-dev libcli11-dev nlohmann-json3-dev libeigen3-dev
+  libbenchmark-dev python3 python3-numpy python3-matplotlib
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${missing[*]}" >&2
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -q
+  apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi
+
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build build

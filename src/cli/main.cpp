@@ -1,0 +1,40 @@
+// mrcs: a CPU reference renderer for the many-light problem.
+#include "commands.h"
+
+#include "mrcs/common.h"
+#include "mrcs/threading.h"
+
+#include <iostream>
+
+int main(int argc, char** argv) {
+    mrcs::set_flush_denormals();  // before TBB's arena starts and captures the FP mode
+    CLI::App app{"mrcs: ground-truth many-light rendering (every VPL, exactly) and Matrix Row-Column Sampling"};
+    app.require_subcommand(1);
+    app.set_help_all_flag("--help-all", "help for every command");
+    std::vector<std::pair<CLI::App*, mrcs::cli::Action>> commands;
+    auto add = [&](const char* name, const char* about, mrcs::cli::Action (*make)(CLI::App&)) {
+        CLI::App* sub = app.add_subcommand(name, about);
+        commands.emplace_back(sub, make(*sub));
+    };
+    add("render", "render a glTF scene: the full VPL sum (ground truth), MRCS, or a path-traced reference",
+        mrcs::cli::add_render_command);
+    add("compare", "error of TEST.exr against REF.exr (relative RMSE and more)", mrcs::cli::add_compare_command);
+    add("bench", "shadow-ray throughput of the full render against a raw Embree loop over the same rays",
+        mrcs::cli::add_bench_command);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return app.exit(e);
+    }
+    try {
+        for (auto& [sub, action] : commands)
+            if (sub->parsed()) return action();
+    } catch (const mrcs::Error& e) {
+        std::cerr << "mrcs: error: " << e.what() << "\n";
+        return 1;
+    } catch (const std::exception& e) {
+        std::cerr << "mrcs: error: " << e.what() << "\n";
+        return 1;
+    }
+    return 0;
+}

@@ -1,0 +1,50 @@
+// Flags shared by the commands that render a scene, and the steps every such command starts with.
+#pragma once
+
+#include "mrcs/camera.h"
+#include "mrcs/full_renderer.h"
+#include "mrcs/report.h"
+#include "mrcs/vpl.h"
+
+#include <CLI/CLI.hpp>
+
+#include <memory>
+#include <string>
+
+namespace mrcs::cli {
+
+struct SceneArgs {
+    std::string scene;
+    int width = 0, height = 0;  // 0: the scene's extras.image_size, else 512
+    int camera = 0;
+    int spp = 1;
+    uint64_t seed = 1;
+    int threads = 0;
+};
+
+struct VplArgs {
+    VplOptions vpl;
+    std::string weights = "formfactor", sampling = "hemicube";
+    float clamp_distance = 0.02f;  // fraction of the scene's bounding-box diagonal
+};
+
+void add_scene_flags(CLI::App& app, SceneArgs& args);
+void add_vpl_flags(CLI::App& app, VplArgs& args);
+
+// A scene ready to render: loaded, its BVH built and its camera placed.
+struct LoadedScene {
+    Scene scene;
+    std::unique_ptr<RayTracer> tracer;
+    std::unique_ptr<PinholeCamera> camera;
+    float diagonal = 0.0f;
+};
+
+// Loads the scene and builds its BVH, timing both into `timings`; warnings go to stderr.
+LoadedScene load_scene(const SceneArgs& args, Timings& timings);
+// The VPL options with the string flags resolved and the seed applied.
+VplOptions resolve_vpl_options(const VplArgs& args, uint64_t seed);
+ShadingOptions shading_options(const VplArgs& args, const LoadedScene& scene);
+// Every VPL and scene parameter, for the report.
+nlohmann::json parameters_json(const SceneArgs& scene, const VplArgs& vpl);
+
+}  // namespace mrcs::cli

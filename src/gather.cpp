@@ -1,0 +1,80 @@
+#include "mrcs/gather.h"
+
+#include "mrcs/rng.h"
+
+#include <tbb/parallel_for.h>
+
+namespace mrcs {
+
+std::vector<vec2> pixel_samples(int spp, uint64_t seed, uint32_t pixel) {
+    if (spp == 1) return {vec2(0.5f)};
+    Rng rng(hash_key(seed, 0x9a7e5, pixel));
+    const int side = static_cast<int>(std::sqrt(static_cast<double>(spp)));
+    std::vector<vec2> out(spp);
+    for (int s = 0; s < spp; ++s) {
+        if (s < side * side)
+            out[s] = vec2((s % side + rng.uniform()) / side, (s / side + rng.uniform()) / side);
+        else
+            out[s] = vec2(rng.uniform(), rng.uniform());
+    }
+    return out;
+}
+
+GatherPoints make_gather_points(const RayTracer& tracer, const PinholeCamera& camera, int spp, uint64_t seed) {
+    if (spp < 1) throw Error("--spp must be at least 1");
+    const Scene& scene = tracer.scene();
+    GatherPoints g;
+    g.width = camera.width();
+    g.height = camera.height();
+    g.spp = spp;
+    const size_t pixels = static_cast<size_t>(g.width) * g.height;
+    g.emission.assign(pixels, Color(0.0f));
+    g.albedo.assign(pixels, Color(0.0f));
+    g.normal.assign(pixels, vec3(0.0f));
+    g.depth.assign(pixels, 0.0f);
+
+    const int tiles_x = (g.width + GatherPoints::kTile - 1) / GatherPoints::kTile;
+    const int tiles_y = (g.height + GatherPoints::kTile - 1) / GatherPoints::kTile;
+    struct Sample { SurfaceHit hit; uint32_t pixel; };
+    std::vector<std::vector<Sample>> per_tile(static_cast<size_t>(tiles_x) * tiles_y);
+
+    tbb::parallel_for(size_t(0), per_tile.size(), [&](size_t t) {
+        const int x0 = static_cast<int>(t % tiles_x) * GatherPoints::kTile;
+        const int y0 = static_cast<int>(t / tiles_x) * GatherPoints::kTile;
+        // 4 x 4 pixel quads in row order, pixels in row order inside each quad.
+        for (int qy = 0; qy < GatherPoints::kTile; qy += 4)
+            for (int qx = 0; qx < GatherPoints::kTile; qx += 4)
+                for (int dy = 0; dy < 4; ++dy)
+                    for (int dx = 0; dx < 4; ++dx) {
+                        const int x = x0 + qx + dx, y = y0 + qy + dy;
+                        if (x >= g.width || y >= g.height) continue;
+                        const uint32_t pixel = static_cast<uint32_t>(y) * g.width + x;
+                        for (const vec2& s : pixel_samples(spp, seed, pixel)) {
+                            const vec3 dir = camera.direction(x + s.x, y + s.y);
+                            const Hit hit = tracer.intersect(camera.origin(), dir);
+                            if (!hit.valid) continue;
+                            const SurfaceHit sh = scene.surface_at(hit.triangle, hit.u, hit.v, dir);
+                            g.emission[pixel] += sh.emission / static_cast<float>(spp);
+                            g.albedo[pixel] += sh.albedo / static_cast<float>(spp);
+                            g.normal[pixel] += sh.shading_normal / static_cast<float>(spp);
+                            g.depth[pixel] += hit.t / static_cast<float>(spp);
+                            if (!is_black(sh.albedo)) per_tile[t].push_back({sh, pixel});
+                        }
+                    }
+    });
+
+    g.tile_begin.push_back(0);
+    for (const auto& tile : per_tile) {
+        for (const Sample& s : tile) {
+            g.position.push_back(s.hit.position);
+            g.shading_normal.push_back(s.hit.shading_normal);
+            g.geometric_normal.push_back(s.hit.geometric_normal);
+            g.weight.push_back(s.hit.albedo * (kInvPi / static_cast<float>(spp)));
+            g.pixel.push_back(s.pixel);
+        }
+        g.tile_begin.push_back(static_cast<uint32_t>(g.pixel.size()));
+    }
+    return g;
+}
+
+}  // namespace mrcs

@@ -1,0 +1,90 @@
+#include "mrcs/image_io.h"
+
+#include <OpenImageIO/imageio.h>
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+
+namespace mrcs {
+
+namespace fs = std::filesystem;
+
+void write_atomically(const std::string& path, const std::function<void(const std::string&)>& write) {
+    const fs::path target(path);
+    if (target.has_parent_path() && !fs::is_directory(target.parent_path()))
+        throw Error(path + ": the folder " + target.parent_path().string() + " does not exist");
+    // Keep the extension last: OpenImageIO picks the format from it.
+    const fs::path tmp = target.parent_path() /
+                         ("." + target.stem().string() + ".tmp" + std::to_string(getpid()) + target.extension().string());
+    try {
+        write(tmp.string());
+        fs::rename(tmp, target);
+    } catch (...) {
+        std::error_code ec;
+        fs::remove(tmp, ec);
+        throw;
+    }
+}
+
+namespace {
+
+void write_oiio(const std::string& path, const OIIO::ImageSpec& spec, const void* data) {
+    auto out = OIIO::ImageOutput::create(path);
+    if (!out) throw Error(path + ": cannot write this image format (" + OIIO::geterror() + ")");
+    if (!out->open(path, spec) || !out->write_image(spec.format, data) || !out->close())
+        throw Error(path + ": cannot write image: " + out->geterror());
+}
+
+}  // namespace
+
+void write_exr(const std::string& path, const Image& image, const std::vector<ImageLayer>& layers) {
+    int channels = 3;
+    for (const ImageLayer& l : layers) channels += l.channels;
+    OIIO::ImageSpec spec(image.width, image.height, channels, OIIO::TypeDesc::FLOAT);
+    spec.channelnames = {"R", "G", "B"};
+    for (const ImageLayer& l : layers) {
+        if (l.channels == 1) spec.channelnames.push_back(l.name + ".Z");
+        else for (const char* c : {".R", ".G", ".B"}) spec.channelnames.push_back(l.name + c);
+    }
+    spec.attribute("compression", "zip");
+    // OpenImageIO stamps files with the current time unless told otherwise; keep runs byte-identical.
+    spec.attribute("DateTime", "");
+    std::vector<float> data(static_cast<size_t>(image.width) * image.height * channels);
+    for (size_t p = 0; p < image.pixels.size(); ++p) {
+        float* px = &data[p * channels];
+        px[0] = image.pixels[p].r;
+        px[1] = image.pixels[p].g;
+        px[2] = image.pixels[p].b;
+        int c = 3;
+        for (const ImageLayer& l : layers)
+            for (int k = 0; k < l.channels; ++k) px[c++] = l.data[p * l.channels + k];
+    }
+    write_atomically(path, [&](const std::string& tmp) { write_oiio(tmp, spec, data.data()); });
+}
+
+void write_png(const std::string& path, int width, int height, const std::vector<uint8_t>& rgb) {
+    OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
+    write_atomically(path, [&](const std::string& tmp) { write_oiio(tmp, spec, rgb.data()); });
+}
+
+void write_preview_png(const std::string& path, const Image& image, float exposure) {
+    write_png(path, image.width, image.height, to_srgb8(image, exposure));
+}
+
+Image read_image(const std::string& path) {
+    if (!fs::is_regular_file(path)) throw Error(path + ": cannot open file (no such file)");
+    auto in = OIIO::ImageInput::open(path);
+    if (!in) throw Error(path + ": cannot read image: " + OIIO::geterror());
+    const OIIO::ImageSpec& spec = in->spec();
+    if (spec.nchannels < 3) throw Error(path + ": expected an RGB image, found " + std::to_string(spec.nchannels) + " channel(s)");
+    Image image(spec.width, spec.height);
+    std::vector<float> data(static_cast<size_t>(spec.width) * spec.height * 3);
+    if (!in->read_image(0, 0, 0, 3, OIIO::TypeDesc::FLOAT, data.data()))
+        throw Error(path + ": cannot read image: " + in->geterror());
+    for (size_t p = 0; p < image.pixels.size(); ++p) image.pixels[p] = Color(data[3 * p], data[3 * p + 1], data[3 * p + 2]);
+    return image;
+}
+
+}  // namespace mrcs

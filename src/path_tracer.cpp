@@ -1,0 +1,156 @@
+#include "mrcs/path_tracer.h"
+
+#include "mrcs/gather.h"
+#include "mrcs/progress.h"
+#include "mrcs/rng.h"
+#include "mrcs/sampling.h"
+#include "mrcs/vpl.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+
+namespace mrcs {
+
+namespace {
+
+// Picks an area light in proportion to its power, then a point uniformly on it by area.
+class AreaLightSampler {
+public:
+    explicit AreaLightSampler(const Scene& scene) : scene_(scene) {
+        double total = 0.0;
+        for (const AreaLight& l : scene.area_lights) {
+            total += static_cast<double>(max_component(l.radiance)) * l.area;
+            light_cdf_.push_back(total);
+            std::vector<double> cdf;
+            double a = 0.0;
+            for (uint32_t t : l.triangles) cdf.push_back(a += scene.triangle_area(t));
+            triangle_cdfs_.push_back(std::move(cdf));
+        }
+    }
+    bool empty() const { return light_cdf_.empty() || light_cdf_.back() <= 0.0; }
+
+    // A point y on a light with its front normal, radiance and pdf with respect to area.
+    struct Sample { vec3 position, normal; Color radiance; float pdf_area; };
+    Sample sample(Rng& rng) const {
+        const size_t li = pick(light_cdf_, rng.uniform_double() * light_cdf_.back());
+        const double p_light = (light_cdf_[li] - (li ? light_cdf_[li - 1] : 0.0)) / light_cdf_.back();
+        const AreaLight& light = scene_.area_lights[li];
+        const std::vector<double>& cdf = triangle_cdfs_[li];
+        const uint32_t t = light.triangles[pick(cdf, rng.uniform_double() * cdf.back())];
+        const vec2 b = sample_triangle(rng.uniform(), rng.uniform());
+        const glm::uvec3& v = scene_.triangles[t];
+        Sample s;
+        s.position = (1 - b.x - b.y) * scene_.positions[v.x] + b.x * scene_.positions[v.y] + b.y * scene_.positions[v.z];
+        s.normal = scene_.triangle_normal(t);
+        s.radiance = light.radiance;
+        s.pdf_area = static_cast<float>(p_light / light.area);
+        return s;
+    }
+
+private:
+    static size_t pick(const std::vector<double>& cdf, double u) {
+        return std::min<size_t>(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin(), cdf.size() - 1);
+    }
+    const Scene& scene_;
+    std::vector<double> light_cdf_;
+    std::vector<std::vector<double>> triangle_cdfs_;
+};
+
+class PathTracer {
+public:
+    PathTracer(const RayTracer& tracer, const PathTracerOptions& options)
+        : tracer_(tracer), scene_(tracer.scene()), options_(options), area_(scene_) {
+        for (const PunctualLight& l : scene_.punctual_lights) punctual_.push_back(punctual_vpl(l));
+    }
+
+    // Radiance along one camera ray; counts every ray traced.
+    dvec3 trace(const vec3& origin, const vec3& direction, Rng& rng, uint64_t& rays) const {
+        ++rays;
+        Hit hit = tracer_.intersect(origin, direction);
+        if (!hit.valid) return dvec3(0.0);
+        SurfaceHit s = scene_.surface_at(hit.triangle, hit.u, hit.v, direction);
+        dvec3 radiance(s.emission);
+        Color throughput(1.0f);
+        for (int bounce = 0;; ++bounce) {
+            if (is_black(s.albedo)) break;
+            radiance += dvec3(throughput * s.albedo * kInvPi * direct_light(s, rng, rays));
+            if (bounce == options_.max_bounces) break;
+            const vec3 d = glm::normalize(Frame(s.shading_normal).to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform())));
+            // Cosine sampling cancels the cosine and 1/pi of the Lambertian BRDF: the weight is the albedo.
+            throughput *= s.albedo;
+            ++rays;
+            hit = tracer_.intersect(tracer_.offset_origin(s.position, s.geometric_normal, d), d);
+            if (!hit.valid) break;
+            s = scene_.surface_at(hit.triangle, hit.u, hit.v, d);
+        }
+        return radiance;
+    }
+
+private:
+    // Sum over lights of I . cos_x / d^2 . V (the caller applies the BRDF).
+    Color direct_light(const SurfaceHit& s, Rng& rng, uint64_t& rays) const {
+        Color sum(0.0f);
+        for (const Vpl& light : punctual_) {
+            const Color c = unshadowed(light.intensity(glm::normalize(s.position - light.position)), light.position, s);
+            if (!is_black(c) && visible(s, light.position, rays)) sum += c;
+        }
+        if (!area_.empty()) {
+            const AreaLightSampler::Sample y = area_.sample(rng);
+            const float cos_y = glm::dot(y.normal, glm::normalize(s.position - y.position));
+            if (cos_y > 0.0f) {
+                const Color c = unshadowed(y.radiance * cos_y / y.pdf_area, y.position, s);
+                if (!is_black(c) && visible(s, y.position, rays)) sum += c;
+            }
+        }
+        return sum;
+    }
+
+    static Color unshadowed(const Color& intensity, const vec3& light, const SurfaceHit& s) {
+        const vec3 w = light - s.position;
+        const float d2 = glm::dot(w, w);
+        const float cos_x = glm::dot(s.shading_normal, w) / std::sqrt(d2);
+        return cos_x > 0.0f && d2 > 0.0f ? intensity * (cos_x / d2) : Color(0.0f);
+    }
+
+    bool visible(const SurfaceHit& s, const vec3& target, uint64_t& rays) const {
+        ++rays;
+        const RayTracer::Segment seg = tracer_.segment_to(s.position, s.geometric_normal, target);
+        return !tracer_.occluded(seg.origin, seg.direction, seg.tfar);
+    }
+
+    const RayTracer& tracer_;
+    const Scene& scene_;
+    const PathTracerOptions& options_;
+    AreaLightSampler area_;
+    std::vector<Vpl> punctual_;
+};
+
+}  // namespace
+
+PathTracerResult render_path_traced(const RayTracer& tracer, const PinholeCamera& camera,
+                                    const PathTracerOptions& options, bool show_progress) {
+    if (options.spp < 1) throw Error("--spp must be at least 1");
+    if (options.max_bounces < 0) throw Error("--max-bounces must be 0 or more");
+    const PathTracer pt(tracer, options);
+    const int w = camera.width(), h = camera.height();
+    PathTracerResult result;
+    result.radiance.assign(static_cast<size_t>(w) * h, dvec3(0.0));
+    std::vector<uint64_t> row_rays(h, 0);
+    Progress progress("path tracing", show_progress ? h : 0);
+    tbb::parallel_for(0, h, [&](int y) {
+        for (int x = 0; x < w; ++x) {
+            const uint32_t pixel = static_cast<uint32_t>(y) * w + x;
+            Rng rng(hash_key(options.seed, 0x7a7e, pixel));
+            dvec3 sum(0.0);
+            for (const vec2& s : pixel_samples(options.spp, options.seed, pixel))
+                sum += pt.trace(camera.origin(), camera.direction(x + s.x, y + s.y), rng, row_rays[y]);
+            result.radiance[pixel] = sum / static_cast<double>(options.spp);
+        }
+        if (show_progress) progress.advance();
+    });
+    for (uint64_t r : row_rays) result.rays += r;
+    return result;
+}
+
+}  // namespace mrcs

@@ -1,0 +1,38 @@
+#include "mrcs/progress.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+
+namespace mrcs {
+
+namespace {
+constexpr double kQuietSeconds = 2.0;
+}
+
+Progress::Progress(std::string label, uint64_t total)
+    : label_(std::move(label)), total_(total), start_(Clock::now()), tty_(isatty(STDERR_FILENO)) {}
+
+Progress::~Progress() {
+    if (printed_) {
+        const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
+        std::fprintf(stderr, "%s%s: done in %.1f s\n", tty_ ? "\r\033[K" : "", label_.c_str(), elapsed);
+    }
+}
+
+void Progress::advance(uint64_t amount) {
+    const uint64_t done = done_.fetch_add(amount) + amount;
+    const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
+    if (elapsed < kQuietSeconds || done >= total_) return;
+    std::unique_lock<std::mutex> lock(mutex_, std::try_to_lock);
+    if (!lock.owns_lock() || elapsed - last_print_ < (tty_ ? 0.5 : 10.0)) return;
+    last_print_ = elapsed;
+    printed_ = true;
+    const double fraction = static_cast<double>(done) / static_cast<double>(total_);
+    const double left = elapsed * (1.0 - fraction) / fraction;
+    std::fprintf(stderr, "%s%s: %5.1f%%  %.0f s elapsed, about %.0f s left%s", tty_ ? "\r\033[K" : "", label_.c_str(),
+                 100.0 * fraction, elapsed, left, tty_ ? "" : "\n");
+    std::fflush(stderr);
+}
+
+}  // namespace mrcs

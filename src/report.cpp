@@ -1,0 +1,32 @@
+#include "mrcs/report.h"
+
+#include "mrcs/common.h"
+#include "mrcs/image_io.h"
+
+#include <fstream>
+
+namespace mrcs {
+
+nlohmann::json Timings::to_json() const {
+    return {{"load", load}, {"bvh", bvh}, {"vpls", vpls}, {"rows", rows},
+            {"clustering", clustering}, {"columns", columns}, {"total", total}};
+}
+
+nlohmann::json ShadowRayCounts::to_json() const {
+    return {{"rows", rows}, {"columns", columns}, {"total", rows + columns}};
+}
+
+double mrays_per_second(const ShadowRayCounts& rays, const Timings& t) {
+    const double seconds = t.rows + t.columns;
+    return seconds > 0.0 ? static_cast<double>(rays.rows + rays.columns) / seconds * 1e-6 : 0.0;
+}
+
+void write_json(const std::string& path, const nlohmann::json& json) {
+    write_atomically(path, [&](const std::string& tmp) {
+        std::ofstream out(tmp);
+        out << json.dump(2) << "\n";
+        if (!out.flush()) throw Error(path + ": cannot write the report");
+    });
+}
+
+}  // namespace mrcs

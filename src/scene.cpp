@@ -1,0 +1,137 @@
+#include "mrcs/scene.h"
+
+#include <algorithm>
+
+namespace mrcs {
+
+namespace {
+
+float wrap_coordinate(float x, Texture::Wrap wrap) {
+    switch (wrap) {
+    case Texture::Wrap::Clamp: return glm::clamp(x, 0.0f, 1.0f);
+    case Texture::Wrap::Mirror: {
+        float m = x - 2.0f * std::floor(x * 0.5f);
+        return m > 1.0f ? 2.0f - m : m;
+    }
+    case Texture::Wrap::Repeat: break;
+    }
+    return x - std::floor(x);
+}
+
+}  // namespace
+
+Color Texture::sample(vec2 uv) const {
+    if (width <= 0 || height <= 0) return Color(1.0f);
+    float x = wrap_coordinate(uv.x, wrap_s) * width - 0.5f;
+    float y = wrap_coordinate(uv.y, wrap_t) * height - 0.5f;
+    int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+    float fx = x - x0, fy = y - y0;
+    auto texel = [&](int i, int j) {
+        i = (i % width + width) % width;
+        j = (j % height + height) % height;
+        return texels[static_cast<size_t>(j) * width + i];
+    };
+    return (1 - fy) * ((1 - fx) * texel(x0, y0) + fx * texel(x0 + 1, y0)) +
+           fy * ((1 - fx) * texel(x0, y0 + 1) + fx * texel(x0 + 1, y0 + 1));
+}
+
+Color PunctualLight::intensity_towards(const vec3& w) const {
+    if (type == Type::Point) return intensity;
+    float cd = glm::dot(direction, w);
+    float scale = 1.0f / glm::max(0.001f, cos_inner - cos_outer);
+    float a = glm::clamp((cd - cos_outer) * scale, 0.0f, 1.0f);
+    return intensity * (a * a);
+}
+
+uint32_t Scene::add_material(const Material& material) {
+    materials.push_back(material);
+    return static_cast<uint32_t>(materials.size() - 1);
+}
+
+uint32_t Scene::add_mesh(const std::vector<vec3>& mesh_positions, const std::vector<glm::uvec3>& mesh_triangles,
+                         uint32_t material, const std::vector<vec3>& mesh_normals,
+                         const std::vector<vec2>& mesh_uvs) {
+    const uint32_t base = static_cast<uint32_t>(positions.size());
+    const uint32_t first = static_cast<uint32_t>(triangles.size());
+    const bool smooth = mesh_normals.size() == mesh_positions.size();
+    for (size_t i = 0; i < mesh_positions.size(); ++i) {
+        positions.push_back(mesh_positions[i]);
+        normals.push_back(smooth ? glm::normalize(mesh_normals[i]) : vec3(0.0f));
+        uvs.push_back(mesh_uvs.size() == mesh_positions.size() ? mesh_uvs[i] : vec2(0.0f));
+    }
+    for (const glm::uvec3& t : mesh_triangles) {
+        triangles.push_back(t + glm::uvec3(base));
+        triangle_material.push_back(material);
+        triangle_smooth.push_back(smooth ? 1 : 0);
+    }
+    mesh_starts_.push_back(first);
+    return first;
+}
+
+void Scene::finalize() {
+    area_lights.clear();
+    mesh_starts_.push_back(static_cast<uint32_t>(triangles.size()));
+    for (size_t m = 0; m + 1 < mesh_starts_.size(); ++m) {
+        AreaLight light;
+        for (uint32_t t = mesh_starts_[m]; t < mesh_starts_[m + 1]; ++t) {
+            const Material& mat = materials[triangle_material[t]];
+            if (is_black(mat.emission) || triangle_area(t) <= 0.0f) continue;
+            light.radiance = mat.emission;
+            light.triangles.push_back(t);
+            light.area += triangle_area(t);
+        }
+        if (!light.triangles.empty()) area_lights.push_back(std::move(light));
+    }
+    mesh_starts_.pop_back();
+}
+
+Bounds Scene::bounds() const {
+    Bounds b;
+    for (const vec3& p : positions) b.extend(p);
+    for (const PunctualLight& l : punctual_lights) b.extend(l.position);
+    return b;
+}
+
+float Scene::triangle_area(uint32_t t) const {
+    const glm::uvec3& i = triangles[t];
+    return 0.5f * glm::length(glm::cross(positions[i.y] - positions[i.x], positions[i.z] - positions[i.x]));
+}
+
+vec3 Scene::triangle_normal(uint32_t t) const {
+    const glm::uvec3& i = triangles[t];
+    vec3 n = glm::cross(positions[i.y] - positions[i.x], positions[i.z] - positions[i.x]);
+    float len = glm::length(n);
+    return len > 0.0f ? n / len : vec3(0.0f, 0.0f, 1.0f);
+}
+
+SurfaceHit Scene::surface_at(uint32_t t, float u, float v, const vec3& dir) const {
+    const glm::uvec3& i = triangles[t];
+    const float w = 1.0f - u - v;
+    SurfaceHit hit;
+    hit.triangle = t;
+    hit.position = w * positions[i.x] + u * positions[i.y] + v * positions[i.z];
+    const vec3 front = triangle_normal(t);
+    const bool front_facing = glm::dot(front, dir) < 0.0f;
+    hit.geometric_normal = front_facing ? front : -front;
+    vec3 ns = hit.geometric_normal;
+    if (triangle_smooth[t]) {
+        vec3 s = w * normals[i.x] + u * normals[i.y] + v * normals[i.z];
+        float len = glm::length(s);
+        if (len > 0.0f) {
+            s /= len;
+            // Shading normals follow the geometric side the ray sees.
+            ns = glm::dot(s, hit.geometric_normal) < 0.0f ? -s : s;
+        }
+    }
+    hit.shading_normal = ns;
+    const Material& mat = materials[triangle_material[t]];
+    hit.albedo = mat.base_color;
+    if (mat.texture >= 0) {
+        vec2 uv = w * uvs[i.x] + u * uvs[i.y] + v * uvs[i.z];
+        hit.albedo *= textures[mat.texture].sample(uv);
+    }
+    hit.emission = front_facing ? mat.emission : Color(0.0f);
+    return hit;
+}
+
+}  // namespace mrcs

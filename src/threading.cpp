@@ -1,0 +1,42 @@
+#include "mrcs/threading.h"
+
+#include <pmmintrin.h>
+#include <xmmintrin.h>
+
+#include <tbb/global_control.h>
+#include <tbb/info.h>
+#include <tbb/task_scheduler_observer.h>
+
+namespace mrcs {
+
+void set_flush_denormals() {
+    _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+    _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+}
+
+namespace {
+
+class FlushDenormalsObserver : public tbb::task_scheduler_observer {
+public:
+    FlushDenormalsObserver() { observe(true); }
+    ~FlushDenormalsObserver() override { observe(false); }
+    void on_scheduler_entry(bool) override { set_flush_denormals(); }
+};
+
+}  // namespace
+
+struct ThreadScope::Impl {
+    tbb::global_control control;
+    FlushDenormalsObserver observer;
+    explicit Impl(int threads) : control(tbb::global_control::max_allowed_parallelism, threads) {}
+};
+
+ThreadScope::ThreadScope(int threads) {
+    set_flush_denormals();
+    threads_ = threads > 0 ? threads : tbb::info::default_concurrency();
+    impl_ = std::make_unique<Impl>(threads_);
+}
+
+ThreadScope::~ThreadScope() = default;
+
+}  // namespace mrcs

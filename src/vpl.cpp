@@ -1,0 +1,190 @@
+#include "mrcs/vpl.h"
+
+#include "mrcs/hemicube.h"
+#include "mrcs/rng.h"
+#include "mrcs/sampling.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <numeric>
+
+namespace mrcs {
+
+namespace {
+
+// Level-0 cosine VPLs over one area light, stratified by area: sample k takes the k-th stratum
+// of the light's area CDF, so every triangle gets its share.
+void sample_area_light(const Scene& scene, const AreaLight& light, int count, Rng& rng, std::vector<Vpl>& out) {
+    std::vector<double> cdf(light.triangles.size());
+    double total = 0.0;
+    for (size_t i = 0; i < light.triangles.size(); ++i) cdf[i] = total += scene.triangle_area(light.triangles[i]);
+    const Color flux = light.radiance * (kPi * light.area / count);
+    for (int k = 0; k < count; ++k) {
+        const double u = (k + rng.uniform_double()) / count * total;
+        const size_t i = std::min<size_t>(std::lower_bound(cdf.begin(), cdf.end(), u) - cdf.begin(), cdf.size() - 1);
+        const double lo = i == 0 ? 0.0 : cdf[i - 1];
+        const float u1 = static_cast<float>(glm::clamp((u - lo) / (cdf[i] - lo), 0.0, 1.0));
+        const uint32_t t = light.triangles[i];
+        const vec2 b = sample_triangle(u1, rng.uniform());
+        const glm::uvec3& v = scene.triangles[t];
+        Vpl vpl;
+        vpl.position = (1 - b.x - b.y) * scene.positions[v.x] + b.x * scene.positions[v.y] + b.y * scene.positions[v.z];
+        vpl.normal = scene.triangle_normal(t);
+        vpl.flux = flux;
+        vpl.kind = Vpl::Kind::Cosine;
+        vpl.level = 0;
+        out.push_back(vpl);
+    }
+}
+
+struct ShotRay {
+    vec3 direction;  // unit, world space
+    float weight;    // share of the source's flux before albedo (formfactor, random) or the report's seed weight
+};
+
+class Shooter {
+public:
+    Shooter(const RayTracer& tracer, const VplOptions& options) : tracer_(tracer), options_(options) {
+        for (int n : options.hemicube) {
+            hemicubes_.emplace_back(n, make_hemicube(n));
+            cubes_.emplace_back(n, make_cube(n));
+        }
+    }
+
+    // Every VPL deposited by one source, in texel order.
+    std::vector<Vpl> shoot(const Vpl& source, int resolution, uint64_t key) const {
+        Rng rng(key);
+        const bool isotropic = source.kind != Vpl::Kind::Cosine;
+        std::vector<ShotRay> rays = options_.sampling == VplSampling::Random
+                                        ? random_rays(source, resolution, isotropic, rng)
+                                        : grid_rays(source, resolution, isotropic, rng);
+        const vec3 origin = isotropic ? source.position : source.position + tracer_.epsilon() * source.normal;
+        std::vector<Vpl> out;
+        for (const ShotRay& r : rays) {
+            const Hit hit = tracer_.intersect(origin, r.direction);
+            if (!hit.valid) continue;
+            const SurfaceHit s = tracer_.scene().surface_at(hit.triangle, hit.u, hit.v, r.direction);
+            if (is_black(s.albedo)) continue;
+            float share = r.weight;
+            if (isotropic) share *= source.kind == Vpl::Kind::Spot ? source.spot_falloff(r.direction) : 1.0f;
+            if (options_.weights == VplWeights::Seed && options_.sampling == VplSampling::Hemicube) {
+                const float cos_o = isotropic ? 1.0f : glm::max(0.0f, glm::dot(source.normal, r.direction));
+                const float cos_i = glm::max(0.0f, glm::dot(s.shading_normal, -r.direction));
+                const float dist = glm::length(s.position - source.position);
+                share *= cos_o * cos_i / (dist * dist);
+            }
+            Vpl vpl;
+            vpl.position = s.position;
+            vpl.normal = s.shading_normal;
+            vpl.flux = source.flux * s.albedo * share;
+            vpl.kind = Vpl::Kind::Cosine;
+            vpl.level = static_cast<uint8_t>(source.level + 1);
+            if (!is_black(vpl.flux)) out.push_back(vpl);
+        }
+        return out;
+    }
+
+private:
+    const std::vector<CubeTexel>& texels(int resolution, bool isotropic) const {
+        auto& cache = isotropic ? cubes_ : hemicubes_;
+        for (const auto& [n, t] : cache)
+            if (n == resolution) return t;
+        throw Error("internal: hemicube " + std::to_string(resolution) + " was not prepared");
+    }
+
+    std::vector<ShotRay> grid_rays(const Vpl& source, int resolution, bool isotropic, Rng& rng) const {
+        const std::vector<CubeTexel>& grid = texels(resolution, isotropic);
+        const Frame frame(source.normal);
+        double seed_sum = 0.0;
+        for (const CubeTexel& t : grid) seed_sum += t.distance_weight;
+        std::vector<ShotRay> rays(grid.size());
+        for (size_t i = 0; i < grid.size(); ++i) {
+            const CubeTexel& t = grid[i];
+            vec3 local = t.centre;
+            if (options_.jitter) local += (2.0f * rng.uniform() - 1.0f) * t.half_u + (2.0f * rng.uniform() - 1.0f) * t.half_v;
+            local = glm::normalize(local);
+            rays[i].direction = isotropic ? local : glm::normalize(frame.to_world(local));
+            rays[i].weight = options_.weights == VplWeights::FormFactor
+                                 ? t.form_factor
+                                 : static_cast<float>(t.distance_weight / seed_sum);
+        }
+        return rays;
+    }
+
+    // 3n^2 (cosine) or 6n^2 (isotropic) stratified random directions on an n x 3n or 2n x 3n grid.
+    std::vector<ShotRay> random_rays(const Vpl& source, int resolution, bool isotropic, Rng& rng) const {
+        const int nu = isotropic ? 2 * resolution : resolution, nv = 3 * resolution;
+        const Frame frame(source.normal);
+        const float weight = 1.0f / static_cast<float>(nu * nv);
+        std::vector<ShotRay> rays;
+        rays.reserve(static_cast<size_t>(nu) * nv);
+        for (int j = 0; j < nv; ++j)
+            for (int i = 0; i < nu; ++i) {
+                const float u1 = (i + rng.uniform()) / nu, u2 = (j + rng.uniform()) / nv;
+                const vec3 d = isotropic ? sample_uniform_sphere(u1, u2)
+                                         : glm::normalize(frame.to_world(sample_cosine_hemisphere(u1, u2)));
+                rays.push_back({d, weight});
+            }
+        return rays;
+    }
+
+    const RayTracer& tracer_;
+    const VplOptions& options_;
+    std::vector<std::pair<int, std::vector<CubeTexel>>> hemicubes_, cubes_;
+};
+
+}  // namespace
+
+Vpl punctual_vpl(const PunctualLight& light) {
+    Vpl vpl;
+    vpl.position = light.position;
+    vpl.flux = light.intensity * (4.0f * kPi);
+    if (light.type == PunctualLight::Type::Spot) {
+        vpl.kind = Vpl::Kind::Spot;
+        vpl.normal = light.direction;
+        vpl.cos_outer = light.cos_outer;
+        vpl.cos_inner = light.cos_inner;
+    } else {
+        vpl.kind = Vpl::Kind::Point;
+    }
+    return vpl;
+}
+
+VplSet generate_vpls(const RayTracer& tracer, const VplOptions& options) {
+    if (options.levels < 0) throw Error("--levels must be 0 or more");
+    if (options.area_samples < 1) throw Error("--area-samples must be at least 1");
+    if (options.hemicube.empty()) throw Error("--hemicube needs at least one resolution");
+    const Scene& scene = tracer.scene();
+    VplSet set;
+    Rng rng(hash_key(options.seed, 0));
+    for (const AreaLight& light : scene.area_lights) sample_area_light(scene, light, options.area_samples, rng, set.vpls);
+    for (const PunctualLight& light : scene.punctual_lights) set.vpls.push_back(punctual_vpl(light));
+    set.per_level.push_back(set.vpls.size());
+
+    const Shooter shooter(tracer, options);
+    size_t level_begin = 0;
+    for (int level = 0; level < options.levels; ++level) {
+        const size_t level_end = set.vpls.size();
+        const int resolution = options.resolution_for_source_level(level);
+        std::vector<std::vector<Vpl>> shot(level_end - level_begin);
+        tbb::parallel_for(size_t(0), shot.size(), [&](size_t i) {
+            const Vpl& source = set.vpls[level_begin + i];
+            shot[i] = shooter.shoot(source, resolution, hash_key(options.seed, level + 1, i));
+        });
+        for (size_t i = 0; i < shot.size(); ++i) {
+            const bool isotropic = set.vpls[level_begin + i].kind != Vpl::Kind::Cosine;
+            set.rays += static_cast<uint64_t>(isotropic ? 6 : 3) * resolution * resolution;
+        }
+        size_t count = 0;
+        for (auto& s : shot) {
+            count += s.size();
+            set.vpls.insert(set.vpls.end(), s.begin(), s.end());
+        }
+        set.per_level.push_back(count);
+        level_begin = level_end;
+    }
+    return set;
+}
+
+}  // namespace mrcs

@@ -1,0 +1,15 @@
+find_package(GTest REQUIRED)
+add_executable(mrcs_tests
+  test_cli.cpp
+  test_full_renderer.cpp
+  test_gltf_loader.cpp
+  test_hemicube.cpp
+  test_vpl.cpp
+)
+target_link_libraries(mrcs_tests PRIVATE mrcs_core GTest::gtest_main)
+target_compile_definitions(mrcs_tests PRIVATE
+  MRCS_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
+  MRCS_BINARY="$<TARGET_FILE:mrcs>")
+add_dependencies(mrcs_tests mrcs)
+include(GoogleTest)
+gtest_discover_tests(mrcs_tests DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,117 @@
+// Writes small glTF files for loader and command-line tests.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace mrcs::test {
+
+inline std::string base64(const std::vector<uint8_t>& data) {
+    static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string out;
+    for (size_t i = 0; i < data.size(); i += 3) {
+        uint32_t v = data[i] << 16;
+        if (i + 1 < data.size()) v |= data[i + 1] << 8;
+        if (i + 2 < data.size()) v |= data[i + 2];
+        out += table[(v >> 18) & 63];
+        out += table[(v >> 12) & 63];
+        out += i + 1 < data.size() ? table[(v >> 6) & 63] : '=';
+        out += i + 2 < data.size() ? table[v & 63] : '=';
+    }
+    return out;
+}
+
+// A glTF document with one embedded buffer that accessors are appended to.
+class GltfWriter {
+public:
+    nlohmann::json doc = {{"asset", {{"version", "2.0"}}}, {"scene", 0}, {"scenes", {{{"nodes", nlohmann::json::array()}}}},
+                          {"nodes", nlohmann::json::array()}, {"meshes", nlohmann::json::array()},
+                          {"accessors", nlohmann::json::array()}, {"bufferViews", nlohmann::json::array()},
+                          {"materials", nlohmann::json::array()}};
+
+    int floats(const std::vector<float>& v, const char* type, int components) {
+        std::vector<uint8_t> bytes(v.size() * 4);
+        std::memcpy(bytes.data(), v.data(), bytes.size());
+        return accessor(bytes, 5126, v.size() / components, type);
+    }
+    template <class T>
+    int indices(const std::vector<T>& v) {
+        std::vector<uint8_t> bytes(v.size() * sizeof(T));
+        std::memcpy(bytes.data(), v.data(), bytes.size());
+        const int type = sizeof(T) == 1 ? 5121 : sizeof(T) == 2 ? 5123 : 5125;
+        return accessor(bytes, type, v.size(), "SCALAR");
+    }
+    int material(const std::vector<float>& colour, const std::vector<float>& emission = {}, float strength = 1.0f) {
+        nlohmann::json m = {{"pbrMetallicRoughness", {{"baseColorFactor", {colour[0], colour[1], colour[2], 1.0}}}}};
+        if (!emission.empty()) m["emissiveFactor"] = emission;
+        if (strength != 1.0f) m["extensions"]["KHR_materials_emissive_strength"]["emissiveStrength"] = strength;
+        doc["materials"].push_back(m);
+        return static_cast<int>(doc["materials"].size()) - 1;
+    }
+    // A mesh of the given triangles; returns its node, added to the scene's roots when root is set.
+    int mesh(const std::vector<float>& positions, int index_accessor, int material, nlohmann::json node = {}, bool root = true) {
+        nlohmann::json prim = {{"attributes", {{"POSITION", floats(positions, "VEC3", 3)}}}, {"material", material}};
+        if (index_accessor >= 0) prim["indices"] = index_accessor;
+        doc["meshes"].push_back({{"primitives", {prim}}});
+        node["mesh"] = doc["meshes"].size() - 1;
+        return add_node(node, root);
+    }
+    int add_node(const nlohmann::json& node, bool root = true) {
+        doc["nodes"].push_back(node);
+        const int index = static_cast<int>(doc["nodes"].size()) - 1;
+        if (root) doc["scenes"][0]["nodes"].push_back(index);
+        return index;
+    }
+    void camera(const std::vector<float>& translation = {0, 0, 5}) {
+        doc["cameras"].push_back({{"type", "perspective"}, {"perspective", {{"yfov", 0.8}, {"znear", 0.01}}}});
+        add_node({{"camera", doc["cameras"].size() - 1}, {"translation", translation}});
+    }
+    void light(const nlohmann::json& light, const nlohmann::json& node = {}) {
+        doc["extensions"]["KHR_lights_punctual"]["lights"].push_back(light);
+        nlohmann::json n = node;
+        n["extensions"]["KHR_lights_punctual"]["light"] = doc["extensions"]["KHR_lights_punctual"]["lights"].size() - 1;
+        add_node(n);
+    }
+    std::string write(const std::string& name) {
+        doc["buffers"] = {{{"byteLength", bin.size()}, {"uri", "data:application/octet-stream;base64," + base64(bin)}}};
+        const auto dir = std::filesystem::temp_directory_path() / "mrcs_tests";
+        std::filesystem::create_directories(dir);
+        const std::string path = (dir / (name + ".gltf")).string();
+        std::ofstream(path) << doc.dump();
+        return path;
+    }
+
+private:
+    int accessor(const std::vector<uint8_t>& bytes, int component_type, size_t count, const char* type) {
+        while (bin.size() % 4) bin.push_back(0);
+        doc["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", bin.size()}, {"byteLength", bytes.size()}});
+        bin.insert(bin.end(), bytes.begin(), bytes.end());
+        doc["accessors"].push_back({{"bufferView", doc["bufferViews"].size() - 1}, {"componentType", component_type},
+                                    {"count", count}, {"type", type}});
+        return static_cast<int>(doc["accessors"].size()) - 1;
+    }
+    std::vector<uint8_t> bin;
+};
+
+// The unit quad z = 0 as two triangles, front face +z.
+inline const std::vector<float> kQuad = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
+inline const std::vector<uint16_t> kQuadIndices = {0, 1, 2, 0, 2, 3};
+
+// A valid scene: a white quad lit by an emissive quad above it, and a camera.
+inline GltfWriter lit_quad() {
+    GltfWriter w;
+    const int white = w.material({0.8f, 0.8f, 0.8f});
+    w.mesh(kQuad, w.indices(std::vector<uint16_t>{0, 1, 2, 0, 2, 3}), white);
+    const int light = w.material({0, 0, 0}, {1.0f, 0.5f, 0.25f}, 8.0f);
+    w.mesh(kQuad, w.indices(std::vector<uint32_t>{0, 2, 1, 0, 3, 2}), light, {{"translation", {0, 0, 2}}});
+    w.camera();
+    return w;
+}
+
+}  // namespace mrcs::test

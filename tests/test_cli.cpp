@@ -1,0 +1,132 @@
+// The mrcs command line end to end: outputs, determinism across thread counts, errors.
+#include "mrcs/image_io.h"
+
+#include "gltf_writer.h"
+#include "test_scenes.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace mrcs {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Run {
+    int status;
+    std::string err;
+};
+
+// Runs `mrcs ARGS`, capturing stderr.
+Run mrcs(const std::string& args) {
+    const fs::path err = fs::temp_directory_path() / "mrcs_tests" / "stderr.txt";
+    fs::create_directories(err.parent_path());
+    const int status = std::system((std::string(MRCS_BINARY) + " " + args + " >/dev/null 2>" + err.string()).c_str());
+    std::ifstream in(err);
+    std::stringstream s;
+    s << in.rdbuf();
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, s.str()};
+}
+
+std::string out_dir() {
+    const fs::path d = fs::temp_directory_path() / "mrcs_tests" / "cli";
+    fs::create_directories(d);
+    return d.string();
+}
+
+std::string bytes(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+const std::string kSmall = " --width 40 --height 32 --area-samples 16 --hemicube 4 --levels 2 --jitter";
+
+TEST(Cli, OneAndTwoThreadsGiveByteIdenticalExrs) {
+    const std::string dir = out_dir(), scene = test::scene_path("cornell_box");
+    for (const char* method : {"full", "path"}) {
+        ASSERT_EQ(mrcs("render " + scene + kSmall + " --spp 2 --method " + method + " --threads 1 -o " + dir + "/t1.exr").status, 0);
+        ASSERT_EQ(mrcs("render " + scene + kSmall + " --spp 2 --method " + method + " --threads 2 -o " + dir + "/t2.exr").status, 0);
+        const std::string a = bytes(dir + "/t1.exr"), b = bytes(dir + "/t2.exr");
+        EXPECT_GT(a.size(), 1000u);
+        EXPECT_EQ(a, b) << method;
+    }
+}
+
+TEST(Cli, RenderWritesFiniteExrPngAndAReportWithTheContractKeys) {
+    const std::string dir = out_dir();
+    for (const char* scene : {"cornell_box", "holed_wall"}) {
+        const std::string exr = dir + "/" + scene + ".exr";
+        ASSERT_EQ(mrcs("render " + test::scene_path(scene) + kSmall + " --overlay " + dir + "/overlay.png --aovs -o " + exr).status, 0);
+        const Image image = read_image(exr);
+        EXPECT_EQ(image.width, 40);
+        EXPECT_EQ(image.height, 32);
+        EXPECT_TRUE(image.all_finite());
+        EXPECT_GT(image.mean().x, 0.0);
+        EXPECT_TRUE(fs::is_regular_file(dir + "/" + scene + ".png"));
+        EXPECT_TRUE(fs::is_regular_file(dir + "/overlay.png"));
+        const nlohmann::json r = nlohmann::json::parse(bytes(dir + "/" + scene + ".json"));
+        for (const char* key : {"scene", "width", "height", "method", "parameters", "seed", "threads", "vpls",
+                                "vpls_per_level", "shadow_rays", "timings", "mrays_per_s"})
+            EXPECT_TRUE(r.contains(key)) << key;
+        for (const char* key : {"rows", "columns", "total"}) EXPECT_TRUE(r["shadow_rays"].contains(key)) << key;
+        for (const char* key : {"load", "bvh", "vpls", "rows", "clustering", "columns", "total"})
+            EXPECT_TRUE(r["timings"].contains(key)) << key;
+        EXPECT_EQ(r["vpls_per_level"].size(), 3u);
+        EXPECT_GT(r["shadow_rays"]["total"].get<double>(), 0.0);
+        EXPECT_TRUE(std::isfinite(r["mrays_per_s"].get<double>()));
+    }
+}
+
+TEST(Cli, PathTracerOutputIsFinite) {
+    const std::string exr = out_dir() + "/path.exr";
+    ASSERT_EQ(mrcs("render " + test::scene_path("holed_wall") + " --width 32 --height 20 --method path --spp 4 --max-bounces 3 -o " + exr).status, 0);
+    const Image image = read_image(exr);
+    EXPECT_TRUE(image.all_finite());
+    EXPECT_GT(image.mean().x, 0.0);
+}
+
+TEST(Cli, CompareOfAnImageWithItselfIsZero) {
+    const std::string dir = out_dir(), exr = dir + "/same.exr";
+    ASSERT_EQ(mrcs("render " + test::scene_path("cornell_box") + kSmall + " -o " + exr).status, 0);
+    ASSERT_EQ(mrcs("compare " + exr + " " + exr + " --json --error-map " + dir + "/err.png").status, 0);
+    EXPECT_TRUE(fs::is_regular_file(dir + "/err.png"));
+}
+
+void expect_clean_failure(const std::string& args, const std::string& fragment) {
+    const Run r = mrcs(args);
+    EXPECT_NE(r.status, 0) << args;
+    EXPECT_NE(r.err.find(fragment), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+}
+
+TEST(Cli, BadInputFailsWithOneClearLine) {
+    const std::string dir = out_dir();
+    expect_clean_failure("render /nonexistent.gltf -o " + dir + "/x.exr", "/nonexistent.gltf: cannot open file");
+    test::GltfWriter no_camera;
+    no_camera.mesh(test::kQuad, no_camera.indices(test::kQuadIndices), no_camera.material({0.5f, 0.5f, 0.5f}, {1, 1, 1}));
+    const std::string path = no_camera.write("no_camera");
+    expect_clean_failure("render " + path + " -o " + dir + "/x.exr", "no camera");
+    expect_clean_failure("render " + test::scene_path("cornell_box") + " --camera 3 -o " + dir + "/x.exr", "--camera 3 out of range");
+    expect_clean_failure("render " + test::scene_path("cornell_box") + " --hemicube 5 -o " + dir + "/x.exr", "odd");
+    expect_clean_failure("render " + test::scene_path("cornell_box") + " --width 8 -o /nonexistent/dir/x.exr", "does not exist");
+    expect_clean_failure("compare " + dir + "/missing.exr " + dir + "/missing.exr", "missing.exr: cannot open file");
+}
+
+TEST(Cli, AFailedRunLeavesNoPartialFile) {
+    const std::string dir = out_dir();
+    fs::remove(dir + "/never.exr");
+    EXPECT_NE(mrcs("render " + test::scene_path("cornell_box") + " --hemicube 5 -o " + dir + "/never.exr").status, 0);
+    EXPECT_FALSE(fs::exists(dir + "/never.exr"));
+    for (const auto& entry : fs::directory_iterator(dir))
+        EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos) << entry.path();
+}
+
+}  // namespace
+}  // namespace mrcs

@@ -1,0 +1,131 @@
+#include "mrcs/full_renderer.h"
+
+#include "mrcs/gltf_loader.h"
+#include "mrcs/path_tracer.h"
+#include "mrcs/threading.h"
+
+#include "test_scenes.h"
+
+#include <gtest/gtest.h>
+
+namespace mrcs {
+namespace {
+
+// Radiance at the plane point under pixel (x, y) from one VPL, in closed form.
+struct PlaneCase {
+    Scene scene = test::plane(0.7f);
+    std::unique_ptr<RayTracer> tracer = std::make_unique<RayTracer>(scene);
+    PinholeCamera camera{scene.cameras[0], 32, 24};
+    GatherPoints gather = make_gather_points(*tracer, camera, 1, 1);
+
+    vec3 hit(int x, int y) const {
+        const vec3 d = camera.direction(x + 0.5f, y + 0.5f);
+        return camera.origin() + d * (-camera.origin().y / d.y);
+    }
+};
+
+TEST(FullRenderer, SingleCosineVplOverAPlaneMatchesTheClosedForm) {
+    PlaneCase c;
+    Vpl vpl;
+    vpl.position = vec3(0.3f, 0.8f, -0.2f);
+    vpl.normal = vec3(0, -1, 0);
+    vpl.flux = Color(10.0f, 5.0f, 1.0f);
+    const FullRenderResult r = render_full(*c.tracer, c.gather, {vpl}, ShadingOptions{}, false);
+    for (auto [x, y] : {std::pair{0, 0}, {16, 12}, {31, 23}, {5, 17}, {20, 3}}) {
+        const vec3 p = c.hit(x, y);
+        const vec3 w = p - vpl.position;
+        const double d2 = glm::dot(w, w), cos = vpl.position.y / std::sqrt(d2);
+        // L = rho/pi . (Phi cos / pi) . cos / d^2
+        const double expected = 0.7 / kPi * (10.0 * cos / kPi) * cos / d2;
+        EXPECT_NEAR(r.radiance[y * 32 + x].x, expected, 1e-5 * expected) << x << "," << y;
+        EXPECT_NEAR(r.radiance[y * 32 + x].y, expected / 2, 1e-5 * expected);
+    }
+    EXPECT_EQ(r.shadow_rays, 32u * 24u);
+}
+
+TEST(FullRenderer, PointLightAndClampingMatchTheClosedForm) {
+    PlaneCase c;
+    Vpl vpl;
+    vpl.position = vec3(-0.4f, 0.5f, 0.1f);
+    vpl.kind = Vpl::Kind::Point;
+    vpl.flux = Color(4.0f * kPi * 3.0f);  // I = 3 W/sr
+    const float clamp = 0.9f;
+    const FullRenderResult r = render_full(*c.tracer, c.gather, {vpl}, ShadingOptions{clamp}, false);
+    for (auto [x, y] : {std::pair{16, 12}, {2, 2}, {30, 20}}) {
+        const vec3 p = c.hit(x, y);
+        const vec3 w = p - vpl.position;
+        const double d2 = glm::dot(w, w), cos = vpl.position.y / std::sqrt(d2);
+        const double expected = 0.7 / kPi * 3.0 * cos / std::max<double>(d2, clamp * clamp);
+        EXPECT_NEAR(r.radiance[y * 32 + x].x, expected, 1e-5 * expected) << x << "," << y;
+    }
+}
+
+TEST(FullRenderer, OccludersCastExactShadows) {
+    // A VPL at height 2 over a 1 x 1 blocker at height 1: the blocker's shadow on the plane is
+    // the square |x|, |z| < 1, part of which the camera sees around the blocker.
+    Scene scene = test::plane(0.5f);
+    const uint32_t m = scene.add_material(Material{"blocker", Color(0.5f), -1, 0, Color(0.0f)});
+    test::add_quad(scene, {-0.5f, 1, -0.5f}, {0, 0, 1}, {1, 0, 0}, m);
+    scene.finalize();
+    const RayTracer tracer(scene);
+    const PinholeCamera camera(scene.cameras[0], 64, 48);
+    Vpl vpl;
+    vpl.position = vec3(0, 2, 0);
+    vpl.normal = vec3(0, -1, 0);
+    vpl.flux = Color(1.0f);
+    const GatherPoints g = make_gather_points(tracer, camera, 1, 1);
+    const FullRenderResult r = render_full(tracer, g, {vpl}, ShadingOptions{}, false);
+    int shadowed = 0, lit = 0;
+    for (size_t i = 0; i < g.size(); ++i) {
+        const vec3 p = g.position[i];
+        const double value = r.radiance[g.pixel[i]].x;
+        if (p.y < 0.5f && std::abs(p.x) < 0.98f && std::abs(p.z) < 0.98f) {
+            EXPECT_EQ(value, 0.0) << "in the shadow at " << p.x << "," << p.z;
+            ++shadowed;
+        } else if (p.y > 0.5f || std::abs(p.x) > 1.02f || std::abs(p.z) > 1.02f) {
+            const double d2 = glm::dot(p - vpl.position, p - vpl.position), cos = (2.0 - p.y) / std::sqrt(d2);
+            EXPECT_NEAR(value, 0.5 / kPi * (cos / kPi) * cos / d2, 1e-5) << p.x << "," << p.y << "," << p.z;
+            ++lit;
+        }
+    }
+    EXPECT_GT(shadowed, 20);
+    EXPECT_GT(lit, 1000);
+}
+
+// The VPL render at --levels 1 and the path tracer at --max-bounces 1 estimate the same
+// transport (direct light and one diffuse bounce); unclamped, their means must agree.
+TEST(FullRenderer, AgreesWithThePathTracerOnTheCornellBox) {
+    ThreadScope threads(0);
+    const Scene scene = load_gltf(test::scene_path("cornell_box"));
+    const RayTracer tracer(scene);
+    const PinholeCamera camera(scene.cameras[0], 48, 48);
+    VplOptions o;
+    o.levels = 1;
+    o.area_samples = 64;
+    o.hemicube = {8};
+    o.jitter = true;
+    const VplSet vpls = generate_vpls(tracer, o);
+    // Box-filtered pixels on both sides: pixel centres alone differ from them by ~2% at this size.
+    const GatherPoints g = make_gather_points(tracer, camera, 4, 1);
+    const FullRenderResult vpl = render_full(tracer, g, vpls.vpls, ShadingOptions{}, false);
+
+    PathTracerOptions pt;
+    pt.spp = 64;
+    pt.max_bounces = 1;
+    const PathTracerResult path = render_path_traced(tracer, camera, pt, false);
+    // Emission seen directly is the same term in both: leave it out, using the path tracer's own
+    // pixel samples (the same seed and spp give the same samples).
+    const GatherPoints emission = make_gather_points(tracer, camera, pt.spp, pt.seed);
+    dvec3 mean_vpl(0.0), mean_path(0.0);
+    for (size_t p = 0; p < vpl.radiance.size(); ++p) {
+        mean_vpl += vpl.radiance[p];
+        mean_path += path.radiance[p] - dvec3(emission.emission[p]);
+    }
+    for (int c = 0; c < 3; ++c) {
+        EXPECT_GT(mean_path[c], 0.0);
+        EXPECT_NEAR(mean_vpl[c] / mean_path[c], 1.0, 0.02) << "channel " << c;
+    }
+}
+
+}  // namespace
+}  // namespace mrcs

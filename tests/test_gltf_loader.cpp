@@ -1,0 +1,160 @@
+#include "mrcs/gltf_loader.h"
+
+#include "gltf_writer.h"
+#include "test_scenes.h"
+
+#include <gtest/gtest.h>
+
+#include <glm/gtc/quaternion.hpp>
+
+namespace mrcs {
+namespace {
+
+std::string load_error(const std::string& path) {
+    try {
+        load_gltf(path);
+    } catch (const Error& e) {
+        return e.what();
+    }
+    return "";
+}
+
+void expect_one_line_error(const std::string& path, const std::string& fragment) {
+    const std::string message = load_error(path);
+    EXPECT_EQ(message.rfind(path + ": ", 0), 0u) << message;
+    EXPECT_NE(message.find(fragment), std::string::npos) << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+}
+
+TEST(GltfLoader, LoadsGeometryMaterialsLightsAndCamera) {
+    const Scene s = load_gltf(test::lit_quad().write("lit_quad"));
+    ASSERT_EQ(s.triangles.size(), 4u);
+    ASSERT_EQ(s.area_lights.size(), 1u);
+    EXPECT_NEAR(s.area_lights[0].area, 1.0f, 1e-6f);
+    EXPECT_EQ(s.area_lights[0].radiance, Color(8.0f, 4.0f, 2.0f));  // emissiveFactor x emissive_strength
+    // The light quad is wound clockwise seen from +z: its front (emitting) face looks down.
+    EXPECT_NEAR(s.triangle_normal(s.area_lights[0].triangles[0]).z, -1.0f, 1e-6f);
+    EXPECT_NEAR(s.positions[s.triangles[2].x].z, 2.0f, 1e-6f);  // node translation applied
+    ASSERT_EQ(s.cameras.size(), 1u);
+    EXPECT_TRUE(s.cameras[0].placed);
+    EXPECT_EQ(vec3(s.cameras[0].camera_to_world[3]), vec3(0, 0, 5));
+    EXPECT_FLOAT_EQ(s.cameras[0].yfov, 0.8f);
+}
+
+TEST(GltfLoader, ComposesNodeHierarchiesWithMatrixAndTrs) {
+    test::GltfWriter w = test::lit_quad();
+    // Non-indexed: two triangles as six vertices.
+    const int child = w.mesh({0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 0, 0, 1, 1, 0, 0, 1, 0}, -1, 0, {{"scale", {2, 2, 2}}}, false);
+    const int mid = w.add_node({{"children", {child}}, {"rotation", {0, 0, std::sin(0.25 * kPi), std::cos(0.25 * kPi)}}}, false);
+    // Column-major translation by (10, 0, 0).
+    w.add_node({{"children", {mid}}, {"matrix", {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 10, 0, 0, 1}}});
+    const Scene s = load_gltf(w.write("hierarchy"));
+    ASSERT_EQ(s.triangles.size(), 6u);
+    // (1,0,0): scaled to (2,0,0), turned 90 degrees about z to (0,2,0), moved to (10,2,0).
+    const vec3 p = s.positions[s.triangles[4].y];
+    EXPECT_NEAR(p.x, 10.0f, 1e-5f);
+    EXPECT_NEAR(p.y, 2.0f, 1e-5f);
+    EXPECT_NEAR(p.z, 0.0f, 1e-5f);
+}
+
+TEST(GltfLoader, ReadsEveryIndexType) {
+    for (int type : {1, 2, 4}) {
+        test::GltfWriter w = test::lit_quad();
+        const std::vector<uint32_t> idx{0, 1, 2, 0, 2, 3};
+        int acc = type == 1 ? w.indices(std::vector<uint8_t>(idx.begin(), idx.end()))
+                  : type == 2 ? w.indices(std::vector<uint16_t>(idx.begin(), idx.end()))
+                              : w.indices(idx);
+        w.mesh(test::kQuad, acc, 0, {{"translation", {0, 0, -1}}});
+        const Scene s = load_gltf(w.write("index_type"));
+        ASSERT_EQ(s.triangles.size(), 6u);
+        EXPECT_EQ(s.triangles[4], glm::uvec3(8, 9, 10));
+        EXPECT_EQ(s.triangles[5], glm::uvec3(8, 10, 11));
+    }
+}
+
+TEST(GltfLoader, ReadsPunctualLights) {
+    test::GltfWriter w;
+    w.mesh(test::kQuad, w.indices(test::kQuadIndices), w.material({0.5f, 0.5f, 0.5f}));
+    w.camera();
+    w.light({{"type", "point"}, {"color", {1, 0.5, 0.5}}, {"intensity", 4}}, {{"translation", {1, 2, 3}}});
+    w.light({{"type", "spot"}, {"intensity", 2}, {"spot", {{"innerConeAngle", 0.2}, {"outerConeAngle", 0.5}}}},
+            {{"rotation", {std::sin(-0.25 * kPi), 0, 0, std::cos(-0.25 * kPi)}}});
+    w.light({{"type", "directional"}, {"intensity", 2}});
+    std::vector<std::string> warnings;
+    const Scene s = load_gltf(w.write("punctual"), &warnings);
+    ASSERT_EQ(s.punctual_lights.size(), 2u);
+    EXPECT_EQ(s.punctual_lights[0].position, vec3(1, 2, 3));
+    EXPECT_EQ(s.punctual_lights[0].intensity, Color(4, 2, 2));
+    const PunctualLight& spot = s.punctual_lights[1];
+    EXPECT_EQ(spot.type, PunctualLight::Type::Spot);
+    // -Z rotated by -90 degrees about x points down.
+    EXPECT_NEAR(spot.direction.y, -1.0f, 1e-6f);
+    EXPECT_EQ(spot.intensity_towards(vec3(0, -1, 0)), Color(2.0f));
+    EXPECT_EQ(spot.intensity_towards(glm::normalize(vec3(1, -1, 0))), Color(0.0f));  // 45 degrees: outside the cone
+    ASSERT_EQ(warnings.size(), 1u);
+    EXPECT_NE(warnings[0].find("directional"), std::string::npos);
+}
+
+TEST(GltfLoader, ReadsTheImageSizeFromExtras) {
+    test::GltfWriter w = test::lit_quad();
+    w.doc["scenes"][0]["extras"]["image_size"] = {320, 200};
+    const Scene s = load_gltf(w.write("extras"));
+    ASSERT_TRUE(s.image_size.has_value());
+    EXPECT_EQ(*s.image_size, glm::ivec2(320, 200));
+}
+
+TEST(GltfLoader, LoadsTheShippedScenes) {
+    for (const char* name : {"cornell_box", "holed_wall", "stress"}) {
+        const Scene s = load_gltf(test::scene_path(name));
+        EXPECT_TRUE(s.has_lights()) << name;
+        EXPECT_FALSE(s.cameras.empty()) << name;
+    }
+    EXPECT_GE(load_gltf(test::scene_path("stress")).triangles.size(), 100000u);
+    EXPECT_EQ(load_gltf(test::scene_path("holed_wall")).cameras.size(), 2u);
+}
+
+TEST(GltfLoader, MissingFile) {
+    expect_one_line_error("/nonexistent/scene.gltf", "no such file");
+}
+
+TEST(GltfLoader, MalformedJson) {
+    const std::string path = test::lit_quad().write("malformed");
+    std::ofstream(path) << "{\"asset\": {\"version\": \"2.0\"}, \"nodes\": [";
+    const std::string message = load_error(path);
+    EXPECT_EQ(message.rfind(path + ": ", 0), 0u) << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+}
+
+TEST(GltfLoader, AccessorOutOfRange) {
+    test::GltfWriter w = test::lit_quad();
+    w.doc["accessors"][0]["count"] = 1000;
+    expect_one_line_error(w.write("accessor_range"), "out of range");
+}
+
+TEST(GltfLoader, IndexOutOfRange) {
+    test::GltfWriter w = test::lit_quad();
+    w.mesh(test::kQuad, w.indices(std::vector<uint16_t>{0, 1, 7}), 0);
+    expect_one_line_error(w.write("index_range"), "index 7 out of range");
+}
+
+TEST(GltfLoader, NanVertex) {
+    test::GltfWriter w = test::lit_quad();
+    w.mesh({0, 0, 0, 1, 0, 0, 0, std::nanf(""), 0}, -1, 0);
+    expect_one_line_error(w.write("nan_vertex"), "NaN");
+}
+
+TEST(GltfLoader, SceneWithoutLight) {
+    test::GltfWriter w;
+    w.mesh(test::kQuad, w.indices(test::kQuadIndices), w.material({0.5f, 0.5f, 0.5f}));
+    w.camera();
+    expect_one_line_error(w.write("no_light"), "no light");
+}
+
+TEST(GltfLoader, BadNodeReference) {
+    test::GltfWriter w = test::lit_quad();
+    w.doc["scenes"][0]["nodes"].push_back(99);
+    expect_one_line_error(w.write("bad_node"), "node index 99 out of range");
+}
+
+}  // namespace
+}  // namespace mrcs
