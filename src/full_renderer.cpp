@@ -8,6 +8,24 @@
 
 namespace mrcs {
 
+int build_shadow_packet(const RayTracer& tracer, const GatherPoints& g, uint32_t first, uint32_t lanes,
+                        const Vpl& vpl, float clamp2, ShadowPacket16& packet, Color contribution[16]) {
+    int active = 0;
+    for (uint32_t l = 0; l < 16; ++l) {
+        packet.valid[l] = 0;
+        if (l >= lanes) continue;
+        const uint32_t i = first + l;
+        vec3 dir;
+        float d;
+        contribution[l] = unshadowed_contribution(vpl, g.position[i], g.shading_normal[i], g.weight[i], clamp2, &dir, &d);
+        if (is_black(contribution[l])) continue;
+        const RayTracer::Segment seg = tracer.segment_to(g.position[i], g.geometric_normal[i], vpl.position);
+        set_lane(packet, static_cast<int>(l), seg.origin, seg.direction, seg.tfar);
+        ++active;
+    }
+    return active;
+}
+
 FullRenderResult render_full(const RayTracer& tracer, const GatherPoints& g, const std::vector<Vpl>& vpls,
                              const ShadingOptions& options, bool show_progress) {
     FullRenderResult result;
@@ -25,22 +43,9 @@ FullRenderResult render_full(const RayTracer& tracer, const GatherPoints& g, con
         for (const Vpl& vpl : vpls) {
             for (uint32_t p0 = begin; p0 < end; p0 += 16) {
                 const uint32_t lanes = std::min<uint32_t>(16, end - p0);
-                bool any = false;
-                for (uint32_t l = 0; l < 16; ++l) {
-                    packet.valid[l] = 0;
-                    if (l >= lanes) continue;
-                    const uint32_t i = p0 + l;
-                    vec3 dir;
-                    float d;
-                    contribution[l] = unshadowed_contribution(vpl, g.position[i], g.shading_normal[i], g.weight[i],
-                                                              clamp2, &dir, &d);
-                    if (is_black(contribution[l])) continue;
-                    const RayTracer::Segment seg = tracer.segment_to(g.position[i], g.geometric_normal[i], vpl.position);
-                    set_lane(packet, static_cast<int>(l), seg.origin, seg.direction, seg.tfar);
-                    any = true;
-                    ++rays;
-                }
-                if (!any) continue;
+                const int active = build_shadow_packet(tracer, g, p0, lanes, vpl, clamp2, packet, contribution);
+                if (active == 0) continue;
+                rays += active;
                 tracer.occluded16(packet);
                 for (uint32_t l = 0; l < lanes; ++l)
                     if (packet.valid[l] && packet.tfar[l] >= 0.0f) sum[p0 + l - begin] += dvec3(contribution[l]);

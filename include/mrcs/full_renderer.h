@@ -26,6 +26,12 @@ inline Color unshadowed_contribution(const Vpl& vpl, const vec3& x, const vec3& 
     return weight * vpl.intensity(omega) * (cos_x / glm::max(d2, clamp2));
 }
 
+// Fills `packet` with the shadow rays of gather points [first, first + lanes) towards one VPL and
+// `contribution` with their unshadowed entries; lanes with nothing to trace stay inactive.
+// Returns the number of active lanes. The renderer and the benchmark build packets with it.
+int build_shadow_packet(const RayTracer& tracer, const GatherPoints& gather, uint32_t first, uint32_t lanes,
+                        const Vpl& vpl, float clamp2, ShadowPacket16& packet, Color contribution[16]);
+
 struct FullRenderResult {
     std::vector<dvec3> radiance;  // per pixel, VPL light only (add GatherPoints::emission for the image)
     uint64_t shadow_rays = 0;     // rays actually traced (lanes whose unshadowed contribution is > 0)

@@ -1,9 +1,131 @@
 #include "commands.h"
+#include "scene_options.h"
+
+#include "mrcs/gather.h"
+#include "mrcs/threading.h"
+
+#include <tbb/parallel_for.h>
+
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
 
 namespace mrcs::cli {
 
+namespace {
+
+struct BenchArgs {
+    SceneArgs scene;
+    VplArgs vpl;
+    std::string json;
+};
+
+std::string cpu_model() {
+    std::ifstream in("/proc/cpuinfo");
+    for (std::string line; std::getline(in, line);)
+        if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
+    return "unknown";
+}
+
+// The same packets as the full render, in the same order, built ahead of time so that only
+// rtcOccluded16 is timed. Works through the VPLs in chunks to bound memory.
+struct RawLoopResult {
+    double seconds = 0.0;
+    uint64_t rays = 0;
+};
+
+RawLoopResult raw_packet_loop(const RayTracer& tracer, const GatherPoints& g, const std::vector<Vpl>& vpls, float clamp2) {
+    RawLoopResult result;
+    const size_t chunk = std::max<size_t>(1, 65536 / std::max<size_t>(1, (g.size() + 15) / 16));
+    for (size_t v0 = 0; v0 < vpls.size(); v0 += chunk) {
+        const size_t v1 = std::min(vpls.size(), v0 + chunk);
+        std::vector<std::vector<ShadowPacket16>> per_tile(g.tiles());
+        std::vector<uint64_t> tile_rays(g.tiles(), 0);
+        tbb::parallel_for(size_t(0), g.tiles(), [&](size_t t) {
+            Color contribution[16];
+            ShadowPacket16 packet;
+            for (size_t j = v0; j < v1; ++j)
+                for (uint32_t p0 = g.tile_begin[t]; p0 < g.tile_begin[t + 1]; p0 += 16) {
+                    const uint32_t lanes = std::min<uint32_t>(16, g.tile_begin[t + 1] - p0);
+                    const int active = build_shadow_packet(tracer, g, p0, lanes, vpls[j], clamp2, packet, contribution);
+                    if (active == 0) continue;
+                    tile_rays[t] += active;
+                    per_tile[t].push_back(packet);
+                }
+        });
+        Stopwatch traced;
+        tbb::parallel_for(size_t(0), g.tiles(), [&](size_t t) {
+            for (ShadowPacket16& p : per_tile[t]) tracer.occluded16(p);
+        });
+        result.seconds += traced.seconds();
+        for (uint64_t r : tile_rays) result.rays += r;
+    }
+    return result;
+}
+
+int run_bench(const BenchArgs& args) {
+    ThreadScope threads(args.scene.threads);
+    Timings timings;
+    LoadedScene s = load_scene(args.scene, timings);
+    Stopwatch vpl_time;
+    const VplSet vpls = generate_vpls(*s.tracer, resolve_vpl_options(args.vpl, args.scene.seed));
+    timings.vpls = vpl_time.seconds();
+    const GatherPoints g = make_gather_points(*s.tracer, *s.camera, args.scene.spp, args.scene.seed);
+    const ShadingOptions shading = shading_options(args.vpl, s);
+
+    std::fprintf(stderr, "bench: full render of %zu gather points x %zu VPLs...\n", g.size(), vpls.vpls.size());
+    Stopwatch render;
+    const FullRenderResult full = render_full(*s.tracer, g, vpls.vpls, shading);
+    const double full_seconds = render.seconds();
+    std::fprintf(stderr, "bench: raw Embree rtcOccluded16 loop over the same packets...\n");
+    const RawLoopResult raw = raw_packet_loop(*s.tracer, g, vpls.vpls, shading.clamp_distance * shading.clamp_distance);
+    if (raw.rays != full.shadow_rays) throw Error("internal: the raw loop traced other rays than the render");
+
+    const double full_mrays = full.shadow_rays / full_seconds * 1e-6, raw_mrays = raw.rays / raw.seconds * 1e-6;
+    nlohmann::json j = {
+        {"scene", args.scene.scene},
+        {"triangles", s.scene.triangles.size()},
+        {"width", s.camera->width()},
+        {"height", s.camera->height()},
+        {"spp", args.scene.spp},
+        {"parameters", parameters_json(args.scene, args.vpl)},
+        {"vpls", vpls.vpls.size()},
+        {"threads", threads.threads()},
+        {"cpu", cpu_model()},
+        {"shadow_rays", full.shadow_rays},
+        {"full_render", {{"seconds", full_seconds}, {"mrays_per_s", full_mrays}}},
+        {"raw_occluded16", {{"seconds", raw.seconds}, {"mrays_per_s", raw_mrays}}},
+        {"fraction_of_raw", full_mrays / raw_mrays},
+        {"timings", timings.to_json()},
+    };
+    std::printf("scene          %s (%zu triangles), %dx%d, spp %d, %zu VPLs, %d threads\n", args.scene.scene.c_str(),
+                s.scene.triangles.size(), s.camera->width(), s.camera->height(), args.scene.spp, vpls.vpls.size(),
+                threads.threads());
+    std::printf("cpu            %s\n", cpu_model().c_str());
+    std::printf("shadow rays    %.4g\n", static_cast<double>(full.shadow_rays));
+    std::printf("full render    %8.3f s  %7.2f Mrays/s\n", full_seconds, full_mrays);
+    std::printf("raw Embree     %8.3f s  %7.2f Mrays/s  (rtcOccluded16, coherent, same packets)\n", raw.seconds, raw_mrays);
+    std::printf("full / raw     %7.1f%%\n", 100.0 * full_mrays / raw_mrays);
+    if (!args.json.empty()) write_json(args.json, j);
+    return 0;
+}
+
+}  // namespace
+
 Action add_bench_command(CLI::App& app) {
-    return [] { return 0; };
+    auto args = std::make_shared<BenchArgs>();
+    args->scene.scene = "scenes/stress.gltf";
+    args->scene.width = args->scene.height = 192;
+    args->vpl.vpl.area_samples = 32;
+    add_scene_flags(app, args->scene);
+    app.get_option("scene")->required(false)->capture_default_str();
+    app.get_option("--width")->capture_default_str();
+    app.get_option("--height")->capture_default_str();
+    add_vpl_flags(app, args->vpl);
+    app.get_option("--area-samples")->capture_default_str();
+    app.add_option("--json", args->json, "also write the numbers as JSON");
+    return [args] { return run_bench(*args); };
 }
 
 }  // namespace mrcs::cli
