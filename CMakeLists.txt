@@ -22,6 +22,7 @@ pkg_check_modules(TINYGLTF REQUIRED IMPORTED_TARGET tinygltf)
 
 add_library(mrcs_core
   src/camera.cpp
+  src/clustering.cpp
   src/compare.cpp
   src/full_renderer.cpp
   src/gather.cpp
@@ -29,11 +30,14 @@ add_library(mrcs_core
   src/hemicube.cpp
   src/image.cpp
   src/image_io.cpp
+  src/mrcs.cpp
+  src/npy.cpp
   src/overlay.cpp
   src/path_tracer.cpp
   src/progress.cpp
   src/ray_tracer.cpp
   src/report.cpp
+  src/row_sampling.cpp
   src/scene.cpp
   src/threading.cpp
   src/vpl.cpp
@@ -61,3 +65,6 @@ if(MRCS_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# GCC 12 reports Eigen's AVX-512 kernels as maybe-uninitialized (a known false positive).
+set_source_files_properties(src/clustering.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)

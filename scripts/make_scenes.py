@@ -5,8 +5,8 @@
 
 cornell_box  red left wall, green right wall, a sphere, a torus (non-convex), a small area light
 holed_wall   the report's Figure 5: a point light in the right part of a room shines through a wall
-             with holes onto a large red plane, which lights the left part; camera 0 looks away from
-             the wall (left part hidden), camera 1 looks through the holes
+             with holes onto a large red plane (the left part's end wall), which lights the rest of
+             the left part; camera 0 looks away from the wall (left part hidden), camera 1 through the holes
 stress       a room with 16 finely tessellated spheres and tori (over 100k triangles)
 """
 import argparse
@@ -130,27 +130,38 @@ class Gltf:
         self.doc["scenes"][0]["nodes"].append(len(self.doc["nodes"]) - 1)
         return len(self.doc["nodes"]) - 1
 
-    def camera(self, name, eye, target, yfov):
-        """A camera node at eye looking at target (+Y up), as a rotation quaternion."""
+    @staticmethod
+    def look_rotation(eye, target):
+        """The quaternion [x, y, z, w] that turns -Z towards target (+Y up), as cameras and spots look."""
         f = normalize([t - e for t, e in zip(target, eye)])
         r = normalize(cross(f, [0, 1, 0]))
         u = cross(r, f)
-        z = scale(f, -1)  # the camera looks along its -Z
+        z = scale(f, -1)
         m = [[r[0], u[0], z[0]], [r[1], u[1], z[1]], [r[2], u[2], z[2]]]
         w = math.sqrt(max(0.0, 1 + m[0][0] + m[1][1] + m[2][2])) / 2
         x = math.copysign(math.sqrt(max(0.0, 1 + m[0][0] - m[1][1] - m[2][2])) / 2, m[2][1] - m[1][2])
         y = math.copysign(math.sqrt(max(0.0, 1 - m[0][0] + m[1][1] - m[2][2])) / 2, m[0][2] - m[2][0])
         zq = math.copysign(math.sqrt(max(0.0, 1 - m[0][0] - m[1][1] + m[2][2])) / 2, m[1][0] - m[0][1])
+        return [x, y, zq, w]
+
+    def camera(self, name, eye, target, yfov):
         self.doc["cameras"].append({"name": name, "type": "perspective",
                                     "perspective": {"yfov": yfov, "znear": 0.01}})
-        self.node(name, camera=len(self.doc["cameras"]) - 1, translation=list(eye), rotation=[x, y, zq, w])
+        self.node(name, camera=len(self.doc["cameras"]) - 1, translation=list(eye),
+                  rotation=self.look_rotation(eye, target))
 
-    def point_light(self, name, position, colour, intensity):
+    def punctual_light(self, name, position, colour, intensity, target=None, cone=None):
+        """A point light, or with target and cone = (inner, outer) radians a spot aimed at target."""
         ext = self.doc.setdefault("extensions", {}).setdefault("KHR_lights_punctual", {"lights": []})
-        ext["lights"].append({"name": name, "type": "point", "color": list(colour), "intensity": intensity})
+        light = {"name": name, "type": "point", "color": list(colour), "intensity": intensity}
+        node = {"translation": list(position)}
+        if target is not None:
+            light["type"] = "spot"
+            light["spot"] = {"innerConeAngle": cone[0], "outerConeAngle": cone[1]}
+            node["rotation"] = self.look_rotation(position, target)
+        ext["lights"].append(light)
         self.doc.setdefault("extensionsUsed", []).append("KHR_lights_punctual")
-        self.node(name, translation=list(position),
-                  extensions={"KHR_lights_punctual": {"light": len(ext["lights"]) - 1}})
+        self.node(name, extensions={"KHR_lights_punctual": {"light": len(ext["lights"]) - 1}}, **node)
 
     def write(self, folder, name, image_size):
         self.doc["scenes"][0]["extras"] = {"image_size": list(image_size)}
@@ -216,33 +227,35 @@ def cornell_box(folder):
 def holed_wall(folder):
     g = Gltf()
     white = g.material("white", (0.7, 0.7, 0.7))
-    grey = g.material("grey floor", (0.55, 0.55, 0.55))
+    grey = g.material("grey floor", (0.5, 0.5, 0.5))
     red = g.material("red plane", (0.85, 0.08, 0.06))
     x0, x1, y1, z0, z1, wall_x = -4.0, 4.0, 2.5, -2.0, 2.0, -1.0
     for name, corner, eu, ev, mat in [
-            ("floor", [x0, 0, z0], [0, 0, z1 - z0], [x1 - x0, 0, 0], grey),
+            ("red plane", [x0, 0, z0], [0, 0, z1 - z0], [wall_x - x0, 0, 0], red),  # the left part's floor
+            ("floor", [wall_x, 0, z0], [0, 0, z1 - z0], [x1 - wall_x, 0, 0], grey),
             ("ceiling", [x0, y1, z0], [x1 - x0, 0, 0], [0, 0, z1 - z0], white),
             ("back", [x0, 0, z0], [x1 - x0, 0, 0], [0, y1, 0], white),
             ("front", [x0, 0, z1], [0, y1, 0], [x1 - x0, 0, 0], white),
             ("right end", [x1, 0, z0], [0, 0, z1 - z0], [0, y1, 0], white),
-            ("red plane", [x0, 0, z0], [0, y1, 0], [0, 0, z1 - z0], red)]:
+            ("left end", [x0, 0, z0], [0, y1, 0], [0, 0, z1 - z0], white)]:
         m = Mesh()
         m.quad(corner, eu, ev)
         g.mesh(name, m, mat, smooth=False)
-    # The wall with holes: a grid of cells over (z, y); the cells of a band in the middle are holes.
+    # The wall with holes: 0.25 m cells over (z, y); two rows of four holes, 0.75 m wide.
     m = Mesh()
     nz, ny = 16, 10
+    dz, dy = (z1 - z0) / nz, y1 / ny
     for j in range(ny):
         for i in range(nz):
-            hole = 3 <= j <= 6 and 2 <= i <= 13 and (i % 2 == 0) and (j % 3 != 2)
-            if hole:
+            if j in (1, 2, 3, 5, 6) and i % 4 != 0:
                 continue
-            dz, dy = (z1 - z0) / nz, y1 / ny
             m.quad([wall_x, j * dy, z0 + i * dz], [0, dy, 0], [0, 0, dz])
     g.mesh("holed wall", m, white, smooth=False)
-    g.point_light("lamp", [0.0, 1.25, 0.0], (1.0, 0.95, 0.85), 6.0)
-    g.camera("right part (left part hidden)", [-0.6, 1.5, 1.6], [3.5, 0.6, -1.0], 0.9)
-    g.camera("through the holes", [3.8, 1.3, 1.5], [-1.0, 1.1, -0.2], 0.75)
+    # The only light: a point light in the right part. What passes the holes lands on the red
+    # plane, whose bounce is nearly all the light of the rest of the left part.
+    g.punctual_light("lamp", [-0.45, 2.0, 0.3], (1.0, 0.95, 0.85), 8.0)
+    g.camera("right part (left part hidden)", [-0.6, 1.5, -1.5], [4.0, 0.7, 0.8], 0.9)
+    g.camera("through the holes", [1.6, 1.0, 1.5], [-4.0, 0.8, -1.4], 0.8)
     g.write(folder, "holed_wall", (640, 360))
 
 

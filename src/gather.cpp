@@ -63,9 +63,12 @@ GatherPoints make_gather_points(const RayTracer& tracer, const PinholeCamera& ca
                     }
     });
 
+    g.pixel_first.assign(pixels, 0);
+    g.pixel_count.assign(pixels, 0);
     g.tile_begin.push_back(0);
     for (const auto& tile : per_tile) {
         for (const Sample& s : tile) {
+            if (g.pixel_count[s.pixel]++ == 0) g.pixel_first[s.pixel] = static_cast<uint32_t>(g.pixel.size());
             g.position.push_back(s.hit.position);
             g.shading_normal.push_back(s.hit.shading_normal);
             g.geometric_normal.push_back(s.hit.geometric_normal);

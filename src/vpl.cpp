@@ -34,6 +34,7 @@ void sample_area_light(const Scene& scene, const AreaLight& light, int count, Rn
         vpl.flux = flux;
         vpl.kind = Vpl::Kind::Cosine;
         vpl.level = 0;
+        vpl.triangle = t;
         out.push_back(vpl);
     }
 }
@@ -80,6 +81,7 @@ public:
             vpl.flux = source.flux * s.albedo * share;
             vpl.kind = Vpl::Kind::Cosine;
             vpl.level = static_cast<uint8_t>(source.level + 1);
+            vpl.triangle = hit.triangle;
             if (!is_black(vpl.flux)) out.push_back(vpl);
         }
         return out;

@@ -19,6 +19,10 @@ struct GatherPoints {
     std::vector<uint32_t> pixel;    // its pixel, y * width + x
     std::vector<uint32_t> tile_begin;  // gather points of tile t: [tile_begin[t], tile_begin[t+1])
 
+    // Per pixel: its gather points are [pixel_first[p], pixel_first[p] + pixel_count[p]).
+    std::vector<uint32_t> pixel_first;
+    std::vector<uint32_t> pixel_count;
+
     // Per pixel, averaged over its samples.
     std::vector<Color> emission;  // Le seen directly
     std::vector<Color> albedo;

@@ -16,6 +16,8 @@ struct Vpl {
     float cos_outer = -1.0f, cos_inner = -1.0f;  // spot cone
     Kind kind = Kind::Cosine;
     uint8_t level = 0;
+    uint32_t triangle = kNoTriangle;  // the surface it lies on (level-0 area samples: the emitter)
+    static constexpr uint32_t kNoTriangle = ~0u;
 
     // Radiant intensity I(w) towards unit direction w (W/sr).
     Color intensity(const vec3& w) const {

@@ -43,6 +43,61 @@ void add_vpl_flags(CLI::App& app, VplArgs& a) {
         ->check(CLI::Range(0.0, 1.0))->capture_default_str();
 }
 
+void add_mrcs_flags(CLI::App& app, MrcsArgs& a) {
+    app.add_option("--rows", a.rows, "MRCS: rows r, one per near-square pixel block")
+        ->check(CLI::Range(1, 1 << 20))->capture_default_str();
+    app.add_option("--columns", a.columns, "MRCS: clusters c, one scaled representative VPL each")
+        ->check(CLI::Range(1, 1 << 26))->capture_default_str();
+    app.add_option("--phase1", a.phase1, "MRCS: clusters made by phase 1 (default round(2c/3)); phase 2 splits up to c")
+        ->check(CLI::NonNegativeNumber);
+    app.add_option("--phase1-method", a.phase1_method,
+                   "MRCS phase 1: sampling (the paper), farthest (the report) or uniform (the report's simplified one)")
+        ->check(CLI::IsMember({"sampling", "farthest", "uniform"}))->capture_default_str();
+    app.add_option("--row-estimator", a.estimator,
+                   "MRCS rows: point (one random pixel per block, the paper) or block (mean of --block-samples pixels)")
+        ->check(CLI::IsMember({"point", "block"}))->capture_default_str();
+    app.add_option("--block-samples", a.block_samples,
+                   "MRCS block estimator: stratified pixels averaged per block, or 'all' for every pixel")
+        ->capture_default_str();
+    app.add_option("--mrcs-seed", a.mrcs_seed,
+                   "MRCS: seed of its own choices (row pixels, centres, projections, representatives); default --seed")
+        ->check(CLI::NonNegativeNumber);
+}
+
+MrcsOptions resolve_mrcs_options(const MrcsArgs& a, uint64_t seed) {
+    MrcsOptions o;
+    o.rows.rows = a.rows;
+    o.rows.estimator = a.estimator == "block" ? RowEstimator::Block : RowEstimator::Point;
+    if (a.block_samples == "all") {
+        o.rows.block_samples = 0;
+    } else {
+        try {
+            size_t used = 0;
+            o.rows.block_samples = std::stoi(a.block_samples, &used);
+            if (used != a.block_samples.size() || o.rows.block_samples < 1) throw std::invalid_argument("");
+        } catch (const std::exception&) {
+            throw Error("--block-samples must be a whole number of at least 1 or 'all', got '" + a.block_samples + "'");
+        }
+    }
+    o.clustering.columns = a.columns;
+    o.clustering.phase1 = a.phase1;
+    o.clustering.phase1_method = a.phase1_method == "farthest" ? Phase1Method::Farthest
+                                 : a.phase1_method == "uniform" ? Phase1Method::Uniform
+                                                                : Phase1Method::Sampling;
+    o.seed = a.mrcs_seed >= 0 ? static_cast<uint64_t>(a.mrcs_seed) : seed;
+    return o;
+}
+
+nlohmann::json parameters_json(const MrcsArgs& a, const MrcsOptions& o) {
+    return {{"rows", a.rows},
+            {"columns", a.columns},
+            {"phase1", o.clustering.phase1_clusters()},
+            {"phase1_method", a.phase1_method},
+            {"row_estimator", a.estimator},
+            {"block_samples", a.block_samples},
+            {"mrcs_seed", o.seed}};
+}
+
 LoadedScene load_scene(const SceneArgs& args, Timings& timings) {
     LoadedScene s;
     Stopwatch load;

@@ -3,6 +3,7 @@
 
 #include "mrcs/camera.h"
 #include "mrcs/full_renderer.h"
+#include "mrcs/mrcs.h"
 #include "mrcs/report.h"
 #include "mrcs/vpl.h"
 
@@ -28,8 +29,15 @@ struct VplArgs {
     float clamp_distance = 0.02f;  // fraction of the scene's bounding-box diagonal
 };
 
+struct MrcsArgs {
+    int rows = 300, columns = 900, phase1 = -1;
+    std::string phase1_method = "sampling", estimator = "point", block_samples = "4";
+    int64_t mrcs_seed = -1;  // -1: --seed
+};
+
 void add_scene_flags(CLI::App& app, SceneArgs& args);
 void add_vpl_flags(CLI::App& app, VplArgs& args);
+void add_mrcs_flags(CLI::App& app, MrcsArgs& args);
 
 // A scene ready to render: loaded, its BVH built and its camera placed.
 struct LoadedScene {
@@ -44,7 +52,10 @@ LoadedScene load_scene(const SceneArgs& args, Timings& timings);
 // The VPL options with the string flags resolved and the seed applied.
 VplOptions resolve_vpl_options(const VplArgs& args, uint64_t seed);
 ShadingOptions shading_options(const VplArgs& args, const LoadedScene& scene);
+// The MRCS options with the string flags resolved; `seed` is the run's --seed.
+MrcsOptions resolve_mrcs_options(const MrcsArgs& args, uint64_t seed);
 // Every VPL and scene parameter, for the report.
 nlohmann::json parameters_json(const SceneArgs& scene, const VplArgs& vpl);
+nlohmann::json parameters_json(const MrcsArgs& mrcs, const MrcsOptions& resolved);
 
 }  // namespace mrcs::cli

@@ -1,0 +1,50 @@
+// MRCS rows (DESIGN.md section 4.1): the image split into r near-square blocks, one row of A per
+// block, from one random pixel (point) or the mean of K stratified pixels (block).
+#pragma once
+
+#include "mrcs/full_renderer.h"
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace mrcs {
+
+struct PixelBlock {
+    int x0, y0, x1, y1;  // [x0, x1) x [y0, y1)
+    int width() const { return x1 - x0; }
+    int height() const { return y1 - y0; }
+};
+
+// Exactly r blocks: about sqrt(r H / W) bands of near-square blocks each.
+std::vector<PixelBlock> make_row_grid(int width, int height, int rows);
+
+enum class RowEstimator { Point, Block };
+
+struct RowOptions {
+    int rows = 300;
+    RowEstimator estimator = RowEstimator::Point;
+    int block_samples = 4;  // block estimator: pixels per block, 0 = every pixel
+    uint64_t seed = 1;
+    float clamp_distance = 0.0f;
+};
+
+// The pixels whose rows are averaged for each block: one for point, K stratified for block.
+std::vector<std::vector<uint32_t>> choose_row_pixels(const std::vector<PixelBlock>& blocks, int width,
+                                                     const RowOptions& options);
+
+struct ReducedMatrix {
+    Eigen::MatrixXf R;  // 3r x n, RGB stacked: rows 3b, 3b+1, 3b+2 belong to block b
+    std::vector<std::vector<uint32_t>> pixels;  // the pixels averaged into each block's row
+    uint64_t shadow_rays = 0;
+};
+
+// Row of A for one pixel: out[3j + c] = sum over the pixel's gather points of A_ij (channel c),
+// with visibility, traced as incoherent streams (rtcOccluded1M). Returns the rays traced.
+uint64_t pixel_row(const RayTracer& tracer, const GatherPoints& gather, uint32_t pixel, const std::vector<Vpl>& vpls,
+                   float clamp2, float* out);
+
+ReducedMatrix sample_rows(const RayTracer& tracer, const GatherPoints& gather, const std::vector<Vpl>& vpls,
+                          const RowOptions& options, bool show_progress = true);
+
+}  // namespace mrcs
