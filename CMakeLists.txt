@@ -55,6 +55,7 @@ add_executable(mrcs
   src/cli/main.cpp
   src/cli/bench_command.cpp
   src/cli/compare_command.cpp
+  src/cli/matrix_command.cpp
   src/cli/render_command.cpp
   src/cli/scene_options.cpp
 )

@@ -1,9 +1,11 @@
 find_package(GTest REQUIRED)
 add_executable(mrcs_tests
   test_cli.cpp
+  test_clustering.cpp
   test_full_renderer.cpp
   test_gltf_loader.cpp
   test_hemicube.cpp
+  test_mrcs.cpp
   test_vpl.cpp
 )
 target_link_libraries(mrcs_tests PRIVATE mrcs_core GTest::gtest_main)

@@ -46,13 +46,21 @@ std::string bytes(const std::string& path) {
     return s.str();
 }
 
+void expect_clean_failure(const std::string& args, const std::string& fragment) {
+    const Run r = mrcs(args);
+    EXPECT_NE(r.status, 0) << args;
+    EXPECT_NE(r.err.find(fragment), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+}
+
 const std::string kSmall = " --width 40 --height 32 --area-samples 16 --hemicube 4 --levels 2 --jitter";
 
 TEST(Cli, OneAndTwoThreadsGiveByteIdenticalExrs) {
     const std::string dir = out_dir(), scene = test::scene_path("cornell_box");
-    for (const char* method : {"full", "path"}) {
-        ASSERT_EQ(mrcs("render " + scene + kSmall + " --spp 2 --method " + method + " --threads 1 -o " + dir + "/t1.exr").status, 0);
-        ASSERT_EQ(mrcs("render " + scene + kSmall + " --spp 2 --method " + method + " --threads 2 -o " + dir + "/t2.exr").status, 0);
+    for (const char* method : {"full", "path", "mrcs"}) {
+        const std::string args = "render " + scene + kSmall + " --spp 2 --rows 30 --columns 60 --method " + method;
+        ASSERT_EQ(mrcs(args + " --threads 1 -o " + dir + "/t1.exr").status, 0);
+        ASSERT_EQ(mrcs(args + " --threads 2 -o " + dir + "/t2.exr").status, 0);
         const std::string a = bytes(dir + "/t1.exr"), b = bytes(dir + "/t2.exr");
         EXPECT_GT(a.size(), 1000u);
         EXPECT_EQ(a, b) << method;
@@ -84,6 +92,37 @@ TEST(Cli, RenderWritesFiniteExrPngAndAReportWithTheContractKeys) {
     }
 }
 
+TEST(Cli, MrcsReportsItsPhasesAndWritesItsData) {
+    const std::string dir = out_dir();
+    ASSERT_EQ(mrcs("render " + test::scene_path("cornell_box") + kSmall + " --method mrcs --rows 20 --columns 50 --seeds 3"
+                   " --row-estimator block --block-samples all --overlay " + dir + "/reps.png --rows-out " + dir +
+                   "/R.npy --clusters-out " + dir + "/clusters.json -o " + dir + "/mrcs.exr").status, 0);
+    const nlohmann::json r = nlohmann::json::parse(bytes(dir + "/mrcs.json"));
+    EXPECT_EQ(r["mrcs"]["rows"], 20);
+    EXPECT_EQ(r["mrcs"]["clusters"]["total"], 50);
+    EXPECT_EQ(r["mrcs"]["clusters"]["phase1"].get<int>() + r["mrcs"]["clusters"]["phase2"].get<int>(), 50);
+    EXPECT_EQ(r["parameters"]["phase1"], 33);
+    EXPECT_GT(r["shadow_rays"]["rows"].get<double>(), 0.0);
+    EXPECT_GT(r["shadow_rays"]["columns"].get<double>(), 0.0);
+    ASSERT_EQ(r["seeds"]["relative_rmse"].size(), 3u);
+    EXPECT_GT(r["seeds"]["mean"].get<double>(), 0.0);
+    const nlohmann::json c = nlohmann::json::parse(bytes(dir + "/clusters.json"));
+    EXPECT_EQ(c["representatives"].size(), 50u);
+    EXPECT_EQ(c["cluster_of_vpl"].size(), r["vpls"].get<size_t>());
+    // R.npy: a 64-byte-aligned header and 20 x VPLs x 3 floats.
+    EXPECT_EQ(fs::file_size(dir + "/R.npy") % 4, 0u);
+    EXPECT_GE(fs::file_size(dir + "/R.npy"), 64 + 20 * r["vpls"].get<size_t>() * 3 * 4);
+}
+
+TEST(Cli, MatrixWritesAOrRefusesPastTheGuard) {
+    const std::string dir = out_dir();
+    const std::string base = "matrix " + test::scene_path("cornell_box") + " --width 8 --height 6 --area-samples 4 --hemicube 2";
+    ASSERT_EQ(mrcs(base + " --out " + dir + "/A.npy").status, 0);
+    EXPECT_GT(fs::file_size(dir + "/A.npy"), 48u * 3 * 4);
+    expect_clean_failure(base + " --max-matrix-bytes 1000 --out " + dir + "/A2.npy", "over --max-matrix-bytes 1000");
+    EXPECT_FALSE(fs::exists(dir + "/A2.npy"));
+}
+
 TEST(Cli, PathTracerOutputIsFinite) {
     const std::string exr = out_dir() + "/path.exr";
     ASSERT_EQ(mrcs("render " + test::scene_path("holed_wall") + " --width 32 --height 20 --method path --spp 4 --max-bounces 3 -o " + exr).status, 0);
@@ -97,13 +136,6 @@ TEST(Cli, CompareOfAnImageWithItselfIsZero) {
     ASSERT_EQ(mrcs("render " + test::scene_path("cornell_box") + kSmall + " -o " + exr).status, 0);
     ASSERT_EQ(mrcs("compare " + exr + " " + exr + " --json --error-map " + dir + "/err.png").status, 0);
     EXPECT_TRUE(fs::is_regular_file(dir + "/err.png"));
-}
-
-void expect_clean_failure(const std::string& args, const std::string& fragment) {
-    const Run r = mrcs(args);
-    EXPECT_NE(r.status, 0) << args;
-    EXPECT_NE(r.err.find(fragment), std::string::npos) << r.err;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
 }
 
 TEST(Cli, BadInputFailsWithOneClearLine) {

@@ -12,5 +12,6 @@ using Action = std::function<int()>;
 Action add_render_command(CLI::App& app);
 Action add_compare_command(CLI::App& app);
 Action add_bench_command(CLI::App& app);
+Action add_matrix_command(CLI::App& app);
 
 }  // namespace mrcs::cli
