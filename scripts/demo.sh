@@ -1,13 +1,26 @@
 #!/usr/bin/env bash
-# The main job: set up, then render the Cornell box exactly (every pixel against every VPL) and
-# with the path tracer, and compare them. Outputs go to out/.
+# The main job: set up, then render the Cornell box twice from the same 10k VPLs, exactly (every
+# pixel against every VPL: the ground truth) and with MRCS (300 rows, 900 columns), and compare.
+# Writes EXR, PNG, overlay and JSON report of each to out/ and prints the error and timings.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 mkdir -p out
 scene=scenes/cornell_box.gltf
-./build/mrcs render "$scene" --width 256 --height 256 --spp 4 --levels 1 --clamp-distance 0 \
-  -o out/full.exr --overlay out/full_vpls.png
-./build/mrcs render "$scene" --width 256 --height 256 --method path --spp 64 --max-bounces 1 -o out/path.exr
-echo "full VPL render against the path tracer (same transport, unclamped):"
-./build/mrcs compare out/full.exr out/path.exr --error-map out/full_vs_path.png
+vpl_flags=(--width 256 --height 256 --area-samples 72 --hemicube 8 --levels 1)
+echo "== ground truth: the full VPL sum"
+./build/mrcs render "$scene" "${vpl_flags[@]}" --method full -o out/full.exr --overlay out/full_vpls.png
+echo "== MRCS: 300 point rows, 900 representative columns"
+./build/mrcs render "$scene" "${vpl_flags[@]}" --method mrcs --rows 300 --columns 900 \
+  -o out/mrcs.exr --overlay out/mrcs_representatives.png
+echo "== MRCS against the ground truth"
+./build/mrcs compare out/mrcs.exr out/full.exr --error-map out/mrcs_error.png
+/usr/bin/python3 - <<'PY'
+import json
+full, mrcs = (json.load(open("out/%s.json" % n)) for n in ("full", "mrcs"))
+render = lambda r: r["timings"]["rows"] + r["timings"]["clustering"] + r["timings"]["columns"]
+print("render seconds: full %.2f, MRCS %.2f (rows %.2f, clustering %.2f, columns %.2f): %.1fx faster" % (
+    render(full), render(mrcs), mrcs["timings"]["rows"], mrcs["timings"]["clustering"], mrcs["timings"]["columns"],
+    render(full) / render(mrcs)))
+PY
+echo "outputs in out/: full.{exr,png,json}, mrcs.{exr,png,json}, full_vpls.png, mrcs_representatives.png, mrcs_error.png"

@@ -80,4 +80,23 @@ GatherPoints make_gather_points(const RayTracer& tracer, const PinholeCamera& ca
     return g;
 }
 
+GatherPoints select_tiles(const GatherPoints& g, const std::vector<size_t>& tiles) {
+    GatherPoints out;
+    out.width = g.width;
+    out.height = g.height;
+    out.spp = g.spp;
+    out.tile_begin.push_back(0);
+    for (size_t t : tiles) {
+        for (uint32_t i = g.tile_begin[t]; i < g.tile_begin[t + 1]; ++i) {
+            out.position.push_back(g.position[i]);
+            out.shading_normal.push_back(g.shading_normal[i]);
+            out.geometric_normal.push_back(g.geometric_normal[i]);
+            out.weight.push_back(g.weight[i]);
+            out.pixel.push_back(g.pixel[i]);
+        }
+        out.tile_begin.push_back(static_cast<uint32_t>(out.pixel.size()));
+    }
+    return out;
+}
+
 }  // namespace mrcs

@@ -26,10 +26,10 @@ Color Texture::sample(vec2 uv) const {
     float y = wrap_coordinate(uv.y, wrap_t) * height - 0.5f;
     int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
     float fx = x - x0, fy = y - y0;
+    // Neighbours past the edge wrap around for Repeat and stay at the edge otherwise.
+    auto index = [](int i, int n, Wrap wrap) { return wrap == Wrap::Repeat ? (i % n + n) % n : glm::clamp(i, 0, n - 1); };
     auto texel = [&](int i, int j) {
-        i = (i % width + width) % width;
-        j = (j % height + height) % height;
-        return texels[static_cast<size_t>(j) * width + i];
+        return texels[static_cast<size_t>(index(j, height, wrap_t)) * width + index(i, width, wrap_s)];
     };
     return (1 - fy) * ((1 - fx) * texel(x0, y0) + fx * texel(x0 + 1, y0)) +
            fy * ((1 - fx) * texel(x0, y0 + 1) + fx * texel(x0 + 1, y0 + 1));

@@ -1,5 +1,7 @@
 #include "mrcs/gltf_loader.h"
 
+#include "mrcs/image_io.h"
+
 #include "gltf_writer.h"
 #include "test_scenes.h"
 
@@ -93,6 +95,39 @@ TEST(GltfLoader, ReadsPunctualLights) {
     EXPECT_EQ(spot.intensity_towards(glm::normalize(vec3(1, -1, 0))), Color(0.0f));  // 45 degrees: outside the cone
     ASSERT_EQ(warnings.size(), 1u);
     EXPECT_NE(warnings[0].find("directional"), std::string::npos);
+}
+
+TEST(GltfLoader, AlbedoIsTheBaseColorFactorTimesTheDecodedTexture) {
+    // A 2x2 sRGB texture: top row red (255,0,0) and mid grey (128,128,128), bottom row black and white.
+    test::GltfWriter w = test::lit_quad();
+    const std::string dir = (std::filesystem::temp_directory_path() / "mrcs_tests").string();
+    std::filesystem::create_directories(dir);
+    write_png(dir + "/texture.png", 2, 2, {255, 0, 0, 128, 128, 128, 0, 0, 0, 255, 255, 255});
+    w.doc["images"] = {{{"uri", "texture.png"}}};
+    w.doc["samplers"] = {{{"wrapS", 33071}, {"wrapT", 33071}}};  // clamp to edge
+    w.doc["textures"] = {{{"source", 0}, {"sampler", 0}}};
+    w.doc["materials"][0]["pbrMetallicRoughness"]["baseColorFactor"] = {0.5, 1.0, 1.0, 1.0};
+    w.doc["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", 0}};
+    // uv (0,0) at the first vertex: glTF's origin is the image's top-left corner.
+    w.doc["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_0"] = static_cast<int>(w.doc["accessors"].size());
+    const std::vector<float> uv = {0, 0, 1, 0, 1, 1, 0, 1};
+    w.floats(uv, "VEC2", 2);
+    const Scene s = load_gltf(w.write("texture"));
+    ASSERT_EQ(s.textures.size(), 1u);
+    const float grey = std::pow((128.0f / 255.0f + 0.055f) / 1.055f, 2.4f);
+    // Texel centres: (0.25, 0.25) is the red texel, (0.75, 0.25) the grey one, (0.75, 0.75) white.
+    auto albedo_at = [&](float u, float v) {
+        // The quad's first triangle is (0,0), (1,0), (1,1) in uv: barycentrics b1 = u - v, b2 = v.
+        return s.surface_at(0, u - v, v, vec3(0, 0, -1)).albedo;
+    };
+    // (0.25, 0.1) lies between the top texel row and the edge: clamping keeps it red.
+    const Color red = albedo_at(0.25f, 0.1f), grey_texel = albedo_at(0.75f, 0.25f), white = albedo_at(0.75f, 0.75f);
+    EXPECT_NEAR(red.r, 0.5f, 1e-4f);
+    EXPECT_NEAR(red.g, 0.0f, 1e-4f);
+    EXPECT_NEAR(albedo_at(0.25f, 0.25f).r, 0.5f, 1e-4f);
+    EXPECT_NEAR(grey_texel.g, grey, 1e-4f);
+    EXPECT_NEAR(grey_texel.r, 0.5f * grey, 1e-4f);
+    EXPECT_NEAR(white.b, 1.0f, 1e-4f);
 }
 
 TEST(GltfLoader, ReadsTheImageSizeFromExtras) {

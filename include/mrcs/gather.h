@@ -36,6 +36,9 @@ struct GatherPoints {
 // Pixel centres for spp = 1, else spp stratified jittered samples per pixel (keyed by seed, pixel).
 GatherPoints make_gather_points(const RayTracer& tracer, const PinholeCamera& camera, int spp, uint64_t seed);
 
+// The gather points of the listed tiles only (for timing a render on a sample of tiles).
+GatherPoints select_tiles(const GatherPoints& gather, const std::vector<size_t>& tiles);
+
 // The sub-pixel offsets in [0,1)^2 of a pixel's samples.
 std::vector<vec2> pixel_samples(int spp, uint64_t seed, uint32_t pixel);
 

@@ -2,6 +2,7 @@
 #include "scene_options.h"
 
 #include "mrcs/gather.h"
+#include "mrcs/rng.h"
 #include "mrcs/threading.h"
 
 #include <tbb/parallel_for.h>
@@ -16,8 +17,11 @@ namespace mrcs::cli {
 namespace {
 
 struct BenchArgs {
+    std::string bench_case = "full";
     SceneArgs scene;
     VplArgs vpl;
+    MrcsArgs mrcs;
+    double tile_fraction = 0.005;
     std::string json;
 };
 
@@ -64,7 +68,75 @@ RawLoopResult raw_packet_loop(const RayTracer& tracer, const GatherPoints& g, co
     return result;
 }
 
-int run_bench(const BenchArgs& args) {
+// MRCS at the paper's scale against the full render of the same VPLs, the latter timed on a
+// random sample of tiles and extrapolated by gather points.
+int run_mrcs_bench(const BenchArgs& args) {
+    ThreadScope threads(args.scene.threads);
+    Timings timings;
+    LoadedScene s = load_scene(args.scene, timings);
+    Stopwatch vpl_time;
+    const VplSet vpls = generate_vpls(*s.tracer, resolve_vpl_options(args.vpl, args.scene.seed));
+    timings.vpls = vpl_time.seconds();
+    const GatherPoints g = make_gather_points(*s.tracer, *s.camera, args.scene.spp, args.scene.seed);
+    const ShadingOptions shading = shading_options(args.vpl, s);
+    std::fprintf(stderr, "bench: MRCS over %zu gather points and %zu VPLs...\n", g.size(), vpls.vpls.size());
+    const MrcsOptions options = resolve_mrcs_options(args.mrcs, args.scene.seed);
+    const MrcsResult m = render_mrcs(*s.tracer, g, vpls.vpls, options, shading.clamp_distance);
+    const double mrcs_seconds = m.rows_seconds + m.clustering_seconds + m.columns_seconds;
+
+    Rng rng(hash_key(args.scene.seed, 0xbe7c));
+    std::vector<size_t> tiles;
+    for (size_t t = 0; t < g.tiles(); ++t)
+        if (rng.uniform_double() < args.tile_fraction) tiles.push_back(t);
+    const GatherPoints sample = select_tiles(g, tiles);
+    std::fprintf(stderr, "bench: full render of %zu sampled tiles (%zu gather points)...\n", tiles.size(), sample.size());
+    Stopwatch full_time;
+    const FullRenderResult full = render_full(*s.tracer, sample, vpls.vpls, shading);
+    const double scale = static_cast<double>(g.size()) / static_cast<double>(sample.size());
+    const double full_seconds = full_time.seconds() * scale, full_rays = full.shadow_rays * scale;
+
+    const nlohmann::json j = {
+        {"case", "mrcs"},
+        {"scene", args.scene.scene},
+        {"triangles", s.scene.triangles.size()},
+        {"width", s.camera->width()},
+        {"height", s.camera->height()},
+        {"gather_points", g.size()},
+        {"vpls", vpls.vpls.size()},
+        {"threads", threads.threads()},
+        {"cpu", cpu_model()},
+        {"parameters", parameters_json(args.mrcs, options)},
+        {"mrcs", {{"rows_seconds", m.rows_seconds},
+                  {"clustering_seconds", m.clustering_seconds},
+                  {"columns_seconds", m.columns_seconds},
+                  {"seconds", mrcs_seconds},
+                  {"row_rays", m.matrix.shadow_rays},
+                  {"column_rays", m.render.shadow_rays},
+                  {"clustering_fraction", m.clustering_seconds / mrcs_seconds}}},
+        {"full_render", {{"sampled_tiles", tiles.size()},
+                         {"sampled_gather_points", sample.size()},
+                         {"sample_seconds", full_time.seconds()},
+                         {"extrapolated_seconds", full_seconds},
+                         {"extrapolated_rays", full_rays}}},
+        {"speedup", full_seconds / mrcs_seconds},
+    };
+    std::printf("scene          %s (%zu triangles), %dx%d = %zu gather points, %zu VPLs, %d threads\n",
+                args.scene.scene.c_str(), s.scene.triangles.size(), s.camera->width(), s.camera->height(), g.size(),
+                vpls.vpls.size(), threads.threads());
+    std::printf("cpu            %s\n", cpu_model().c_str());
+    std::printf("MRCS           %d rows (%s), %d columns: rows %.2f s (%.4g rays), clustering %.2f s, columns %.2f s "
+                "(%.4g rays), total %.2f s\n", args.mrcs.rows, args.mrcs.estimator.c_str(), args.mrcs.columns,
+                m.rows_seconds, static_cast<double>(m.matrix.shadow_rays), m.clustering_seconds, m.columns_seconds,
+                static_cast<double>(m.render.shadow_rays), mrcs_seconds);
+    std::printf("clustering     %.1f%% of the MRCS time\n", 100.0 * m.clustering_seconds / mrcs_seconds);
+    std::printf("full render    %.0f s extrapolated from %zu of %zu tiles (%.2f s, %.4g rays in all)\n", full_seconds,
+                tiles.size(), g.tiles(), full_time.seconds(), full_rays);
+    std::printf("speed-up       %.1fx\n", full_seconds / mrcs_seconds);
+    if (!args.json.empty()) write_json(args.json, j);
+    return 0;
+}
+
+int run_full_bench(const BenchArgs& args) {
     ThreadScope threads(args.scene.threads);
     Timings timings;
     LoadedScene s = load_scene(args.scene, timings);
@@ -84,6 +156,7 @@ int run_bench(const BenchArgs& args) {
 
     const double full_mrays = full.shadow_rays / full_seconds * 1e-6, raw_mrays = raw.rays / raw.seconds * 1e-6;
     nlohmann::json j = {
+        {"case", "full"},
         {"scene", args.scene.scene},
         {"triangles", s.scene.triangles.size()},
         {"width", s.camera->width()},
@@ -116,16 +189,30 @@ int run_bench(const BenchArgs& args) {
 Action add_bench_command(CLI::App& app) {
     auto args = std::make_shared<BenchArgs>();
     args->scene.scene = "scenes/stress.gltf";
-    args->scene.width = args->scene.height = 192;
-    args->vpl.vpl.area_samples = 32;
+    app.add_option("--case", args->bench_case,
+                   "full: full-render throughput against a raw rtcOccluded16 loop over the same packets "
+                   "(default size 192x192, 32 area samples); mrcs: MRCS at the paper's scale (default 1920x1440 "
+                   "pixels = about 1.9M gather points, 700 area samples = about 105k VPLs, 300 rows, 900 columns) against the full "
+                   "render timed on a sample of tiles")
+        ->check(CLI::IsMember({"full", "mrcs"}))->capture_default_str();
     add_scene_flags(app, args->scene);
     app.get_option("scene")->required(false)->capture_default_str();
-    app.get_option("--width")->capture_default_str();
-    app.get_option("--height")->capture_default_str();
     add_vpl_flags(app, args->vpl);
-    app.get_option("--area-samples")->capture_default_str();
+    add_mrcs_flags(app, args->mrcs);
+    app.add_option("--tile-fraction", args->tile_fraction,
+                   "--case mrcs: fraction of tiles on which the full render is timed")
+        ->check(CLI::Range(1e-6, 1.0))->capture_default_str();
     app.add_option("--json", args->json, "also write the numbers as JSON");
-    return [args] { return run_bench(*args); };
+    return [args, &app] {
+        const bool mrcs_case = args->bench_case == "mrcs";
+        // Each case's own default size, unless given on the command line.
+        if (app.count("--width") == 0 && app.count("--height") == 0) {
+            args->scene.width = mrcs_case ? 1920 : 192;
+            args->scene.height = mrcs_case ? 1440 : 192;
+        }
+        if (app.count("--area-samples") == 0) args->vpl.vpl.area_samples = mrcs_case ? 700 : 32;
+        return mrcs_case ? run_mrcs_bench(*args) : run_full_bench(*args);
+    };
 }
 
 }  // namespace mrcs::cli

@@ -23,7 +23,7 @@ struct RenderArgs {
     SceneArgs scene;
     VplArgs vpl;
     MrcsArgs mrcs;
-    std::string output = "render.exr", png, report, overlay, rows_out, clusters_out;
+    std::string output = "render.exr", png, report, overlay, rows_out, clusters_out, reference;
     std::string method = "full";
     int max_bounces = 1;
     int seeds = 1;
@@ -104,6 +104,7 @@ int run_render(const RenderArgs& args) {
     nlohmann::json report = {{"scene", args.scene.scene}, {"width", width}, {"height", height}, {"method", args.method},
                              {"parameters", parameters_json(args.scene, args.vpl)}};
     if (args.seeds > 1 && args.method != "mrcs") throw Error("--seeds needs --method mrcs");
+    if (!args.reference.empty() && args.seeds < 2) throw Error("--reference goes with --seeds K (K >= 2)");
 
     if (args.method == "path") {
         report["parameters"]["max_bounces"] = args.max_bounces;
@@ -150,7 +151,13 @@ int run_render(const RenderArgs& args) {
                 // K independent estimates on the same VPLs, each against the exact full render.
                 Stopwatch reference_time;
                 const Image reference =
-                    to_image(width, height, render_full(*s.tracer, g, vpls.vpls, shading).radiance, &g.emission);
+                    args.reference.empty()
+                        ? to_image(width, height, render_full(*s.tracer, g, vpls.vpls, shading).radiance, &g.emission)
+                        : read_image(args.reference);
+                if (reference.width != width || reference.height != height)
+                    throw Error(args.reference + ": the reference is " + std::to_string(reference.width) + "x" +
+                                std::to_string(reference.height) + ", the render " + std::to_string(width) + "x" +
+                                std::to_string(height));
                 std::vector<double> errors{compare_images(image, reference).relative_rmse};
                 std::vector<uint64_t> seeds{options.seed};
                 for (int k = 1; k < args.seeds; ++k) {
@@ -222,6 +229,9 @@ Action add_render_command(CLI::App& app) {
                    "MRCS: render K estimates (mrcs seeds S..S+K-1) on the same VPLs and report the relative RMSE "
                    "of each against the full render, with mean and std")
         ->check(CLI::Range(1, 100000))->capture_default_str();
+    app.add_option("--reference", args->reference,
+                   "--seeds: the full render to measure against (an EXR of the same scene and flags), instead of "
+                   "rendering it again");
     app.add_option("--rows-out", args->rows_out, "MRCS: write the reduced matrix R as .npy (blocks x VPLs x RGB, float32)");
     app.add_option("--clusters-out", args->clusters_out,
                    "MRCS: write the cluster of every VPL, the representatives and the row pixels as JSON");
