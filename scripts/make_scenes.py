@@ -178,8 +178,8 @@ class Gltf:
         print("wrote %s/%s.gltf: %d triangles" % (folder, name, triangles))
 
 
-def room(g, lo, hi, white, left=None, right=None, open_front=True):
-    """Walls of the box lo..hi facing inwards; left (x = lo) and right (x = hi) may have own materials."""
+def room(g, lo, hi, white, left=None, right=None):
+    """Walls of the box lo..hi, open at the front (z = hi); left (x = lo) and right (x = hi) may have own materials."""
     (x0, y0, z0), (x1, y1, z1) = lo, hi
     dx, dy, dz = x1 - x0, y1 - y0, z1 - z0
     walls = [("floor", [x0, y0, z0], [0, 0, dz], [dx, 0, 0], white),
@@ -187,8 +187,6 @@ def room(g, lo, hi, white, left=None, right=None, open_front=True):
              ("back", [x0, y0, z0], [dx, 0, 0], [0, dy, 0], white),
              ("left", [x0, y0, z0], [0, dy, 0], [0, 0, dz], white if left is None else left),
              ("right", [x1, y0, z0], [0, 0, dz], [0, dy, 0], white if right is None else right)]
-    if not open_front:
-        walls.append(("front", [x0, y0, z1], [0, dy, 0], [dx, 0, 0], white))
     for name, corner, eu, ev, mat in walls:
         m = Mesh()
         m.quad(corner, eu, ev)
@@ -202,16 +200,21 @@ def area_light(g, centre, size_x, size_z, material):
     g.mesh("light", m, material, smooth=False)
 
 
-def cornell_box(folder):
-    g = Gltf()
+def cornell_room(g):
+    """The Cornell box's room (red left, green right wall) and its light."""
     white = g.material("white", (0.75, 0.75, 0.75))
     red = g.material("red", (0.63, 0.065, 0.05))
     green = g.material("green", (0.14, 0.45, 0.091))
-    blue = g.material("pale blue", (0.55, 0.65, 0.8))
-    yellow = g.material("yellow", (0.8, 0.7, 0.3))
     light = g.material("light", (0.78, 0.78, 0.78), emission=(1.0, 0.9, 0.75), strength=40.0)
     room(g, (-1, 0, -1), (1, 2, 1), white, left=red, right=green)
     area_light(g, (0, 1.98, 0), 0.5, 0.4, light)
+
+
+def cornell_box(folder):
+    g = Gltf()
+    cornell_room(g)
+    blue = g.material("pale blue", (0.55, 0.65, 0.8))
+    yellow = g.material("yellow", (0.8, 0.7, 0.3))
     s = Mesh()
     s.sphere([0, 0, 0], 0.4)
     g.mesh("sphere", s, blue, translation=[-0.42, 0.4, -0.3])
@@ -261,14 +264,9 @@ def holed_wall(folder):
 
 def stress(folder):
     g = Gltf()
-    white = g.material("white", (0.75, 0.75, 0.75))
-    red = g.material("red", (0.63, 0.065, 0.05))
-    green = g.material("green", (0.14, 0.45, 0.091))
+    cornell_room(g)
     colours = [g.material("c%d" % k, c) for k, c in enumerate(
         [(0.8, 0.8, 0.8), (0.8, 0.5, 0.3), (0.3, 0.5, 0.8), (0.6, 0.75, 0.4)])]
-    light = g.material("light", (0.78, 0.78, 0.78), emission=(1.0, 0.9, 0.75), strength=40.0)
-    room(g, (-1, 0, -1), (1, 2, 1), white, left=red, right=green)
-    area_light(g, (0, 1.98, 0), 0.5, 0.4, light)
     k = 0
     for j in range(4):
         for i in range(4):

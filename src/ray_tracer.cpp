@@ -25,6 +25,14 @@ struct RayTracer::Impl {
 
 namespace {
 
+RTCRay make_ray(const vec3& origin, const vec3& direction, float tmax) {
+    RTCRay ray;
+    ray.org_x = origin.x; ray.org_y = origin.y; ray.org_z = origin.z; ray.tnear = 0.0f;
+    ray.dir_x = direction.x; ray.dir_y = direction.y; ray.dir_z = direction.z; ray.time = 0.0f;
+    ray.tfar = tmax; ray.mask = ~0u; ray.id = 0; ray.flags = 0;
+    return ray;
+}
+
 void check_device(RTCDevice device) {
     RTCError e = rtcGetDeviceError(device);
     if (e != RTC_ERROR_NONE) throw Error("embree: error " + std::to_string(static_cast<int>(e)));
@@ -70,9 +78,7 @@ Hit RayTracer::intersect(const vec3& origin, const vec3& direction, float tmax) 
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     RTCRayHit rh;
-    rh.ray.org_x = origin.x; rh.ray.org_y = origin.y; rh.ray.org_z = origin.z; rh.ray.tnear = 0.0f;
-    rh.ray.dir_x = direction.x; rh.ray.dir_y = direction.y; rh.ray.dir_z = direction.z; rh.ray.time = 0.0f;
-    rh.ray.tfar = tmax; rh.ray.mask = ~0u; rh.ray.id = 0; rh.ray.flags = 0;
+    rh.ray = make_ray(origin, direction, tmax);
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
     rtcIntersect1(impl_->scene, &context, &rh);
@@ -89,10 +95,7 @@ Hit RayTracer::intersect(const vec3& origin, const vec3& direction, float tmax) 
 bool RayTracer::occluded(const vec3& origin, const vec3& direction, float tmax) const {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
-    RTCRay ray;
-    ray.org_x = origin.x; ray.org_y = origin.y; ray.org_z = origin.z; ray.tnear = 0.0f;
-    ray.dir_x = direction.x; ray.dir_y = direction.y; ray.dir_z = direction.z; ray.time = 0.0f;
-    ray.tfar = tmax; ray.mask = ~0u; ray.id = 0; ray.flags = 0;
+    RTCRay ray = make_ray(origin, direction, tmax);
     rtcOccluded1(impl_->scene, &context, &ray);
     return ray.tfar < 0.0f;
 }

@@ -68,17 +68,29 @@ RawLoopResult raw_packet_loop(const RayTracer& tracer, const GatherPoints& g, co
     return result;
 }
 
+// What both cases start from: the scene, its VPLs and gather points.
+struct BenchSetup {
+    ThreadScope threads;
+    Timings timings;
+    LoadedScene s;
+    VplSet vpls;
+    GatherPoints g;
+    ShadingOptions shading;
+
+    explicit BenchSetup(const BenchArgs& args) : threads(args.scene.threads), s(load_scene(args.scene, timings)) {
+        Stopwatch vpl_time;
+        vpls = generate_vpls(*s.tracer, resolve_vpl_options(args.vpl, args.scene.seed));
+        timings.vpls = vpl_time.seconds();
+        g = make_gather_points(*s.tracer, *s.camera, args.scene.spp, args.scene.seed);
+        shading = shading_options(args.vpl, s);
+    }
+};
+
 // MRCS at the paper's scale against the full render of the same VPLs, the latter timed on a
 // random sample of tiles and extrapolated by gather points.
 int run_mrcs_bench(const BenchArgs& args) {
-    ThreadScope threads(args.scene.threads);
-    Timings timings;
-    LoadedScene s = load_scene(args.scene, timings);
-    Stopwatch vpl_time;
-    const VplSet vpls = generate_vpls(*s.tracer, resolve_vpl_options(args.vpl, args.scene.seed));
-    timings.vpls = vpl_time.seconds();
-    const GatherPoints g = make_gather_points(*s.tracer, *s.camera, args.scene.spp, args.scene.seed);
-    const ShadingOptions shading = shading_options(args.vpl, s);
+    BenchSetup setup(args);
+    const auto& [threads, timings, s, vpls, g, shading] = setup;
     std::fprintf(stderr, "bench: MRCS over %zu gather points and %zu VPLs...\n", g.size(), vpls.vpls.size());
     const MrcsOptions options = resolve_mrcs_options(args.mrcs, args.scene.seed);
     const MrcsResult m = render_mrcs(*s.tracer, g, vpls.vpls, options, shading.clamp_distance);
@@ -137,14 +149,8 @@ int run_mrcs_bench(const BenchArgs& args) {
 }
 
 int run_full_bench(const BenchArgs& args) {
-    ThreadScope threads(args.scene.threads);
-    Timings timings;
-    LoadedScene s = load_scene(args.scene, timings);
-    Stopwatch vpl_time;
-    const VplSet vpls = generate_vpls(*s.tracer, resolve_vpl_options(args.vpl, args.scene.seed));
-    timings.vpls = vpl_time.seconds();
-    const GatherPoints g = make_gather_points(*s.tracer, *s.camera, args.scene.spp, args.scene.seed);
-    const ShadingOptions shading = shading_options(args.vpl, s);
+    BenchSetup setup(args);
+    const auto& [threads, timings, s, vpls, g, shading] = setup;
 
     std::fprintf(stderr, "bench: full render of %zu gather points x %zu VPLs...\n", g.size(), vpls.vpls.size());
     Stopwatch render;

@@ -105,6 +105,7 @@ int run_render(const RenderArgs& args) {
                              {"parameters", parameters_json(args.scene, args.vpl)}};
     if (args.seeds > 1 && args.method != "mrcs") throw Error("--seeds needs --method mrcs");
     if (!args.reference.empty() && args.seeds < 2) throw Error("--reference goes with --seeds K (K >= 2)");
+    if (args.aovs && args.method == "path") throw Error("--aovs is not available with --method path");
 
     if (args.method == "path") {
         report["parameters"]["max_bounces"] = args.max_bounces;
