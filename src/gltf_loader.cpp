@@ -144,9 +144,9 @@ private:
                 if (tex >= static_cast<int>(scene_.textures.size()))
                     fail("material " + std::to_string(i) + " uses texture " + std::to_string(tex) + ", out of range");
                 mat.texture = tex;
-                mat.texcoord = m.pbrMetallicRoughness.baseColorTexture.texCoord;
-                if (mat.texcoord != 0) warn("material " + std::to_string(i) + " uses TEXCOORD_" +
-                                            std::to_string(mat.texcoord) + "; TEXCOORD_0 is read instead");
+                const int texcoord = m.pbrMetallicRoughness.baseColorTexture.texCoord;
+                if (texcoord != 0) warn("material " + std::to_string(i) + " uses TEXCOORD_" + std::to_string(texcoord) +
+                                        "; TEXCOORD_0 is read instead");
             }
             double strength = 1.0;
             auto ext = m.extensions.find("KHR_materials_emissive_strength");
@@ -161,7 +161,7 @@ private:
                 fail("material " + std::to_string(i) + " has a negative or non-finite colour");
             scene_.add_material(mat);
         }
-        default_material_ = scene_.add_material(Material{"default", Color(0.8f), -1, 0, Color(0.0f)});
+        default_material_ = scene_.add_material(Material{"default", Color(0.8f), -1, Color(0.0f)});
     }
 
     static mat4 local_transform(const tinygltf::Node& node) {

@@ -64,7 +64,7 @@ TEST(FullRenderer, OccludersCastExactShadows) {
     // A VPL at height 2 over a 1 x 1 blocker at height 1: the blocker's shadow on the plane is
     // the square |x|, |z| < 1, part of which the camera sees around the blocker.
     Scene scene = test::plane(0.5f);
-    const uint32_t m = scene.add_material(Material{"blocker", Color(0.5f), -1, 0, Color(0.0f)});
+    const uint32_t m = scene.add_material(Material{"blocker", Color(0.5f), -1, Color(0.0f)});
     test::add_quad(scene, {-0.5f, 1, -0.5f}, {0, 0, 1}, {1, 0, 0}, m);
     scene.finalize();
     const RayTracer tracer(scene);

@@ -16,8 +16,8 @@ inline void add_quad(Scene& scene, vec3 corner, vec3 u, vec3 v, uint32_t materia
 // from y = 0.9 (its back is black so it reflects nothing).
 inline Scene closed_box(float rho, Color le) {
     Scene s;
-    const uint32_t wall = s.add_material(Material{"wall", Color(rho), -1, 0, Color(0.0f)});
-    const uint32_t light = s.add_material(Material{"light", Color(rho), -1, 0, le});
+    const uint32_t wall = s.add_material(Material{"wall", Color(rho), -1, Color(0.0f)});
+    const uint32_t light = s.add_material(Material{"light", Color(rho), -1, le});
     const float a = 1.0f;
     add_quad(s, {-a, -a, -a}, {0, 0, 2 * a}, {2 * a, 0, 0}, wall);  // floor
     add_quad(s, {-a, a, -a}, {2 * a, 0, 0}, {0, 0, 2 * a}, wall);   // ceiling
@@ -37,7 +37,7 @@ inline Scene closed_box(float rho, Color le) {
 // A large plane y = 0 of albedo rho seen from straight above, lit by nothing of its own.
 inline Scene plane(float rho) {
     Scene s;
-    const uint32_t m = s.add_material(Material{"plane", Color(rho), -1, 0, Color(0.0f)});
+    const uint32_t m = s.add_material(Material{"plane", Color(rho), -1, Color(0.0f)});
     add_quad(s, {-50, 0, 50}, {100, 0, 0}, {0, 0, -100}, m);
     Camera c;
     // Looks down -y: camera -Z maps to world -Y.

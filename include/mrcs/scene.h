@@ -23,7 +23,6 @@ struct Material {
     std::string name;
     Color base_color{0.8f};   // baseColorFactor.rgb
     int texture = -1;         // baseColorTexture, index into Scene::textures
-    int texcoord = 0;         // only TEXCOORD_0 is read; kept to report others
     Color emission{0.0f};     // emissiveFactor x emissive_strength: radiance Le of the front face
 };
 
