@@ -22,21 +22,22 @@ struct Run {
     std::string err;
 };
 
+// A folder of the running test's own, so that tests run in parallel never share files.
+std::string out_dir() {
+    const fs::path d = fs::temp_directory_path() / "mrcs_tests" / "cli" /
+                       ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    fs::create_directories(d);
+    return d.string();
+}
+
 // Runs `mrcs ARGS`, capturing stderr.
 Run mrcs(const std::string& args) {
-    const fs::path err = fs::temp_directory_path() / "mrcs_tests" / "stderr.txt";
-    fs::create_directories(err.parent_path());
+    const fs::path err = fs::path(out_dir()) / "stderr.txt";
     const int status = std::system((std::string(MRCS_BINARY) + " " + args + " >/dev/null 2>" + err.string()).c_str());
     std::ifstream in(err);
     std::stringstream s;
     s << in.rdbuf();
     return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, s.str()};
-}
-
-std::string out_dir() {
-    const fs::path d = fs::temp_directory_path() / "mrcs_tests" / "cli";
-    fs::create_directories(d);
-    return d.string();
 }
 
 std::string bytes(const std::string& path) {
