@@ -8,7 +8,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libembree-dev libtbb-dev libopenimageio-dev openimageio-tools libopenexr-dev
   libtinygltf-dev libglm-dev libgtest-dev libcli11-dev nlohmann-json3-dev libeigen3-dev
-  libbenchmark-dev python3 python3-numpy python3-matplotlib
+  python3 python3-numpy python3-matplotlib
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -87,6 +87,31 @@ public:
         return path;
     }
 
+    // The same document as a binary .glb: a JSON chunk and a BIN chunk holding the buffer.
+    std::string write_glb(const std::string& name) {
+        doc["buffers"] = {{{"byteLength", bin.size()}}};
+        std::string json = doc.dump();
+        while (json.size() % 4) json += ' ';
+        std::vector<uint8_t> payload = bin;
+        while (payload.size() % 4) payload.push_back(0);
+        const uint32_t total = 12 + 8 + static_cast<uint32_t>(json.size()) + 8 + static_cast<uint32_t>(payload.size());
+        const auto dir = std::filesystem::temp_directory_path() / "mrcs_tests";
+        std::filesystem::create_directories(dir);
+        const std::string path = (dir / (name + ".glb")).string();
+        std::ofstream out(path, std::ios::binary);
+        auto u32 = [&](uint32_t v) { out.write(reinterpret_cast<const char*>(&v), 4); };
+        u32(0x46546C67);  // "glTF"
+        u32(2);
+        u32(total);
+        u32(static_cast<uint32_t>(json.size()));
+        u32(0x4E4F534A);  // "JSON"
+        out.write(json.data(), static_cast<std::streamsize>(json.size()));
+        u32(static_cast<uint32_t>(payload.size()));
+        u32(0x004E4942);  // "BIN"
+        out.write(reinterpret_cast<const char*>(payload.data()), static_cast<std::streamsize>(payload.size()));
+        return path;
+    }
+
 private:
     int accessor(const std::vector<uint8_t>& bytes, int component_type, size_t count, const char* type) {
         while (bin.size() % 4) bin.push_back(0);

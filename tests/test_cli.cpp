@@ -17,9 +17,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Run {
+struct RunResult {
     int status;
-    std::string err;
+    std::string out, err;
 };
 
 // A folder of the running test's own, so that tests run in parallel never share files.
@@ -30,16 +30,6 @@ std::string out_dir() {
     return d.string();
 }
 
-// Runs `mrcs ARGS`, capturing stderr.
-Run mrcs(const std::string& args) {
-    const fs::path err = fs::path(out_dir()) / "stderr.txt";
-    const int status = std::system((std::string(MRCS_BINARY) + " " + args + " >/dev/null 2>" + err.string()).c_str());
-    std::ifstream in(err);
-    std::stringstream s;
-    s << in.rdbuf();
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, s.str()};
-}
-
 std::string bytes(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     std::stringstream s;
@@ -47,8 +37,16 @@ std::string bytes(const std::string& path) {
     return s.str();
 }
 
+// Runs `mrcs ARGS`, capturing its output.
+RunResult mrcs(const std::string& args) {
+    const std::string out = out_dir() + "/stdout.txt", err = out_dir() + "/stderr.txt";
+    const int status = std::system((std::string(MRCS_BINARY) + " " + args + " >" + out + " 2>" + err).c_str());
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, bytes(out), bytes(err)};
+}
+
+
 void expect_clean_failure(const std::string& args, const std::string& fragment) {
-    const Run r = mrcs(args);
+    const RunResult r = mrcs(args);
     EXPECT_NE(r.status, 0) << args;
     EXPECT_NE(r.err.find(fragment), std::string::npos) << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
@@ -135,8 +133,16 @@ TEST(Cli, PathTracerOutputIsFinite) {
 TEST(Cli, CompareOfAnImageWithItselfIsZero) {
     const std::string dir = out_dir(), exr = dir + "/same.exr";
     ASSERT_EQ(mrcs("render " + test::scene_path("cornell_box") + kSmall + " -o " + exr).status, 0);
-    ASSERT_EQ(mrcs("compare " + exr + " " + exr + " --json --error-map " + dir + "/err.png").status, 0);
+    const RunResult same = mrcs("compare " + exr + " " + exr + " --json --error-map " + dir + "/err.png");
+    ASSERT_EQ(same.status, 0);
+    const nlohmann::json j = nlohmann::json::parse(same.out);
+    EXPECT_EQ(j["relative_rmse"], 0.0);
+    EXPECT_EQ(j["max_abs_error"], 0.0);
     EXPECT_TRUE(fs::is_regular_file(dir + "/err.png"));
+    // Against a different render the error is positive.
+    ASSERT_EQ(mrcs("render " + test::scene_path("cornell_box") + kSmall + " --seed 2 -o " + dir + "/other.exr").status, 0);
+    const nlohmann::json k = nlohmann::json::parse(mrcs("compare " + dir + "/other.exr " + exr + " --json").out);
+    EXPECT_GT(k["relative_rmse"].get<double>(), 0.0);
 }
 
 TEST(Cli, BadInputFailsWithOneClearLine) {

@@ -43,6 +43,13 @@ TEST(GltfLoader, LoadsGeometryMaterialsLightsAndCamera) {
     EXPECT_FLOAT_EQ(s.cameras[0].yfov, 0.8f);
 }
 
+TEST(GltfLoader, ReadsBinaryGlb) {
+    const Scene s = load_gltf(test::lit_quad().write_glb("lit_quad"));
+    EXPECT_EQ(s.triangles.size(), 4u);
+    EXPECT_EQ(s.area_lights.size(), 1u);
+    EXPECT_EQ(s.area_lights[0].radiance, Color(8.0f, 4.0f, 2.0f));
+}
+
 TEST(GltfLoader, ComposesNodeHierarchiesWithMatrixAndTrs) {
     test::GltfWriter w = test::lit_quad();
     // Non-indexed: two triangles as six vertices.
