@@ -15,9 +15,7 @@ int build_shadow_packet(const RayTracer& tracer, const GatherPoints& g, uint32_t
         packet.valid[l] = 0;
         if (l >= lanes) continue;
         const uint32_t i = first + l;
-        vec3 dir;
-        float d;
-        contribution[l] = unshadowed_contribution(vpl, g.position[i], g.shading_normal[i], g.weight[i], clamp2, &dir, &d);
+        contribution[l] = unshadowed_contribution(vpl, g.position[i], g.shading_normal[i], g.weight[i], clamp2);
         if (is_black(contribution[l])) continue;
         const RayTracer::Segment seg = tracer.segment_to(g.position[i], g.geometric_normal[i], vpl.position);
         set_lane(packet, static_cast<int>(l), seg.origin, seg.direction, seg.tfar);

@@ -85,9 +85,7 @@ uint64_t pixel_row(const RayTracer& tracer, const GatherPoints& g, uint32_t pixe
         for (uint32_t i = first; i < last; ++i) {
             size_t count = 0;
             for (size_t j = j0; j < j1; ++j) {
-                vec3 dir;
-                float d;
-                const Color c = unshadowed_contribution(vpls[j], g.position[i], g.shading_normal[i], g.weight[i], clamp2, &dir, &d);
+                const Color c = unshadowed_contribution(vpls[j], g.position[i], g.shading_normal[i], g.weight[i], clamp2);
                 if (is_black(c)) continue;
                 const RayTracer::Segment seg = tracer.segment_to(g.position[i], g.geometric_normal[i], vpls[j].position);
                 rays[count] = make_shadow_ray(seg.origin, seg.direction, seg.tfar);

@@ -13,16 +13,12 @@ struct ShadingOptions {
 };
 
 // Entry A_ij without visibility: the light VPL j sends to gather point i (zero when facing away).
-inline Color unshadowed_contribution(const Vpl& vpl, const vec3& x, const vec3& n_x, const Color& weight,
-                                     float clamp2, vec3* to_light, float* distance) {
+inline Color unshadowed_contribution(const Vpl& vpl, const vec3& x, const vec3& n_x, const Color& weight, float clamp2) {
     const vec3 w = x - vpl.position;
     const float d2 = glm::dot(w, w);
-    const float d = std::sqrt(d2);
-    const vec3 omega = w / d;
+    const vec3 omega = w / std::sqrt(d2);
     const float cos_x = -glm::dot(n_x, omega);
-    *to_light = -omega;
-    *distance = d;
-    if (!(cos_x > 0.0f) || !(d > 0.0f)) return Color(0.0f);
+    if (!(cos_x > 0.0f) || !(d2 > 0.0f)) return Color(0.0f);
     return weight * vpl.intensity(omega) * (cos_x / glm::max(d2, clamp2));
 }
 
