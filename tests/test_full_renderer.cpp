@@ -92,6 +92,45 @@ TEST(FullRenderer, OccludersCastExactShadows) {
     EXPECT_GT(lit, 1000);
 }
 
+// Direct light from punctual lights is exact in both renderers: at pixel centres they must agree
+// to float precision, spot cone and all.
+TEST(FullRenderer, DirectPunctualLightEqualsThePathTracersNextEventEstimate) {
+    Scene scene = test::plane(0.6f);
+    PunctualLight point, spot;
+    point.position = vec3(1.0f, 1.5f, 0.5f);
+    point.intensity = Color(2.0f, 1.0f, 0.5f);
+    spot.type = PunctualLight::Type::Spot;
+    spot.position = vec3(-1.0f, 1.0f, 0.0f);
+    spot.direction = glm::normalize(vec3(0.3f, -1.0f, 0.0f));
+    spot.intensity = Color(5.0f);
+    spot.cos_outer = std::cos(0.5f);
+    spot.cos_inner = std::cos(0.3f);
+    scene.punctual_lights = {point, spot};
+    scene.finalize();
+    const RayTracer tracer(scene);
+    const PinholeCamera camera(scene.cameras[0], 40, 30);
+    VplOptions o;
+    o.levels = 0;
+    const VplSet vpls = generate_vpls(tracer, o);
+    ASSERT_EQ(vpls.vpls.size(), 2u);
+    const GatherPoints g = make_gather_points(tracer, camera, 1, 1);
+    const FullRenderResult vpl = render_full(tracer, g, vpls.vpls, ShadingOptions{}, false);
+    PathTracerOptions pt;
+    pt.spp = 1;
+    pt.max_bounces = 0;
+    const PathTracerResult path = render_path_traced(tracer, camera, pt, false);
+    // The point light alone gives red = 2 green; the white spot lowers that ratio inside its cone.
+    int outside_cone = 0, inside_cone = 0;
+    for (size_t p = 0; p < vpl.radiance.size(); ++p) {
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(vpl.radiance[p][c], path.radiance[p][c], 1e-6 * (1.0 + path.radiance[p][c]));
+        const double ratio = vpl.radiance[p].x / vpl.radiance[p].y;
+        outside_cone += std::abs(ratio - 2.0) < 1e-5;
+        inside_cone += ratio < 1.9;
+    }
+    EXPECT_GT(outside_cone, 50);
+    EXPECT_GT(inside_cone, 50);
+}
+
 // The VPL render at --levels 1 and the path tracer at --max-bounces 1 estimate the same
 // transport (direct light and one diffuse bounce); unclamped, their means must agree.
 TEST(FullRenderer, AgreesWithThePathTracerOnTheCornellBox) {
