@@ -18,6 +18,11 @@ ErrorMetrics compare_images(const Image& test, const Image& reference) {
     check_sizes(test, reference);
     ErrorMetrics m;
     m.pixels = test.pixels.size();
+    // Near-black reference pixels would make the relative error meaningless: skip those below
+    // 1e-3 of the mean reference.
+    double mean_l1 = 0.0;
+    for (const Color& c : reference.pixels) mean_l1 += (std::abs(c.r) + std::abs(c.g) + std::abs(c.b)) / reference.pixels.size();
+    const double floor_l1 = 1e-3 * mean_l1;
     double sq = 0.0, ref_sq = 0.0, rel_sum = 0.0;
     size_t rel_count = 0;
     for (size_t i = 0; i < test.pixels.size(); ++i) {
@@ -28,7 +33,7 @@ ErrorMetrics compare_images(const Image& test, const Image& reference) {
         const dvec3 ae = glm::abs(e);
         m.max_abs_error = std::max({m.max_abs_error, ae.x, ae.y, ae.z});
         const double ref_l1 = std::abs(y.x) + std::abs(y.y) + std::abs(y.z);
-        if (ref_l1 > 0.0) {
+        if (ref_l1 > floor_l1 && ref_l1 > 0.0) {
             rel_sum += (ae.x + ae.y + ae.z) / ref_l1;
             ++rel_count;
         }

@@ -2,6 +2,7 @@ find_package(GTest REQUIRED)
 add_executable(mrcs_tests
   test_cli.cpp
   test_clustering.cpp
+  test_compare.cpp
   test_full_renderer.cpp
   test_gltf_loader.cpp
   test_hemicube.cpp

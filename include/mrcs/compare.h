@@ -10,7 +10,8 @@ namespace mrcs {
 struct ErrorMetrics {
     double relative_rmse = 0.0;        // sqrt(sum (x-y)^2 / sum y^2), pixels and channels
     double rmse = 0.0;
-    double mean_relative_error = 0.0;  // mean over pixels of sum_c |x-y| / sum_c |y| (black references skipped)
+    double mean_relative_error = 0.0;  // mean over pixels of sum_c |x-y| / sum_c |y|, skipping pixels
+                                       // whose sum_c |y| is below 1e-3 of its mean (near-black)
     double max_abs_error = 0.0;        // largest |x-y| of any channel
     dvec3 test_mean{0.0}, reference_mean{0.0};
     size_t pixels = 0;
