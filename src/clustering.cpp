@@ -279,7 +279,7 @@ std::vector<Representative> pick_representatives(const Clustering& clustering, c
             }
             u -= norms[j];
         }
-        reps.push_back({pick, cluster.size() == 1 ? 1.0 : total / norms[pick]});
+        reps.push_back({pick, total / norms[pick]});  // exactly 1 for a single column
     }
     std::sort(reps.begin(), reps.end(), [](const Representative& a, const Representative& b) { return a.column < b.column; });
     return reps;

@@ -4,6 +4,10 @@ namespace mrcs {
 
 namespace {
 
+void check_resolution(int n) {
+    if (n < 2 || n % 2 != 0) throw Error("hemicube resolution must be even and at least 2, got " + std::to_string(n));
+}
+
 void renormalise(std::vector<CubeTexel>& texels) {
     const double sum = raw_form_factor_sum(texels);
     for (CubeTexel& t : texels) t.form_factor = static_cast<float>(t.raw_form_factor / sum);
@@ -31,7 +35,7 @@ void add_face(std::vector<CubeTexel>& out, vec3 origin, vec3 axis_a, vec3 axis_b
 }  // namespace
 
 std::vector<CubeTexel> make_hemicube(int n) {
-    if (n < 2 || n % 2 != 0) throw Error("hemicube resolution must be even and at least 2, got " + std::to_string(n));
+    check_resolution(n);
     std::vector<CubeTexel> texels;
     texels.reserve(3 * n * n);
     const double pi = 3.14159265358979323846;
@@ -47,7 +51,7 @@ std::vector<CubeTexel> make_hemicube(int n) {
 }
 
 std::vector<CubeTexel> make_cube(int n) {
-    if (n < 2 || n % 2 != 0) throw Error("hemicube resolution must be even and at least 2, got " + std::to_string(n));
+    check_resolution(n);
     std::vector<CubeTexel> texels;
     texels.reserve(6 * n * n);
     const double pi = 3.14159265358979323846;

@@ -90,6 +90,37 @@ void write_mrcs_data(const RenderArgs& args, const MrcsResult& m) {
     }
 }
 
+// K independent MRCS estimates on the same VPLs (mrcs seeds S..S+K-1, the first already rendered
+// as `first`), each against the exact full render.
+nlohmann::json seed_study(const RenderArgs& args, const LoadedScene& s, const std::vector<Vpl>& vpls,
+                          const GatherPoints& g, const ShadingOptions& shading, const MrcsOptions& options,
+                          const Image& first) {
+    const int width = s.camera->width(), height = s.camera->height();
+    Stopwatch time;
+    const Image reference = args.reference.empty()
+                                ? to_image(width, height, render_full(*s.tracer, g, vpls, shading).radiance, &g.emission)
+                                : read_image(args.reference);
+    if (reference.width != width || reference.height != height)
+        throw Error(args.reference + ": the reference is " + std::to_string(reference.width) + "x" +
+                    std::to_string(reference.height) + ", the render " + std::to_string(width) + "x" +
+                    std::to_string(height));
+    std::vector<double> errors{compare_images(first, reference).relative_rmse};
+    std::vector<uint64_t> seeds{options.seed};
+    for (int k = 1; k < args.seeds; ++k) {
+        MrcsOptions o = options;
+        o.seed = options.seed + static_cast<uint64_t>(k);
+        const MrcsResult m = render_mrcs(*s.tracer, g, vpls, o, shading.clamp_distance, false);
+        errors.push_back(compare_images(to_image(width, height, m.render.radiance, &g.emission), reference).relative_rmse);
+        seeds.push_back(o.seed);
+    }
+    double mean = 0.0, var = 0.0;
+    for (double e : errors) mean += e / errors.size();
+    for (double e : errors) var += (e - mean) * (e - mean) / std::max<size_t>(1, errors.size() - 1);
+    std::printf("relative RMSE over %d MRCS seeds: %.4f +- %.4f\n", args.seeds, mean, std::sqrt(var));
+    return {{"mrcs_seeds", seeds}, {"relative_rmse", errors}, {"mean", mean}, {"std", std::sqrt(var)},
+            {"seconds", time.seconds()}};
+}
+
 int run_render(const RenderArgs& args) {
     Stopwatch total;
     ThreadScope threads(args.scene.threads);
@@ -148,33 +179,7 @@ int run_render(const RenderArgs& args) {
                               {"row_pixels_per_block", m.matrix.pixels.empty() ? 0 : m.matrix.pixels[0].size()},
                               {"representatives", representative_summary(s.scene, vpls.vpls, m)}};
             write_mrcs_data(args, m);
-            if (args.seeds > 1) {
-                // K independent estimates on the same VPLs, each against the exact full render.
-                Stopwatch reference_time;
-                const Image reference =
-                    args.reference.empty()
-                        ? to_image(width, height, render_full(*s.tracer, g, vpls.vpls, shading).radiance, &g.emission)
-                        : read_image(args.reference);
-                if (reference.width != width || reference.height != height)
-                    throw Error(args.reference + ": the reference is " + std::to_string(reference.width) + "x" +
-                                std::to_string(reference.height) + ", the render " + std::to_string(width) + "x" +
-                                std::to_string(height));
-                std::vector<double> errors{compare_images(image, reference).relative_rmse};
-                std::vector<uint64_t> seeds{options.seed};
-                for (int k = 1; k < args.seeds; ++k) {
-                    MrcsOptions o = options;
-                    o.seed = options.seed + static_cast<uint64_t>(k);
-                    const MrcsResult mk = render_mrcs(*s.tracer, g, vpls.vpls, o, shading.clamp_distance, false);
-                    errors.push_back(compare_images(to_image(width, height, mk.render.radiance, &g.emission), reference).relative_rmse);
-                    seeds.push_back(o.seed);
-                }
-                double mean = 0.0, var = 0.0;
-                for (double e : errors) mean += e / errors.size();
-                for (double e : errors) var += (e - mean) * (e - mean) / std::max<size_t>(1, errors.size() - 1);
-                report["seeds"] = {{"mrcs_seeds", seeds}, {"relative_rmse", errors}, {"mean", mean},
-                                   {"std", std::sqrt(var)}, {"seconds", reference_time.seconds()}};
-                std::printf("relative RMSE over %d MRCS seeds: %.4f +- %.4f\n", args.seeds, mean, std::sqrt(var));
-            }
+            if (args.seeds > 1) report["seeds"] = seed_study(args, s, vpls.vpls, g, shading, options, image);
         }
     }
     if (!image.all_finite()) throw Error("internal: the image has NaN or infinite pixels; nothing written");
@@ -193,7 +198,8 @@ int run_render(const RenderArgs& args) {
     report["shadow_rays"] = rays.to_json();
     report["timings"] = timings.to_json();
     report["mrays_per_s"] = mrays_per_second(rays, timings);
-    report["mean_radiance"] = {image.mean().x, image.mean().y, image.mean().z};
+    const dvec3 mean = image.mean();
+    report["mean_radiance"] = {mean.x, mean.y, mean.z};
     report["outputs"] = {{"exr", args.output}, {"png", png}};
     if (!args.overlay.empty()) report["outputs"]["overlay"] = args.overlay;
     const std::string report_path = args.report.empty() ? sibling(args.output, ".json") : args.report;
