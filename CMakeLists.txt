@@ -34,7 +34,9 @@ add_library(mrcs_core
   src/npy.cpp
   src/overlay.cpp
   src/path_tracer.cpp
+  src/pipeline.cpp
   src/progress.cpp
+  src/random_lights.cpp
   src/ray_tracer.cpp
   src/report.cpp
   src/row_sampling.cpp
@@ -57,7 +59,7 @@ add_executable(mrcs
   src/cli/compare_command.cpp
   src/cli/matrix_command.cpp
   src/cli/render_command.cpp
-  src/cli/scene_options.cpp
+  src/cli/render_flags.cpp
 )
 target_link_libraries(mrcs PRIVATE mrcs_core CLI11::CLI11)
 target_compile_options(mrcs PRIVATE -Wall -Wextra)

@@ -1,5 +1,7 @@
 #include "mrcs/compare.h"
 
+#include "mrcs/image_io.h"
+
 #include <algorithm>
 
 namespace mrcs {
@@ -14,22 +16,35 @@ void check_sizes(const Image& a, const Image& b) {
 
 }  // namespace
 
-ErrorMetrics compare_images(const Image& test, const Image& reference) {
+ErrorMetrics compare_images(const Image& test, const Image& reference, const Image* reference_emission) {
     check_sizes(test, reference);
+    if (reference_emission) check_sizes(*reference_emission, reference);
+    std::vector<uint8_t> compared(reference.pixels.size(), 1);
+    if (reference_emission)
+        for (size_t i = 0; i < compared.size(); ++i) compared[i] = is_black(reference_emission->pixels[i]);
     ErrorMetrics m;
-    m.pixels = test.pixels.size();
     // Near-black reference pixels would make the relative error meaningless: skip those below
     // 1e-3 of the mean reference.
     double mean_l1 = 0.0;
-    for (const Color& c : reference.pixels) mean_l1 += (std::abs(c.r) + std::abs(c.g) + std::abs(c.b)) / reference.pixels.size();
-    const double floor_l1 = 1e-3 * mean_l1;
-    double sq = 0.0, ref_sq = 0.0, rel_sum = 0.0;
+    size_t n = 0;
+    for (size_t i = 0; i < reference.pixels.size(); ++i)
+        if (compared[i]) {
+            const Color& c = reference.pixels[i];
+            mean_l1 += std::abs(c.r) + std::abs(c.g) + std::abs(c.b);
+            ++n;
+        }
+    const double floor_l1 = n ? 1e-3 * mean_l1 / n : 0.0;
+    double sq = 0.0, ref_sq = 0.0, rel_sum = 0.0, relmse_sum = 0.0;
     size_t rel_count = 0;
     for (size_t i = 0; i < test.pixels.size(); ++i) {
+        if (!compared[i]) continue;
         const dvec3 x(test.pixels[i]), y(reference.pixels[i]);
         const dvec3 e = x - y;
         sq += glm::dot(e, e);
         ref_sq += glm::dot(y, y);
+        relmse_sum += glm::dot(e * e, 1.0 / (y * y + 0.01));
+        m.mean_test += x;
+        m.mean_reference += y;
         const dvec3 ae = glm::abs(e);
         m.max_abs_error = std::max({m.max_abs_error, ae.x, ae.y, ae.z});
         const double ref_l1 = std::abs(y.x) + std::abs(y.y) + std::abs(y.z);
@@ -38,22 +53,38 @@ ErrorMetrics compare_images(const Image& test, const Image& reference) {
             ++rel_count;
         }
     }
-    m.rmse = m.pixels ? std::sqrt(sq / (3.0 * m.pixels)) : 0.0;
+    m.pixels_compared = n;
+    m.pixels_excluded = reference.pixels.size() - n;
+    if (n) {
+        m.mean_test /= static_cast<double>(n);
+        m.mean_reference /= static_cast<double>(n);
+        m.relmse = relmse_sum / (3.0 * n);
+    }
     m.relative_rmse = ref_sq > 0.0 ? std::sqrt(sq / ref_sq) : (sq > 0.0 ? INFINITY : 0.0);
     m.mean_relative_error = rel_count ? rel_sum / rel_count : 0.0;
-    m.test_mean = test.mean();
-    m.reference_mean = reference.mean();
     return m;
 }
 
 nlohmann::json to_json(const ErrorMetrics& m) {
     return {{"relative_rmse", m.relative_rmse},
-            {"rmse", m.rmse},
+            {"relmse", m.relmse},
             {"mean_relative_error", m.mean_relative_error},
             {"max_abs_error", m.max_abs_error},
-            {"test_mean", {m.test_mean.x, m.test_mean.y, m.test_mean.z}},
-            {"reference_mean", {m.reference_mean.x, m.reference_mean.y, m.reference_mean.z}},
-            {"pixels", m.pixels}};
+            {"pixels_compared", m.pixels_compared},
+            {"pixels_excluded", m.pixels_excluded},
+            {"mean_test", {m.mean_test.x, m.mean_test.y, m.mean_test.z}},
+            {"mean_reference", {m.mean_reference.x, m.mean_reference.y, m.mean_reference.z}}};
+}
+
+ErrorMetrics compare_files(const std::string& test, const std::string& reference, bool include_emitters,
+                           bool* masked) {
+    const Image x = read_image(test), y = read_image(reference);
+    if (x.width != y.width || x.height != y.height)
+        throw Error(test + " is " + std::to_string(x.width) + "x" + std::to_string(x.height) + " but " + reference +
+                    " is " + std::to_string(y.width) + "x" + std::to_string(y.height));
+    const std::optional<Image> emission = include_emitters ? std::nullopt : read_image_layer(reference, "emission");
+    if (masked) *masked = emission.has_value();
+    return compare_images(x, y, emission ? &*emission : nullptr);
 }
 
 Image abs_error_image(const Image& test, const Image& reference) {

@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 
@@ -73,18 +74,51 @@ void write_preview_png(const std::string& path, const Image& image, float exposu
     write_png(path, image.width, image.height, to_srgb8(image, exposure));
 }
 
-Image read_image(const std::string& path) {
+namespace {
+
+// Every channel of a file's first subimage, as float, with the channel names.
+struct Channels {
+    OIIO::ImageSpec spec;
+    std::vector<float> data;
+    Image pick(const int index[3]) const {
+        Image image(spec.width, spec.height);
+        const size_t n = static_cast<size_t>(spec.nchannels);
+        for (size_t p = 0; p < image.pixels.size(); ++p)
+            image.pixels[p] = Color(data[n * p + index[0]], data[n * p + index[1]], data[n * p + index[2]]);
+        return image;
+    }
+};
+
+Channels read_channels(const std::string& path) {
     if (!fs::is_regular_file(path)) throw Error(path + ": cannot open file (no such file)");
     auto in = OIIO::ImageInput::open(path);
     if (!in) throw Error(path + ": cannot read image: " + OIIO::geterror());
-    const OIIO::ImageSpec& spec = in->spec();
-    if (spec.nchannels < 3) throw Error(path + ": expected an RGB image, found " + std::to_string(spec.nchannels) + " channel(s)");
-    Image image(spec.width, spec.height);
-    std::vector<float> data(static_cast<size_t>(spec.width) * spec.height * 3);
-    if (!in->read_image(0, 0, 0, 3, OIIO::TypeDesc::FLOAT, data.data()))
+    Channels c{in->spec(), {}};
+    if (c.spec.nchannels < 3)
+        throw Error(path + ": expected an RGB image, found " + std::to_string(c.spec.nchannels) + " channel(s)");
+    c.data.resize(static_cast<size_t>(c.spec.width) * c.spec.height * c.spec.nchannels);
+    if (!in->read_image(0, 0, 0, c.spec.nchannels, OIIO::TypeDesc::FLOAT, c.data.data()))
         throw Error(path + ": cannot read image: " + in->geterror());
-    for (size_t p = 0; p < image.pixels.size(); ++p) image.pixels[p] = Color(data[3 * p], data[3 * p + 1], data[3 * p + 2]);
-    return image;
+    return c;
+}
+
+}  // namespace
+
+Image read_image(const std::string& path) {
+    const int rgb[3] = {0, 1, 2};
+    return read_channels(path).pick(rgb);
+}
+
+std::optional<Image> read_image_layer(const std::string& path, const std::string& layer) {
+    const Channels c = read_channels(path);
+    int index[3];
+    for (int k = 0; k < 3; ++k) {
+        const std::string name = layer + "." + "RGB"[k];
+        const auto it = std::find(c.spec.channelnames.begin(), c.spec.channelnames.end(), name);
+        if (it == c.spec.channelnames.end()) return std::nullopt;
+        index[k] = static_cast<int>(it - c.spec.channelnames.begin());
+    }
+    return c.pick(index);
 }
 
 }  // namespace mrcs

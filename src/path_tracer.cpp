@@ -64,12 +64,14 @@ public:
         for (const PunctualLight& l : scene_.punctual_lights) punctual_.push_back(punctual_vpl(l));
     }
 
-    // Radiance along one camera ray; counts every ray traced.
-    dvec3 trace(const vec3& origin, const vec3& direction, Rng& rng, uint64_t& rays) const {
+    // Radiance along one camera ray, of which `seen` is the emission seen directly; counts every ray traced.
+    dvec3 trace(const vec3& origin, const vec3& direction, Rng& rng, uint64_t& rays, Color& seen) const {
         ++rays;
         Hit hit = tracer_.intersect(origin, direction);
+        seen = Color(0.0f);
         if (!hit.valid) return dvec3(0.0);
         SurfaceHit s = scene_.surface_at(hit.triangle, hit.u, hit.v, direction);
+        seen = s.emission;
         dvec3 radiance(s.emission);
         Color throughput(1.0f);
         for (int bounce = 0;; ++bounce) {
@@ -136,6 +138,7 @@ PathTracerResult render_path_traced(const RayTracer& tracer, const PinholeCamera
     const int w = camera.width(), h = camera.height();
     PathTracerResult result;
     result.radiance.assign(static_cast<size_t>(w) * h, dvec3(0.0));
+    result.emission.assign(static_cast<size_t>(w) * h, Color(0.0f));
     std::vector<uint64_t> row_rays(h, 0);
     Progress progress("path tracing", show_progress ? h : 0);
     tbb::parallel_for(0, h, [&](int y) {
@@ -143,8 +146,11 @@ PathTracerResult render_path_traced(const RayTracer& tracer, const PinholeCamera
             const uint32_t pixel = static_cast<uint32_t>(y) * w + x;
             Rng rng(hash_key(options.seed, 0x7a7e, pixel));
             dvec3 sum(0.0);
-            for (const vec2& s : pixel_samples(options.spp, options.seed, pixel))
-                sum += pt.trace(camera.origin(), camera.direction(x + s.x, y + s.y), rng, row_rays[y]);
+            for (const vec2& s : pixel_samples(options.spp, options.seed, pixel)) {
+                Color seen;
+                sum += pt.trace(camera.origin(), camera.direction(x + s.x, y + s.y), rng, row_rays[y], seen);
+                result.emission[pixel] += seen / static_cast<float>(options.spp);
+            }
             result.radiance[pixel] = sum / static_cast<double>(options.spp);
         }
         if (show_progress) progress.advance();

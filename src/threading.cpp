@@ -25,6 +25,10 @@ public:
 
 }  // namespace
 
+int active_threads() {
+    return static_cast<int>(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
+}
+
 struct ThreadScope::Impl {
     tbb::global_control control;
     FlushDenormalsObserver observer;

@@ -14,9 +14,33 @@ TEST(Compare, MetricsOfAKnownDifference) {
     EXPECT_NEAR(m.relative_rmse, std::sqrt((7 * 0.14 + 0.75) / (7 * 14.0)), 1e-6);
     EXPECT_NEAR(m.mean_relative_error, 0.1, 1e-6);
     EXPECT_NEAR(m.max_abs_error, 0.5, 1e-6);
-    EXPECT_EQ(m.pixels, 8u);
+    EXPECT_EQ(m.pixels_compared, 8u);
+    EXPECT_EQ(m.pixels_excluded, 0u);
+    // relMSE: mean over channels of (x-y)^2 / (y^2 + 0.01).
+    double relmse = 0.75 / 0.01;
+    for (double y : {1.0, 2.0, 3.0}) relmse += 7 * (0.01 * y * y) / (y * y + 0.01);
+    EXPECT_NEAR(m.relmse, relmse / 24.0, 1e-6);
     EXPECT_EQ(compare_images(reference, reference).relative_rmse, 0.0);
     EXPECT_THROW(compare_images(Image(3, 2), reference), Error);
+}
+
+// A lit image whose visible light is identical in both: the emitter pixels would drown the error.
+TEST(Compare, PixelsThatSeeAnEmitterAreLeftOutGivenTheEmissionLayer) {
+    Image reference(10, 10, Color(0.1f)), test(10, 10, Color(0.11f)), emission(10, 10);
+    for (int x = 0; x < 10; ++x) {
+        emission.at(x, 0) = Color(100.0f);
+        reference.at(x, 0) = test.at(x, 0) = Color(100.0f);
+    }
+    const ErrorMetrics all = compare_images(test, reference);
+    const ErrorMetrics lit = compare_images(test, reference, &emission);
+    EXPECT_NEAR(lit.relative_rmse, 0.1, 1e-5);  // 10% off on every pixel VPLs light
+    EXPECT_LT(all.relative_rmse, 0.001);        // the same error, drowned by the emitter
+    EXPECT_EQ(lit.pixels_compared, 90u);
+    EXPECT_EQ(lit.pixels_excluded, 10u);
+    EXPECT_NEAR(lit.mean_reference.x, 0.1, 1e-6);
+    EXPECT_NEAR(lit.mean_test.x, 0.11, 1e-6);
+    EXPECT_NEAR(lit.max_abs_error, 0.01, 1e-6);
+    EXPECT_EQ(all.pixels_excluded, 0u);
 }
 
 TEST(Compare, ErrorMapScalesTheNinetyNinthPercentileToTheTop) {

@@ -1,24 +1,33 @@
-// Error of an image against a reference (DESIGN.md section 5).
+// Error of an image against a reference (DESIGN.md section 5), measured on the light that VPLs
+// carry: pixels that see an emitter directly are the same in every method and are left out.
 #pragma once
 
 #include "mrcs/image.h"
 
 #include <nlohmann/json.hpp>
 
+#include <string>
+
 namespace mrcs {
 
 struct ErrorMetrics {
-    double relative_rmse = 0.0;        // sqrt(sum (x-y)^2 / sum y^2), pixels and channels
-    double rmse = 0.0;
+    double relative_rmse = 0.0;        // sqrt(sum (x-y)^2 / sum y^2), compared pixels and channels
+    double relmse = 0.0;               // mean over compared pixels and channels of (x-y)^2 / (y^2 + 0.01)
     double mean_relative_error = 0.0;  // mean over pixels of sum_c |x-y| / sum_c |y|, skipping pixels
                                        // whose sum_c |y| is below 1e-3 of its mean (near-black)
     double max_abs_error = 0.0;        // largest |x-y| of any channel
-    dvec3 test_mean{0.0}, reference_mean{0.0};
-    size_t pixels = 0;
+    dvec3 mean_test{0.0}, mean_reference{0.0};  // over the compared pixels
+    size_t pixels_compared = 0, pixels_excluded = 0;
 };
 
-ErrorMetrics compare_images(const Image& test, const Image& reference);
+// Compares every pixel, except, given the reference's emission layer, those where it is non-zero.
+ErrorMetrics compare_images(const Image& test, const Image& reference, const Image* reference_emission = nullptr);
 nlohmann::json to_json(const ErrorMetrics& m);
+
+// Compares two image files. Unless include_emitters, the pixels where the reference's `emission`
+// layer is non-zero are left out; *masked says whether the reference had that layer.
+ErrorMetrics compare_files(const std::string& test, const std::string& reference, bool include_emitters,
+                           bool* masked = nullptr);
 
 // |x - y| per pixel and channel.
 Image abs_error_image(const Image& test, const Image& reference);

@@ -5,6 +5,7 @@
 #include "mrcs/image.h"
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,8 @@ void write_png(const std::string& path, int width, int height, const std::vector
 void write_preview_png(const std::string& path, const Image& image, float exposure);
 // The RGB channels of any image file OpenImageIO reads.
 Image read_image(const std::string& path);
+// The channels NAME.R/G/B of a file (an EXR layer), if it has them.
+std::optional<Image> read_image_layer(const std::string& path, const std::string& layer);
 
 // Calls write(tmp) with a temporary path next to `path` and renames it over `path` on success.
 void write_atomically(const std::string& path, const std::function<void(const std::string&)>& write);

@@ -17,6 +17,7 @@ struct PathTracerOptions {
 
 struct PathTracerResult {
     std::vector<dvec3> radiance;  // per pixel, including emission seen directly
+    std::vector<Color> emission;  // per pixel, the emission seen directly
     uint64_t rays = 0;            // primary, bounce and shadow rays
 };
 

@@ -9,6 +9,9 @@ namespace mrcs {
 // same mode on every thread keeps output independent of the thread count.
 void set_flush_denormals();
 
+// The number of worker threads TBB may use now.
+int active_threads();
+
 // While alive: at most `threads` TBB workers (0 = all cores), each set to flush denormals on entry.
 class ThreadScope {
 public:

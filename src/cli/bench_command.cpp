@@ -1,5 +1,5 @@
 #include "commands.h"
-#include "scene_options.h"
+#include "render_flags.h"
 
 #include "mrcs/gather.h"
 #include "mrcs/rng.h"
@@ -18,9 +18,8 @@ namespace {
 
 struct BenchArgs {
     std::string bench_case = "full";
-    SceneArgs scene;
-    VplArgs vpl;
-    MrcsArgs mrcs;
+    RenderSettings settings;
+    int threads = 0;
     double tile_fraction = 0.005;
     std::string json;
 };
@@ -72,17 +71,21 @@ RawLoopResult raw_packet_loop(const RayTracer& tracer, const GatherPoints& g, co
 struct BenchSetup {
     ThreadScope threads;
     Timings timings;
-    LoadedScene s;
+    std::unique_ptr<LoadedScene> s;
+    PinholeCamera camera;
     VplSet vpls;
     GatherPoints g;
     ShadingOptions shading;
 
-    explicit BenchSetup(const BenchArgs& args) : threads(args.scene.threads), s(load_scene(args.scene, timings)) {
+    explicit BenchSetup(const BenchArgs& args)
+        : threads(args.threads),
+          s(load_scene(args.settings.scene, &timings.load, &timings.bvh)),
+          camera(make_camera(*s, args.settings)) {
         Stopwatch vpl_time;
-        vpls = generate_vpls(*s.tracer, resolve_vpl_options(args.vpl, args.scene.seed));
+        vpls = generate_vpls(*s->tracer, args.settings.vpl_options());
         timings.vpls = vpl_time.seconds();
-        g = make_gather_points(*s.tracer, *s.camera, args.scene.spp, args.scene.seed);
-        shading = shading_options(args.vpl, s);
+        g = make_gather_points(*s->tracer, camera, args.settings.spp, args.settings.seed);
+        shading.clamp_distance = args.settings.clamp_distance * s->diagonal;
     }
 };
 
@@ -90,34 +93,34 @@ struct BenchSetup {
 // random sample of tiles and extrapolated by gather points.
 int run_mrcs_bench(const BenchArgs& args) {
     BenchSetup setup(args);
-    const auto& [threads, timings, s, vpls, g, shading] = setup;
+    const auto& [threads, timings, s, camera, vpls, g, shading] = setup;
     std::fprintf(stderr, "bench: MRCS over %zu gather points and %zu VPLs...\n", g.size(), vpls.vpls.size());
-    const MrcsOptions options = resolve_mrcs_options(args.mrcs, args.scene.seed);
-    const MrcsResult m = render_mrcs(*s.tracer, g, vpls.vpls, options, shading.clamp_distance);
+    const MrcsOptions options = args.settings.mrcs_options();
+    const MrcsResult m = render_mrcs(*s->tracer, g, vpls.vpls, options, shading.clamp_distance);
     const double mrcs_seconds = m.rows_seconds + m.clustering_seconds + m.columns_seconds;
 
-    Rng rng(hash_key(args.scene.seed, 0xbe7c));
+    Rng rng(hash_key(args.settings.seed, 0xbe7c));
     std::vector<size_t> tiles;
     for (size_t t = 0; t < g.tiles(); ++t)
         if (rng.uniform_double() < args.tile_fraction) tiles.push_back(t);
     const GatherPoints sample = select_tiles(g, tiles);
     std::fprintf(stderr, "bench: full render of %zu sampled tiles (%zu gather points)...\n", tiles.size(), sample.size());
     Stopwatch full_time;
-    const FullRenderResult full = render_full(*s.tracer, sample, vpls.vpls, shading);
+    const FullRenderResult full = render_full(*s->tracer, sample, vpls.vpls, shading);
     const double scale = static_cast<double>(g.size()) / static_cast<double>(sample.size());
     const double full_seconds = full_time.seconds() * scale, full_rays = full.shadow_rays * scale;
 
     const nlohmann::json j = {
         {"case", "mrcs"},
-        {"scene", args.scene.scene},
-        {"triangles", s.scene.triangles.size()},
-        {"width", s.camera->width()},
-        {"height", s.camera->height()},
+        {"scene", args.settings.scene},
+        {"triangles", s->scene.triangles.size()},
+        {"width", camera.width()},
+        {"height", camera.height()},
         {"gather_points", g.size()},
         {"vpls", vpls.vpls.size()},
         {"threads", threads.threads()},
         {"cpu", cpu_model()},
-        {"parameters", parameters_json(args.mrcs, options)},
+        {"parameters", args.settings.to_json()},
         {"mrcs", {{"rows_seconds", m.rows_seconds},
                   {"clustering_seconds", m.clustering_seconds},
                   {"columns_seconds", m.columns_seconds},
@@ -133,11 +136,12 @@ int run_mrcs_bench(const BenchArgs& args) {
         {"speedup", full_seconds / mrcs_seconds},
     };
     std::printf("scene          %s (%zu triangles), %dx%d = %zu gather points, %zu VPLs, %d threads\n",
-                args.scene.scene.c_str(), s.scene.triangles.size(), s.camera->width(), s.camera->height(), g.size(),
+                args.settings.scene.c_str(), s->scene.triangles.size(), camera.width(), camera.height(), g.size(),
                 vpls.vpls.size(), threads.threads());
     std::printf("cpu            %s\n", cpu_model().c_str());
     std::printf("MRCS           %d rows (%s), %d columns: rows %.2f s (%.4g rays), clustering %.2f s, columns %.2f s "
-                "(%.4g rays), total %.2f s\n", args.mrcs.rows, args.mrcs.estimator.c_str(), args.mrcs.columns,
+                "(%.4g rays), total %.2f s\n", args.settings.rows,
+                args.settings.row_estimator == RowEstimator::Block ? "block" : "point", args.settings.columns,
                 m.rows_seconds, static_cast<double>(m.matrix.shadow_rays), m.clustering_seconds, m.columns_seconds,
                 static_cast<double>(m.render.shadow_rays), mrcs_seconds);
     std::printf("clustering     %.1f%% of the MRCS time\n", 100.0 * m.clustering_seconds / mrcs_seconds);
@@ -150,25 +154,25 @@ int run_mrcs_bench(const BenchArgs& args) {
 
 int run_full_bench(const BenchArgs& args) {
     BenchSetup setup(args);
-    const auto& [threads, timings, s, vpls, g, shading] = setup;
+    const auto& [threads, timings, s, camera, vpls, g, shading] = setup;
 
     std::fprintf(stderr, "bench: full render of %zu gather points x %zu VPLs...\n", g.size(), vpls.vpls.size());
     Stopwatch render;
-    const FullRenderResult full = render_full(*s.tracer, g, vpls.vpls, shading);
+    const FullRenderResult full = render_full(*s->tracer, g, vpls.vpls, shading);
     const double full_seconds = render.seconds();
     std::fprintf(stderr, "bench: raw Embree rtcOccluded16 loop over the same packets...\n");
-    const RawLoopResult raw = raw_packet_loop(*s.tracer, g, vpls.vpls, shading.clamp_distance * shading.clamp_distance);
+    const RawLoopResult raw = raw_packet_loop(*s->tracer, g, vpls.vpls, shading.clamp_distance * shading.clamp_distance);
     if (raw.rays != full.shadow_rays) throw Error("internal: the raw loop traced other rays than the render");
 
     const double full_mrays = full.shadow_rays / full_seconds * 1e-6, raw_mrays = raw.rays / raw.seconds * 1e-6;
     nlohmann::json j = {
         {"case", "full"},
-        {"scene", args.scene.scene},
-        {"triangles", s.scene.triangles.size()},
-        {"width", s.camera->width()},
-        {"height", s.camera->height()},
-        {"spp", args.scene.spp},
-        {"parameters", parameters_json(args.scene, args.vpl)},
+        {"scene", args.settings.scene},
+        {"triangles", s->scene.triangles.size()},
+        {"width", camera.width()},
+        {"height", camera.height()},
+        {"spp", args.settings.spp},
+        {"parameters", args.settings.to_json()},
         {"vpls", vpls.vpls.size()},
         {"threads", threads.threads()},
         {"cpu", cpu_model()},
@@ -178,8 +182,8 @@ int run_full_bench(const BenchArgs& args) {
         {"fraction_of_raw", full_mrays / raw_mrays},
         {"timings", timings.to_json()},
     };
-    std::printf("scene          %s (%zu triangles), %dx%d, spp %d, %zu VPLs, %d threads\n", args.scene.scene.c_str(),
-                s.scene.triangles.size(), s.camera->width(), s.camera->height(), args.scene.spp, vpls.vpls.size(),
+    std::printf("scene          %s (%zu triangles), %dx%d, spp %d, %zu VPLs, %d threads\n", args.settings.scene.c_str(),
+                s->scene.triangles.size(), camera.width(), camera.height(), args.settings.spp, vpls.vpls.size(),
                 threads.threads());
     std::printf("cpu            %s\n", cpu_model().c_str());
     std::printf("shadow rays    %.4g\n", static_cast<double>(full.shadow_rays));
@@ -194,29 +198,30 @@ int run_full_bench(const BenchArgs& args) {
 
 Action add_bench_command(CLI::App& app) {
     auto args = std::make_shared<BenchArgs>();
-    args->scene.scene = "scenes/stress.gltf";
+    args->settings.scene = "scenes/stress.gltf";
     app.add_option("--case", args->bench_case,
                    "full: full-render throughput against a raw rtcOccluded16 loop over the same packets "
                    "(default size 192x192, 32 area samples); mrcs: MRCS at the paper's scale (default 1920x1440 "
                    "pixels = about 1.9M gather points, 700 area samples = about 105k VPLs, 300 rows, 900 columns) against the full "
                    "render timed on a sample of tiles")
         ->check(CLI::IsMember({"full", "mrcs"}))->capture_default_str();
-    add_scene_flags(app, args->scene);
+    add_scene_flags(app, args->settings, args->threads);
     app.get_option("scene")->required(false)->capture_default_str();
-    add_vpl_flags(app, args->vpl);
-    add_mrcs_flags(app, args->mrcs);
+    add_vpl_flags(app, args->settings);
+    add_mrcs_flags(app, args->settings);
     app.add_option("--tile-fraction", args->tile_fraction,
                    "--case mrcs: fraction of tiles on which the full render is timed")
         ->check(CLI::Range(1e-6, 1.0))->capture_default_str();
     app.add_option("--json", args->json, "also write the numbers as JSON");
     return [args, &app] {
         const bool mrcs_case = args->bench_case == "mrcs";
+        args->settings.method = mrcs_case ? Method::Mrcs : Method::Full;
         // Each case's own default size, unless given on the command line.
         if (app.count("--width") == 0 && app.count("--height") == 0) {
-            args->scene.width = mrcs_case ? 1920 : 192;
-            args->scene.height = mrcs_case ? 1440 : 192;
+            args->settings.width = mrcs_case ? 1920 : 192;
+            args->settings.height = mrcs_case ? 1440 : 192;
         }
-        if (app.count("--area-samples") == 0) args->vpl.vpl.area_samples = mrcs_case ? 700 : 32;
+        if (app.count("--area-samples") == 0) args->settings.vpl.area_samples = mrcs_case ? 700 : 32;
         return mrcs_case ? run_mrcs_bench(*args) : run_full_bench(*args);
     };
 }

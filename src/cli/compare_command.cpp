@@ -13,31 +13,34 @@ namespace {
 
 struct CompareArgs {
     std::string test, reference, error_map, error_exr;
-    bool json = false;
+    bool json = false, include_emitters = false;
 };
 
 int run_compare(const CompareArgs& args) {
-    const Image test = read_image(args.test), reference = read_image(args.reference);
-    if (test.width != reference.width || test.height != reference.height)
-        throw Error(args.test + " is " + std::to_string(test.width) + "x" + std::to_string(test.height) + " but " +
-                    args.reference + " is " + std::to_string(reference.width) + "x" + std::to_string(reference.height));
-    const ErrorMetrics m = compare_images(test, reference);
-    const Image error = abs_error_image(test, reference);
+    bool masked = false;
+    const ErrorMetrics m = compare_files(args.test, args.reference, args.include_emitters, &masked);
+    const Image error = abs_error_image(read_image(args.test), read_image(args.reference));
     double top = 0.0;
     if (!args.error_map.empty()) write_png(args.error_map, error.width, error.height, false_colour(error, &top));
     if (!args.error_exr.empty()) write_exr(args.error_exr, error);
+    const char* which = args.include_emitters ? "every pixel (--include-emitters)"
+                        : masked              ? "pixels that see no emitter (the reference's emission layer)"
+                                              : "every pixel: the reference has no emission layer";
     if (args.json) {
         nlohmann::json j = to_json(m);
         j["test"] = args.test;
         j["reference"] = args.reference;
+        j["emitters_excluded"] = masked;
         if (!args.error_map.empty()) j["error_map"] = {{"png", args.error_map}, {"top_of_scale", top}};
         std::cout << j.dump(2) << "\n";
     } else {
+        std::printf("compared             %zu pixels, %zu left out: %s\n", m.pixels_compared, m.pixels_excluded, which);
         std::printf("relative RMSE        %.6f (%.3f%%)\n", m.relative_rmse, 100.0 * m.relative_rmse);
+        std::printf("relMSE               %.6g\n", m.relmse);
         std::printf("mean relative error  %.6f\n", m.mean_relative_error);
         std::printf("max abs error        %.6g\n", m.max_abs_error);
-        std::printf("mean (test)          %.6g %.6g %.6g\n", m.test_mean.x, m.test_mean.y, m.test_mean.z);
-        std::printf("mean (reference)     %.6g %.6g %.6g\n", m.reference_mean.x, m.reference_mean.y, m.reference_mean.z);
+        std::printf("mean (test)          %.6g %.6g %.6g\n", m.mean_test.x, m.mean_test.y, m.mean_test.z);
+        std::printf("mean (reference)     %.6g %.6g %.6g\n", m.mean_reference.x, m.mean_reference.y, m.mean_reference.z);
         if (!args.error_map.empty())
             std::printf("error map            %s (top of colour scale: %.4g, summed over RGB)\n", args.error_map.c_str(), top);
     }
@@ -51,6 +54,9 @@ Action add_compare_command(CLI::App& app) {
     app.add_option("test", args->test, "image to judge (EXR or any format OpenImageIO reads)")->required();
     app.add_option("reference", args->reference, "reference image of the same size")->required();
     app.add_flag("--json", args->json, "print the metrics as JSON");
+    app.add_flag("--include-emitters", args->include_emitters,
+                 "measure every pixel; by default the pixels where the reference's emission layer is non-zero "
+                 "(they see a light directly and are the same in every method) are left out");
     app.add_option("--error-map", args->error_map,
                    "false-colour PNG of |test - ref| summed over RGB, the 99th percentile at the top of the scale");
     app.add_option("--error-exr", args->error_exr, "EXR of |test - ref| per channel");

@@ -1,5 +1,5 @@
 #include "commands.h"
-#include "scene_options.h"
+#include "render_flags.h"
 
 #include "mrcs/gather.h"
 #include "mrcs/npy.h"
@@ -17,26 +17,26 @@ namespace mrcs::cli {
 namespace {
 
 struct MatrixArgs {
-    SceneArgs scene;
-    VplArgs vpl;
+    RenderSettings settings;
+    int threads = 0;
     std::string out;
     double max_bytes = 2.0 * (1ull << 30);
 };
 
 int run_matrix(const MatrixArgs& args) {
-    ThreadScope threads(args.scene.threads);
-    Timings timings;
-    LoadedScene s = load_scene(args.scene, timings);
-    const VplSet vpls = generate_vpls(*s.tracer, resolve_vpl_options(args.vpl, args.scene.seed));
-    const size_t pixels = static_cast<size_t>(s.camera->width()) * s.camera->height(), n = vpls.vpls.size();
+    ThreadScope threads(args.threads);
+    const std::unique_ptr<LoadedScene> s = load_scene(args.settings.scene, nullptr, nullptr);
+    const PinholeCamera camera = make_camera(*s, args.settings);
+    const VplSet vpls = generate_vpls(*s->tracer, args.settings.vpl_options());
+    const size_t pixels = static_cast<size_t>(camera.width()) * camera.height(), n = vpls.vpls.size();
     const double bytes = static_cast<double>(pixels) * n * 3 * sizeof(float);
     if (bytes > args.max_bytes)
         throw Error("A would be " + std::to_string(pixels) + " pixels x " + std::to_string(n) + " VPLs x 3 = " +
                     std::to_string(static_cast<uint64_t>(bytes)) + " bytes, over --max-matrix-bytes " +
                     std::to_string(static_cast<uint64_t>(args.max_bytes)) +
                     "; lower --width/--height or the VPL count, or raise the limit");
-    const GatherPoints g = make_gather_points(*s.tracer, *s.camera, args.scene.spp, args.scene.seed);
-    const float clamp = shading_options(args.vpl, s).clamp_distance;
+    const GatherPoints g = make_gather_points(*s->tracer, camera, args.settings.spp, args.settings.seed);
+    const float clamp = args.settings.clamp_distance * s->diagonal;
     constexpr size_t kChunk = 256;
     Progress progress("matrix", (pixels + kChunk - 1) / kChunk);
     uint64_t rays = 0;
@@ -46,7 +46,7 @@ int run_matrix(const MatrixArgs& args) {
         for (size_t p0 = 0; p0 < pixels; p0 += kChunk) {
             const size_t count = std::min(kChunk, pixels - p0);
             tbb::parallel_for(size_t(0), count, [&](size_t k) {
-                chunk_rays[k] = pixel_row(*s.tracer, g, static_cast<uint32_t>(p0 + k), vpls.vpls, clamp * clamp,
+                chunk_rays[k] = pixel_row(*s->tracer, g, static_cast<uint32_t>(p0 + k), vpls.vpls, clamp * clamp,
                                           &chunk[k * 3 * n]);
             });
             for (size_t k = 0; k < count; ++k) rays += chunk_rays[k];
@@ -63,9 +63,9 @@ int run_matrix(const MatrixArgs& args) {
 
 Action add_matrix_command(CLI::App& app) {
     auto args = std::make_shared<MatrixArgs>();
-    add_scene_flags(app, args->scene);
+    add_scene_flags(app, args->settings, args->threads);
     app.add_option("--out", args->out, "the .npy file to write: A[pixel, vpl, channel], pixel = y * width + x")->required();
-    add_vpl_flags(app, args->vpl);
+    add_vpl_flags(app, args->settings);
     app.add_option("--max-matrix-bytes", args->max_bytes, "refuse to write a larger A (bytes)")->capture_default_str();
     return [args] { return run_matrix(*args); };
 }

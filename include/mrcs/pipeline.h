@@ -1,0 +1,106 @@
+// The render pipeline every front end shares (the CLI's render, batch studies, benchmarks):
+// scene -> BVH -> VPLs -> gather points -> method -> image, report and files.
+#pragma once
+
+#include "mrcs/camera.h"
+#include "mrcs/compare.h"
+#include "mrcs/full_renderer.h"
+#include "mrcs/mrcs.h"
+#include "mrcs/report.h"
+#include "mrcs/vpl.h"
+
+#include <nlohmann/json.hpp>
+
+#include <list>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace mrcs {
+
+enum class Method { Full, Mrcs, Random, Path };
+const char* method_name(Method m);
+
+// Every choice that shapes a render's image, as the render command's flags give it.
+struct RenderSettings {
+    std::string scene;
+    int width = 0, height = 0;  // 0: the scene's extras.image_size, else 512 (height 0: as width)
+    int camera = 0;
+    int spp = 1;
+    uint64_t seed = 1;
+
+    VplOptions vpl;                // its seed is `seed`
+    float clamp_distance = 0.02f;  // fraction of the scene's bounding-box diagonal
+
+    Method method = Method::Full;
+    int rows = 300, columns = 900, phase1 = -1;  // phase1 -1: round(2c/3)
+    Phase1Method phase1_method = Phase1Method::Sampling;
+    RowEstimator row_estimator = RowEstimator::Point;
+    int block_samples = 4;   // 0: every pixel of the block
+    int64_t mrcs_seed = -1;  // -1: `seed`
+    int max_bounces = 1;     // --method path
+
+    VplOptions vpl_options() const;
+    MrcsOptions mrcs_options() const;
+    // The parameters under their flag names (`area-samples`, `row-estimator`, ...), resolved.
+    nlohmann::json to_json() const;
+};
+
+// A scene ready to render: loaded and its BVH built.
+struct LoadedScene {
+    Scene scene;
+    std::unique_ptr<RayTracer> tracer;
+    float diagonal = 0.0f;
+};
+
+// Loads a glTF scene and builds its BVH; warnings go to stderr.
+std::unique_ptr<LoadedScene> load_scene(const std::string& path, double* load_seconds, double* bvh_seconds);
+// The camera of the settings, over the settings' image size.
+PinholeCamera make_camera(const LoadedScene& scene, const RenderSettings& settings);
+
+// What runs of one process share: scenes with their BVHs, VPL sets and gather points, keyed by
+// the settings that make them, so a study loads, builds and shoots each only once. Holds the
+// most recently used few of each.
+class RenderCache {
+public:
+    explicit RenderCache(size_t capacity = 3) : capacity_(capacity) {}
+    std::shared_ptr<const LoadedScene> scene(const RenderSettings& s, Timings& t, std::vector<std::string>& reused);
+    std::shared_ptr<const VplSet> vpls(const LoadedScene& scene, const RenderSettings& s, Timings& t,
+                                       std::vector<std::string>& reused);
+    std::shared_ptr<const GatherPoints> gather(const LoadedScene& scene, const PinholeCamera& camera,
+                                               const RenderSettings& s, std::vector<std::string>& reused);
+
+private:
+    template <class T>
+    using Entries = std::list<std::pair<std::string, std::shared_ptr<const T>>>;
+    template <class T, class Make>
+    std::shared_ptr<const T> find_or_make(Entries<T>& entries, const std::string& key, const char* what,
+                                          std::vector<std::string>& reused, Make make);
+    size_t capacity_;
+    Entries<LoadedScene> scenes_;
+    Entries<VplSet> vpls_;
+    Entries<GatherPoints> gathers_;
+};
+
+// Where a render's files go and what extras it computes.
+struct RenderOutputs {
+    std::string exr = "render.exr";
+    std::string png, report;  // default: the EXR's name with .png / .json
+    std::string overlay, rows_out, clusters_out;
+    float exposure = 0.0f;
+    bool aovs = false;
+    std::string reference;  // an EXR to measure the image against (DESIGN.md section 5)
+    bool include_emitters = false;
+    int seeds = 1;          // --method mrcs: K estimates on the same VPLs, each against the reference
+};
+
+struct RenderResult {
+    Image image;
+    nlohmann::json report;  // as written (DESIGN.md section 7)
+};
+
+// Renders, writes every output atomically and returns the report. Throws Error on bad input.
+RenderResult run_render(const RenderSettings& settings, const RenderOutputs& outputs, RenderCache& cache);
+
+}  // namespace mrcs
