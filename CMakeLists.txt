@@ -41,6 +41,7 @@ add_library(mrcs_core
   src/report.cpp
   src/row_sampling.cpp
   src/scene.cpp
+  src/study.cpp
   src/threading.cpp
   src/vpl.cpp
 )
@@ -55,6 +56,7 @@ endif()
 
 add_executable(mrcs
   src/cli/main.cpp
+  src/cli/batch_command.cpp
   src/cli/bench_command.cpp
   src/cli/compare_command.cpp
   src/cli/matrix_command.cpp

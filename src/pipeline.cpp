@@ -305,7 +305,7 @@ RenderResult run_render(const RenderSettings& settings, const RenderOutputs& out
         vpls = cache.vpls(*s, settings, timings, reused);
         const std::shared_ptr<const GatherPoints> gp = cache.gather(*s, camera, settings, reused);
         const GatherPoints& g = *gp;
-        const float clamp = settings.clamp_distance * s->diagonal;
+        const float clamp = static_cast<float>(settings.clamp_distance * s->diagonal);
         emission = g.emission;
         if (out.aovs) layers = aov_layers(g);
         if (settings.method == Method::Full) {
@@ -377,6 +377,7 @@ RenderResult run_render(const RenderSettings& settings, const RenderOutputs& out
     if (!out.overlay.empty()) report["outputs"]["overlay"] = out.overlay;
     const std::string report_path = out.report.empty() ? sibling(out.exr, ".json") : out.report;
     report["outputs"]["report"] = report_path;
+    report.update(out.extra_report);
     write_json(report_path, report);  // last: a report on disk means every other output is complete
     return {std::move(image), std::move(report)};
 }

@@ -12,6 +12,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <unistd.h>
+
 namespace mrcs {
 namespace {
 
@@ -165,6 +167,135 @@ TEST(Cli, AFailedRunLeavesNoPartialFile) {
     EXPECT_FALSE(fs::exists(dir + "/never.exr"));
     for (const auto& entry : fs::directory_iterator(dir))
         EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos) << entry.path();
+}
+
+// A study file in the test's folder; returns its path.
+std::string write_study(const std::string& dir, const nlohmann::json& study) {
+    const std::string path = dir + "/study.json";
+    std::ofstream(path) << study.dump(2);
+    return path;
+}
+
+nlohmann::json small_study(const std::string& output) {
+    return {{"output", output},
+            {"defaults", {{"scene", test::scene_path("cornell_box")}, {"width", 40}, {"height", 32}, {"area-samples", 16},
+                          {"hemicube", {4}}, {"jitter", true}}},
+            {"runs", nlohmann::json::parse(R"([
+                {"id": "full", "method": "full"},
+                {"id": "mrcs-{columns}", "method": "mrcs", "rows": 30, "reference": "full", "sweep": {"columns": [40, 80]}},
+                {"id": "random", "method": "random", "columns": 80, "reference": "full", "overlay": true}])")}};
+}
+
+// The lines of a CSV file, each without the cells of the columns whose name starts with time_.
+std::vector<std::string> csv_without_timings(const std::string& path) {
+    std::istringstream in(bytes(path));
+    std::vector<std::string> lines;
+    std::vector<bool> keep;
+    for (std::string line; std::getline(in, line);) {
+        std::vector<std::string> cells;
+        std::stringstream cs(line);
+        for (std::string cell; std::getline(cs, cell, ',');) cells.push_back(cell);
+        if (keep.empty())
+            for (const std::string& c : cells) keep.push_back(c.rfind("time_", 0) != 0);
+        std::string kept;
+        for (size_t i = 0; i < cells.size(); ++i)
+            if (i < keep.size() && keep[i]) kept += cells[i] + ",";
+        lines.push_back(kept);
+    }
+    return lines;
+}
+
+TEST(Cli, BatchRendersEveryRunAsRenderWouldAndTabulatesThem) {
+    const std::string dir = out_dir();
+    fs::remove_all(dir + "/out");
+    ASSERT_EQ(mrcs("batch " + write_study(dir, small_study("out"))).status, 0);
+    // A study run is the render command with the same flags: the same bytes.
+    ASSERT_EQ(mrcs("render " + test::scene_path("cornell_box") + " --width 40 --height 32 --area-samples 16 --hemicube 4"
+                   " --jitter --method mrcs --rows 30 --columns 80 -o " + dir + "/alone.exr").status, 0);
+    EXPECT_EQ(bytes(dir + "/out/mrcs-80.exr"), bytes(dir + "/alone.exr"));
+    EXPECT_TRUE(fs::is_regular_file(dir + "/out/random_overlay.png"));
+    // Runs reuse the scene, the VPLs and the gather points they share.
+    const nlohmann::json second = nlohmann::json::parse(bytes(dir + "/out/mrcs-40.json"));
+    EXPECT_EQ(second["reused"], nlohmann::json::parse(R"(["scene", "vpls", "gather_points"])"));
+    EXPECT_EQ(second["timings"]["vpls"], 0.0);
+    // results.json: a row per run with its parameters, counts, timings and errors.
+    const nlohmann::json rows = nlohmann::json::parse(bytes(dir + "/out/results.json"));
+    ASSERT_EQ(rows.size(), 4u);
+    EXPECT_EQ(rows[0]["id"], "full");
+    EXPECT_FALSE(rows[0].contains("relative_rmse"));
+    for (int i = 1; i < 4; ++i) {
+        EXPECT_GT(rows[i]["relative_rmse"].get<double>(), 0.0) << i;
+        EXPECT_EQ(rows[i]["reference"], "full");
+        EXPECT_EQ(rows[i]["vpls"], rows[0]["vpls"]);
+        EXPECT_GT(rows[i]["pixels_excluded"].get<int>(), 0);  // the light is in view
+        for (const char* key : {"time_load", "time_bvh", "time_vpls", "time_rows", "time_clustering", "time_columns",
+                                "time_total", "time_render", "shadow_rays", "columns", "mrcs-seed", "area-samples"})
+            EXPECT_TRUE(rows[i].contains(key)) << key;
+    }
+    EXPECT_EQ(rows[2]["columns"], 80);
+    EXPECT_EQ(rows[2]["row-estimator"], "point");
+    EXPECT_FALSE(rows[3].contains("row-estimator"));  // random has no rows
+    // More columns, less error (MRCS at 80 against 40 on the same VPLs and rows).
+    EXPECT_LT(rows[2]["relative_rmse"].get<double>(), rows[1]["relative_rmse"].get<double>());
+    const std::vector<std::string> csv = csv_without_timings(dir + "/out/results.csv");
+    ASSERT_EQ(csv.size(), 5u);
+    EXPECT_EQ(csv[0].rfind("id,reference,", 0), 0u) << csv[0];
+}
+
+TEST(Cli, BadStudiesAreRefusedBeforeAnythingRuns) {
+    const std::string dir = out_dir();
+    const std::pair<nlohmann::json, std::string> cases[] = {
+        {{{"id", "a"}, {"colums", 50}}, "run \"a\": unknown key 'colums'"},
+        {{{"id", "a"}, {"jitter", 1}}, "run \"a\": 'jitter' must be true or false"},
+        {{{"id", "a"}, {"width", {40, 50}}}, "run \"a\": 'width' must be a number or a string, not array"},
+        {{{"id", "a"}, {"columns", "many"}}, "run \"a\": --columns"},
+        {{{"id", "a"}, {"method", "fast"}}, "run \"a\": --method"},
+        {{{"id", "a"}, {"clamp-distance", "nan"}}, "run \"a\": --clamp-distance"},
+        {{{"id", "a"}, {"output", "x.exr"}}, "run \"a\": 'output' is set by the study"},
+        {{{"id", "a"}, {"scene", "missing.gltf"}}, "run \"a\": scene"},
+        {{{"id", "a"}, {"reference", "b"}}, "reference 'b' is not the id of an earlier run"},
+        {{{"id", "a-{columns}"}, {"sweep", {{"columns", nlohmann::json::array()}}}}, "sweep 'columns' expands to nothing"},
+    };
+    for (const auto& [bad, message] : cases) {
+        nlohmann::json study = small_study("refused");
+        study["runs"].push_back(bad);  // after three good runs: nothing may run
+        fs::remove_all(dir + "/refused");
+        expect_clean_failure("batch " + write_study(dir, study), message);
+        EXPECT_FALSE(fs::exists(dir + "/refused")) << message;
+    }
+}
+
+TEST(Cli, AnInterruptedStudyResumesWhereItStopped) {
+    const std::string dir = out_dir();
+    fs::remove_all(dir + "/out");
+    fs::remove_all(dir + "/whole");
+    nlohmann::json study = small_study("out");
+    for (int k : {1, 2}) study["runs"][k]["spp"] = 9;  // slow enough to be killed during
+    const std::string path = write_study(dir, study);
+    // Kill -9 the study as soon as its first run has finished.
+    ASSERT_EQ(std::system(("(" + std::string(MRCS_BINARY) + " batch " + path + " >/dev/null 2>&1 & echo $! >" + dir +
+                           "/pid)").c_str()), 0);
+    for (int i = 0; i < 3000 && !fs::exists(dir + "/out/full.json"); ++i) usleep(2000);
+    ASSERT_EQ(std::system(("kill -9 $(cat " + dir + "/pid)").c_str()), 0);
+    usleep(100000);
+    ASSERT_TRUE(fs::exists(dir + "/out/full.json"));
+    ASSERT_FALSE(fs::exists(dir + "/out/random.json")) << "the study ended before it could be interrupted";
+    const std::string first_report = bytes(dir + "/out/full.json"), first_exr = bytes(dir + "/out/full.exr");
+    const RunResult resumed = mrcs("batch " + path);
+    ASSERT_EQ(resumed.status, 0) << resumed.err;
+    EXPECT_NE(resumed.err.find("[1/4] full: done before, skipped"), std::string::npos) << resumed.err;
+    EXPECT_EQ(bytes(dir + "/out/full.json"), first_report);  // not redone
+    EXPECT_EQ(bytes(dir + "/out/full.exr"), first_exr);
+    // The same results as a study never interrupted, but for the timings.
+    study["output"] = "whole";
+    ASSERT_EQ(mrcs("batch " + write_study(dir, study)).status, 0);
+    EXPECT_EQ(csv_without_timings(dir + "/out/results.csv"), csv_without_timings(dir + "/whole/results.csv"));
+    EXPECT_EQ(bytes(dir + "/out/random.exr"), bytes(dir + "/whole/random.exr"));
+    // Run again, nothing is redone; --force redoes everything.
+    const std::string before = bytes(dir + "/out/results.csv");
+    EXPECT_NE(mrcs("batch " + path).err.find("0 to render"), std::string::npos);
+    EXPECT_EQ(bytes(dir + "/out/results.csv"), before);
+    EXPECT_NE(mrcs("batch " + path + " --force").err.find("4 to render"), std::string::npos);
 }
 
 }  // namespace

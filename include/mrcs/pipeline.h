@@ -31,7 +31,7 @@ struct RenderSettings {
     uint64_t seed = 1;
 
     VplOptions vpl;                // its seed is `seed`
-    float clamp_distance = 0.02f;  // fraction of the scene's bounding-box diagonal
+    double clamp_distance = 0.02;  // fraction of the scene's bounding-box diagonal
 
     Method method = Method::Full;
     int rows = 300, columns = 900, phase1 = -1;  // phase1 -1: round(2c/3)
@@ -93,6 +93,7 @@ struct RenderOutputs {
     std::string reference;  // an EXR to measure the image against (DESIGN.md section 5)
     bool include_emitters = false;
     int seeds = 1;          // --method mrcs: K estimates on the same VPLs, each against the reference
+    nlohmann::json extra_report = nlohmann::json::object();  // merged into the report (a study's run)
 };
 
 struct RenderResult {

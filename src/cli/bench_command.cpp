@@ -85,7 +85,7 @@ struct BenchSetup {
         vpls = generate_vpls(*s->tracer, args.settings.vpl_options());
         timings.vpls = vpl_time.seconds();
         g = make_gather_points(*s->tracer, camera, args.settings.spp, args.settings.seed);
-        shading.clamp_distance = args.settings.clamp_distance * s->diagonal;
+        shading.clamp_distance = static_cast<float>(args.settings.clamp_distance * s->diagonal);
     }
 };
 

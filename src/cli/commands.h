@@ -13,5 +13,6 @@ Action add_render_command(CLI::App& app);
 Action add_compare_command(CLI::App& app);
 Action add_bench_command(CLI::App& app);
 Action add_matrix_command(CLI::App& app);
+Action add_batch_command(CLI::App& app);
 
 }  // namespace mrcs::cli

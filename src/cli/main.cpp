@@ -19,6 +19,8 @@ int main(int argc, char** argv) {
     add("render", "render a glTF scene: the full VPL sum (ground truth), MRCS, or a path-traced reference",
         mrcs::cli::add_render_command);
     add("compare", "error of TEST.exr against REF.exr on the light VPLs carry (relative RMSE and more)", mrcs::cli::add_compare_command);
+    add("batch", "run a study: many renders from one JSON file, with their errors in results.csv (resumable)",
+        mrcs::cli::add_batch_command);
     add("matrix", "write the full matrix A (pixels x VPLs x RGB) as .npy, for analysis", mrcs::cli::add_matrix_command);
     add("bench", "shadow-ray throughput of the full render against a raw Embree loop over the same rays",
         mrcs::cli::add_bench_command);

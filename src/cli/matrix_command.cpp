@@ -36,7 +36,7 @@ int run_matrix(const MatrixArgs& args) {
                     std::to_string(static_cast<uint64_t>(args.max_bytes)) +
                     "; lower --width/--height or the VPL count, or raise the limit");
     const GatherPoints g = make_gather_points(*s->tracer, camera, args.settings.spp, args.settings.seed);
-    const float clamp = args.settings.clamp_distance * s->diagonal;
+    const float clamp = static_cast<float>(args.settings.clamp_distance * s->diagonal);
     constexpr size_t kChunk = 256;
     Progress progress("matrix", (pixels + kChunk - 1) / kChunk);
     uint64_t rays = 0;

@@ -1,0 +1,193 @@
+#include "commands.h"
+#include "render_flags.h"
+
+#include "mrcs/report.h"
+#include "mrcs/study.h"
+#include "mrcs/threading.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+
+namespace mrcs::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct BatchArgs {
+    std::string study;
+    bool force = false, list = false;
+    int threads = 0;
+};
+
+// Keys that the study sets itself, and keys that name files relative to the study.
+const char* const kStudyOwned[] = {"output", "png", "report", "threads"};
+const char* const kPathKeys[] = {"scene"};
+// Output flags that a study turns on with `true`, written as <output>/<id><suffix>.
+const std::pair<const char*, const char*> kOptionalOutputs[] = {
+    {"overlay", "_overlay.png"}, {"rows-out", "_rows.npy"}, {"clusters-out", "_clusters.json"}};
+
+// A study run as `mrcs render` would take it, parsed by the render command's own flags.
+struct ParsedRun {
+    RenderArgs args;
+    std::string report_path;
+};
+
+ParsedRun parse_run(const Study& study, const StudyRun& run) {
+    const std::string where = study.file + ": run \"" + run.id + "\"";
+    CLI::App app;
+    ParsedRun parsed;
+    add_render_flags(app, parsed.args);
+    std::vector<std::string> tokens;
+    const fs::path base = fs::path(study.output) / run.id;
+    for (const auto& [key, value] : run.flags.items()) {
+        for (const char* owned : kStudyOwned)
+            if (key == owned) throw Error(where + ": '" + key + "' is set by the study, not by a run");
+        const std::string text = value.is_string() ? value.get<std::string>() : std::string();
+        bool output_flag = false;
+        for (const auto& [name, suffix] : kOptionalOutputs)
+            if (key == name) {
+                if (!value.is_boolean()) throw Error(where + ": '" + key + "' must be true or false");
+                if (value.get<bool>()) tokens.insert(tokens.end(), {"--" + key, base.string() + suffix});
+                output_flag = true;
+            }
+        if (output_flag) continue;
+        CLI::Option* option = app.get_option_no_throw(key == "scene" ? key : "--" + key);
+        if (!option || key == "help") throw Error(where + ": unknown key '" + key + "' (not a flag of mrcs render)");
+        if (option->get_expected_max() == 0) {  // a flag without a value
+            if (!value.is_boolean()) throw Error(where + ": '" + key + "' must be true or false");
+            if (value.get<bool>()) tokens.push_back("--" + key);
+            continue;
+        }
+        const bool list = value.is_array() && option->get_expected_max() > 1;
+        if (!(value.is_number() || value.is_string() || list))
+            throw Error(where + ": '" + key + "' must be " +
+                        (option->get_expected_max() > 1 ? "a number, a string or a list" : "a number or a string") +
+                        ", not " + value.type_name());
+        if (list)
+            for (const nlohmann::json& v : value)
+                if (!v.is_number() && !v.is_string())
+                    throw Error(where + ": '" + key + "' must be a list of numbers or strings");
+        std::string token = flag_text(value);
+        for (const char* path_key : kPathKeys)
+            if (key == path_key && fs::path(text).is_relative()) token = (fs::path(study.folder) / text).string();
+        if (key == "scene") {
+            tokens.insert(tokens.begin(), token);
+        } else {
+            tokens.push_back("--" + key);
+            tokens.push_back(token);
+        }
+    }
+    if (!run.flags.contains("scene")) throw Error(where + ": no 'scene' (set it in the run or in defaults)");
+    parsed.args.outputs.exr = base.string() + ".exr";
+    parsed.report_path = base.string() + ".json";
+    if (!run.reference.empty()) parsed.args.outputs.reference = (fs::path(study.output) / run.reference).string() + ".exr";
+    std::reverse(tokens.begin(), tokens.end());  // CLI11 takes its arguments last first
+    try {
+        app.parse(tokens);
+    } catch (const CLI::ParseError& e) {
+        throw Error(where + ": " + e.what());
+    }
+    if (!fs::is_regular_file(parsed.args.settings.scene))
+        throw Error(where + ": scene " + parsed.args.settings.scene + " does not exist");
+    return parsed;
+}
+
+// The report a finished run left, if it was made by the same run (same flags and reference).
+nlohmann::json finished_report(const StudyRun& run, const ParsedRun& parsed) {
+    std::ifstream in(parsed.report_path);
+    if (!in || !fs::is_regular_file(parsed.args.outputs.exr)) return nullptr;
+    try {
+        nlohmann::json report = nlohmann::json::parse(in);
+        if (report.value("study_run", nlohmann::json()) == run.identity()) return report;
+    } catch (const nlohmann::json::exception&) {
+    }
+    return nullptr;
+}
+
+std::string duration(double seconds) {
+    char text[32];
+    if (seconds < 120) std::snprintf(text, sizeof text, "%.1f s", seconds);
+    else if (seconds < 7200) std::snprintf(text, sizeof text, "%.1f min", seconds / 60);
+    else std::snprintf(text, sizeof text, "%.1f h", seconds / 3600);
+    return text;
+}
+
+int run_batch(const BatchArgs& args) {
+    const Study study = read_study(args.study);
+    // Every run is checked before anything runs.
+    std::vector<ParsedRun> parsed;
+    for (const StudyRun& run : study.runs) parsed.push_back(parse_run(study, run));
+    if (args.list) {
+        for (const StudyRun& run : study.runs) std::printf("%s %s\n", run.id.c_str(), run.identity().dump().c_str());
+        return 0;
+    }
+    fs::create_directories(study.output);
+
+    // A run is redone when forced, when it has no report of the same run, or when its reference is redone.
+    const size_t n = study.runs.size();
+    std::vector<nlohmann::json> reports(n), rows(n);
+    std::vector<bool> redo(n);
+    std::map<std::string, bool> redone;
+    size_t to_run = 0;
+    for (size_t i = 0; i < n; ++i) {
+        const StudyRun& run = study.runs[i];
+        if (!args.force) reports[i] = finished_report(run, parsed[i]);
+        redo[i] = reports[i].is_null() || (!run.reference.empty() && redone[run.reference]);
+        redone[run.id] = redo[i];
+        to_run += redo[i];
+    }
+    std::fprintf(stderr, "batch: %s: %zu runs, %zu to render, %zu done before\n", study.file.c_str(), n, to_run,
+                 n - to_run);
+
+    ThreadScope threads(args.threads);
+    RenderCache cache;
+    Stopwatch elapsed;
+    size_t done = 0;
+    for (size_t i = 0; i < n; ++i) {
+        const StudyRun& run = study.runs[i];
+        if (redo[i]) {
+            std::fprintf(stderr, "[%zu/%zu] %s: started\n", i + 1, n, run.id.c_str());
+            RenderOutputs outputs = parsed[i].args.outputs;
+            outputs.extra_report["study_run"] = run.identity();
+            reports[i] = run_render(parsed[i].args.settings, outputs, cache).report;
+            ++done;
+            const double eta = elapsed.seconds() / done * (to_run - done);
+            std::string error;
+            if (reports[i].contains("error"))
+                error = ", relative RMSE " + std::to_string(100.0 * reports[i]["error"]["relative_rmse"].get<double>()) + "%";
+            std::fprintf(stderr, "[%zu/%zu] %s: done in %s%s; study ETA %s\n", i + 1, n, run.id.c_str(),
+                         duration(reports[i]["timings"]["total"].get<double>()).c_str(), error.c_str(),
+                         duration(eta).c_str());
+        } else {
+            std::fprintf(stderr, "[%zu/%zu] %s: done before, skipped\n", i + 1, n, run.id.c_str());
+        }
+        rows[i] = result_row(run, reports[i]);
+        write_results(study.output, rows);
+    }
+    std::printf("batch: %zu runs (%zu rendered) in %s; results in %s/results.csv and results.json\n", n, done,
+                duration(elapsed.seconds()).c_str(), study.output.c_str());
+    return 0;
+}
+
+}  // namespace
+
+Action add_batch_command(CLI::App& app) {
+    auto args = std::make_shared<BatchArgs>();
+    app.add_option("study", args->study,
+                   "study file (JSON): {\"output\": FOLDER, \"defaults\": {FLAGS}, \"runs\": [{\"id\": ..., FLAGS, "
+                   "\"sweep\": {FLAG: [VALUES]}, \"reference\": ID}]}; FLAGS are mrcs render's long flag names "
+                   "without --; see DESIGN.md section 9")
+        ->required();
+    app.add_flag("--force", args->force, "render every run again, even those whose report exists with the same flags");
+    app.add_flag("--list", args->list, "check the study and print its expanded runs, without rendering");
+    app.add_option("--threads", args->threads, "worker threads (0 = all cores); the output does not depend on it")
+        ->check(CLI::NonNegativeNumber)->capture_default_str();
+    return [args] { return run_batch(*args); };
+}
+
+}  // namespace mrcs::cli
