@@ -152,13 +152,11 @@ TEST(FullRenderer, AgreesWithThePathTracerOnTheCornellBox) {
     pt.spp = 64;
     pt.max_bounces = 1;
     const PathTracerResult path = render_path_traced(tracer, camera, pt, false);
-    // Emission seen directly is the same term in both: leave it out, using the path tracer's own
-    // pixel samples (the same seed and spp give the same samples).
-    const GatherPoints emission = make_gather_points(tracer, camera, pt.spp, pt.seed);
+    // Emission seen directly is the same term in both: leave it out.
     dvec3 mean_vpl(0.0), mean_path(0.0);
     for (size_t p = 0; p < vpl.radiance.size(); ++p) {
         mean_vpl += vpl.radiance[p];
-        mean_path += path.radiance[p] - dvec3(emission.emission[p]);
+        mean_path += path.radiance[p] - dvec3(path.emission[p]);
     }
     for (int c = 0; c < 3; ++c) {
         EXPECT_GT(mean_path[c], 0.0);
