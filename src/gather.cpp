@@ -20,7 +20,7 @@ std::vector<vec2> pixel_samples(int spp, uint64_t seed, uint32_t pixel) {
     return out;
 }
 
-GatherPoints make_gather_points(const RayTracer& tracer, const PinholeCamera& camera, int spp, uint64_t seed) {
+GatherPoints make_gather_points(const RayTracer& tracer, const ImageCamera& camera, int spp, uint64_t seed) {
     if (spp < 1) throw Error("--spp must be at least 1");
     const Scene& scene = tracer.scene();
     GatherPoints g;
@@ -51,7 +51,7 @@ GatherPoints make_gather_points(const RayTracer& tracer, const PinholeCamera& ca
                         const uint32_t pixel = static_cast<uint32_t>(y) * g.width + x;
                         for (const vec2& s : pixel_samples(spp, seed, pixel)) {
                             const vec3 dir = camera.direction(x + s.x, y + s.y);
-                            const Hit hit = tracer.intersect(camera.origin(), dir);
+                            const Hit hit = tracer.intersect(camera.origin(x + s.x, y + s.y), dir);
                             if (!hit.valid) continue;
                             const SurfaceHit sh = scene.surface_at(hit.triangle, hit.u, hit.v, dir);
                             g.emission[pixel] += sh.emission / static_cast<float>(spp);

@@ -1,5 +1,7 @@
 #include "mrcs/gltf_loader.h"
 
+#include "mrcs/camera.h"
+
 #include <tiny_gltf.h>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -8,8 +10,9 @@
 
 #include <cstring>
 #include <filesystem>
-#include <functional>
-#include <sstream>
+#include <initializer_list>
+#include <map>
+#include <set>
 
 namespace mrcs {
 
@@ -34,33 +37,82 @@ Texture::Wrap to_wrap(int mode) {
     }
 }
 
+// Extensions whose data the loader reads.
+const std::set<std::string> kSupportedExtensions = {"KHR_lights_punctual", "KHR_materials_emissive_strength",
+                                                    "KHR_texture_transform"};
+// Extensions that only add or change specular reflection, which Lambertian surfaces do not have:
+// ignoring them loses nothing the renderer could show, so they are accepted even when required.
+const std::set<std::string> kSpecularOnlyExtensions = {"KHR_materials_specular",   "KHR_materials_ior",
+                                                       "KHR_materials_clearcoat",  "KHR_materials_sheen",
+                                                       "KHR_materials_iridescence", "KHR_materials_anisotropy"};
+
+// How a material's base colour texture is mapped: its TEXCOORD set and KHR_texture_transform,
+// uv' = offset + rotation(scale * uv). The map is affine, so it is applied to the vertices.
+struct TextureMapping {
+    int set = 0;
+    glm::mat2 linear{1.0f};
+    vec2 offset{0.0f};
+    vec2 apply(vec2 uv) const { return linear * uv + offset; }
+};
+
+// Component size in bytes of a glTF componentType the loader reads (0 for the others).
+size_t component_size(int type) {
+    switch (type) {
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
+    default: return 0;
+    }
+}
+
+uint32_t read_unsigned(const uint8_t* p, size_t size) {
+    if (size == 1) return p[0];
+    if (size == 2) {
+        uint16_t v;
+        std::memcpy(&v, p, 2);
+        return v;
+    }
+    uint32_t v;
+    std::memcpy(&v, p, 4);
+    return v;
+}
+
+// An accessor's values as floats, `components` per element.
+struct Floats {
+    std::vector<float> values;
+    int components = 0;
+    size_t count() const { return values.size() / components; }
+    float at(size_t e, int c) const { return values[e * components + c]; }
+    vec3 vec3_at(size_t e) const { return vec3(at(e, 0), at(e, 1), at(e, 2)); }
+};
+
 class Loader {
 public:
     Loader(const std::string& path, std::vector<std::string>* warnings) : path_(path), warnings_(warnings) {}
 
     Scene load() {
         read_model();
+        check_extensions();
         scene_.name = std::filesystem::path(path_).stem().string();
-        load_textures();
         load_materials();
-        scene_.cameras.resize(model_.cameras.size());
-        for (size_t i = 0; i < model_.cameras.size(); ++i) {
-            const tinygltf::Camera& c = model_.cameras[i];
-            if (c.type != "perspective") fail("camera " + std::to_string(i) + " is not perspective");
-            if (!(c.perspective.yfov > 0.0 && c.perspective.yfov < kPi))
-                fail("camera " + std::to_string(i) + " has yfov outside (0, pi)");
-            scene_.cameras[i].name = c.name;
-            scene_.cameras[i].yfov = static_cast<float>(c.perspective.yfov);
-            scene_.cameras[i].placed = false;
-        }
+        read_cameras();
         if (model_.scenes.empty()) fail("the file has no scene");
         const int scene_index = model_.defaultScene >= 0 ? model_.defaultScene : 0;
         if (scene_index >= static_cast<int>(model_.scenes.size())) fail("default scene index out of range");
         const tinygltf::Scene& gscene = model_.scenes[scene_index];
         for (int root : gscene.nodes) visit_node(root, mat4(1.0f), 0);
         read_image_size(gscene.extras);
+        if (!model_.animations.empty())
+            warn(std::to_string(model_.animations.size()) + " animation(s) ignored: the rest pose is rendered");
+        if (!model_.skins.empty())
+            warn(std::to_string(model_.skins.size()) + " skin(s) ignored: skinned meshes are rendered as stored (the rest pose)");
 
         if (scene_.triangles.empty()) fail("the default scene has no triangle geometry");
+        if (scene_.cameras.empty()) {
+            scene_.cameras.push_back(framing_camera(scene_.geometry_bounds()));
+            warn("no camera: using a default camera framing the scene");
+        }
         scene_.finalize();
         if (!scene_.has_lights())
             fail("the scene has no light (no emissive material and no KHR_lights_punctual point or spot light)");
@@ -71,6 +123,10 @@ private:
     [[noreturn]] void fail(const std::string& what) const { throw Error(path_ + ": " + what); }
     void warn(const std::string& what) const {
         if (warnings_) warnings_->push_back(path_ + ": " + what);
+    }
+    // The same oddity met again (in every mesh that has it) is reported once.
+    void warn_once(const std::string& what) {
+        if (warned_.insert(what).second) warn(what);
     }
 
     void read_model() {
@@ -84,6 +140,18 @@ private:
         if (!ok) fail(err.empty() ? "cannot parse glTF" : one_line(err));
     }
 
+    void check_extensions() {
+        for (const std::string& e : model_.extensionsRequired)
+            if (!kSupportedExtensions.count(e) && !kSpecularOnlyExtensions.count(e))
+                fail("extension " + e + " is required but not supported");
+        std::set<std::string> used(model_.extensionsUsed.begin(), model_.extensionsUsed.end());
+        used.insert(model_.extensionsRequired.begin(), model_.extensionsRequired.end());
+        for (const std::string& e : used)
+            if (!kSupportedExtensions.count(e))
+                warn("extension " + e + " is not supported; ignored" +
+                     (kSpecularOnlyExtensions.count(e) ? " (it only changes specular reflection; surfaces are Lambertian)" : ""));
+    }
+
     void read_image_size(const tinygltf::Value& extras) {
         if (!extras.IsObject() || !extras.Has("image_size")) return;
         const tinygltf::Value& v = extras.Get("image_size");
@@ -94,60 +162,102 @@ private:
         scene_.image_size = glm::ivec2(w, h);
     }
 
-    void load_textures() {
-        for (size_t i = 0; i < model_.textures.size(); ++i) {
-            const tinygltf::Texture& t = model_.textures[i];
-            Texture tex;
-            if (t.source < 0 || t.source >= static_cast<int>(model_.images.size()))
-                fail("texture " + std::to_string(i) + " has no valid image source");
-            const tinygltf::Image& img = model_.images[t.source];
-            if (img.width <= 0 || img.height <= 0 || img.image.empty())
-                fail("image " + std::to_string(t.source) + " could not be decoded");
-            if (img.bits != 8 && img.bits != 16)
-                fail("image " + std::to_string(t.source) + " has an unsupported bit depth");
-            tex.width = img.width;
-            tex.height = img.height;
-            tex.texels.resize(static_cast<size_t>(img.width) * img.height);
-            const int comp = img.component;
-            const size_t bytes = img.bits / 8;
-            const float scale = img.bits == 8 ? 1.0f / 255.0f : 1.0f / 65535.0f;
-            if (img.image.size() < tex.texels.size() * comp * bytes)
-                fail("image " + std::to_string(t.source) + " has too little pixel data");
-            for (size_t p = 0; p < tex.texels.size(); ++p) {
-                Color c;
-                for (int ch = 0; ch < 3; ++ch) {
-                    const int src = comp >= 3 ? ch : 0;
-                    const size_t at = (p * comp + src) * bytes;
-                    const float raw = bytes == 1 ? img.image[at]
-                                                 : static_cast<float>(img.image[at] | (img.image[at + 1] << 8));
-                    c[ch] = srgb_to_linear(raw * scale);
-                }
-                tex.texels[p] = c;
-            }
-            if (t.sampler >= 0 && t.sampler < static_cast<int>(model_.samplers.size())) {
-                tex.wrap_s = to_wrap(model_.samplers[t.sampler].wrapS);
-                tex.wrap_t = to_wrap(model_.samplers[t.sampler].wrapT);
-            }
-            scene_.textures.push_back(std::move(tex));
+    // The scene texture of glTF texture `index`, decoded on first use: only base colour textures are.
+    int scene_texture(int index, const std::string& what) {
+        if (index < 0 || index >= static_cast<int>(model_.textures.size()))
+            fail(what + " uses texture " + std::to_string(index) + ", out of range");
+        auto [it, added] = textures_.emplace(index, static_cast<int>(scene_.textures.size()));
+        if (added) scene_.textures.push_back(decode_texture(index));
+        return it->second;
+    }
+
+    Texture decode_texture(int index) const {
+        const tinygltf::Texture& t = model_.textures[index];
+        Texture tex;
+        if (t.source < 0 || t.source >= static_cast<int>(model_.images.size()))
+            fail("texture " + std::to_string(index) + " has no valid image source");
+        const tinygltf::Image& img = model_.images[t.source];
+        const std::string name = "image " + std::to_string(t.source);
+        if (img.width <= 0 || img.height <= 0 || img.image.empty()) fail(name + " could not be decoded");
+        if (img.bits != 8 && img.bits != 16) fail(name + " has an unsupported bit depth");
+        if (img.component < 1 || img.component > 4) fail(name + " has an unsupported channel count");
+        tex.width = img.width;
+        tex.height = img.height;
+        tex.texels.resize(static_cast<size_t>(img.width) * img.height);
+        const int comp = img.component;
+        const size_t bytes = img.bits / 8;
+        const float scale = img.bits == 8 ? 1.0f / 255.0f : 1.0f / 65535.0f;
+        if (img.image.size() < tex.texels.size() * comp * bytes) fail(name + " has too little pixel data");
+        auto channel = [&](size_t p, int ch) {
+            const size_t at = (p * comp + ch) * bytes;
+            return scale * (bytes == 1 ? img.image[at] : static_cast<float>(img.image[at] | (img.image[at + 1] << 8)));
+        };
+        // Grey images (1 or 2 channels) spread to RGB; alpha is the last channel of 2 or 4.
+        const bool has_alpha = comp == 2 || comp == 4;
+        for (size_t p = 0; p < tex.texels.size(); ++p) {
+            vec4 c;
+            for (int ch = 0; ch < 3; ++ch) c[ch] = srgb_to_linear(channel(p, comp >= 3 ? ch : 0));
+            c.a = has_alpha ? channel(p, comp - 1) : 1.0f;
+            tex.texels[p] = c;
         }
+        if (t.sampler >= 0 && t.sampler < static_cast<int>(model_.samplers.size())) {
+            tex.wrap_s = to_wrap(model_.samplers[t.sampler].wrapS);
+            tex.wrap_t = to_wrap(model_.samplers[t.sampler].wrapT);
+        }
+        return tex;
+    }
+
+    // The TEXCOORD set and KHR_texture_transform of a textureInfo.
+    TextureMapping texture_mapping(const tinygltf::TextureInfo& info, const std::string& what) const {
+        TextureMapping m;
+        m.set = info.texCoord;
+        auto ext = info.extensions.find("KHR_texture_transform");
+        if (ext != info.extensions.end()) {
+            const tinygltf::Value& v = ext->second;
+            const std::string name = what + " KHR_texture_transform";
+            auto number = [&](const tinygltf::Value& x, const std::string& key) {
+                if (!x.IsNumber() || !std::isfinite(x.GetNumberAsDouble())) fail(name + " has a non-numeric " + key);
+                return static_cast<float>(x.GetNumberAsDouble());
+            };
+            auto pair = [&](const std::string& key, vec2 fallback) {
+                if (!v.Has(key)) return fallback;
+                const tinygltf::Value& x = v.Get(key);
+                if (!x.IsArray() || x.ArrayLen() != 2) fail(name + " " + key + " must be an array of 2 numbers");
+                return vec2(number(x.Get(0), key), number(x.Get(1), key));
+            };
+            const vec2 offset = pair("offset", vec2(0.0f)), scale = pair("scale", vec2(1.0f));
+            const float rotation = v.Has("rotation") ? number(v.Get("rotation"), "rotation") : 0.0f;
+            if (v.Has("texCoord")) m.set = static_cast<int>(number(v.Get("texCoord"), "texCoord"));
+            // Columns of rotation x scale: the uvs turn counter-clockwise by `rotation` (the image clockwise).
+            const float c = std::cos(rotation), s = std::sin(rotation);
+            m.linear = glm::mat2(scale.x * vec2(c, -s), scale.y * vec2(s, c));
+            m.offset = offset;
+        }
+        if (m.set < 0) fail(what + " has a negative texCoord");
+        return m;
     }
 
     void load_materials() {
         for (size_t i = 0; i < model_.materials.size(); ++i) {
             const tinygltf::Material& m = model_.materials[i];
+            const std::string what = "material " + std::to_string(i);
             Material mat;
             mat.name = m.name;
             const auto& f = m.pbrMetallicRoughness.baseColorFactor;
             if (f.size() >= 3) mat.base_color = Color(f[0], f[1], f[2]);
-            const int tex = m.pbrMetallicRoughness.baseColorTexture.index;
-            if (tex >= 0) {
-                if (tex >= static_cast<int>(scene_.textures.size()))
-                    fail("material " + std::to_string(i) + " uses texture " + std::to_string(tex) + ", out of range");
-                mat.texture = tex;
-                const int texcoord = m.pbrMetallicRoughness.baseColorTexture.texCoord;
-                if (texcoord != 0) warn("material " + std::to_string(i) + " uses TEXCOORD_" + std::to_string(texcoord) +
-                                        "; TEXCOORD_0 is read instead");
+            if (f.size() >= 4) mat.alpha = static_cast<float>(f[3]);
+            TextureMapping mapping;
+            const tinygltf::TextureInfo& base_texture = m.pbrMetallicRoughness.baseColorTexture;
+            if (base_texture.index >= 0) {
+                mat.texture = scene_texture(base_texture.index, what);
+                mapping = texture_mapping(base_texture, what);
             }
+            if (m.alphaMode == "MASK") mat.alpha_cutoff = static_cast<float>(m.alphaCutoff);
+            else if (m.alphaMode == "BLEND") mat.alpha_cutoff = 0.5f;  // no blending: what is mostly opaque is opaque
+            else if (m.alphaMode != "OPAQUE" && !m.alphaMode.empty()) fail(what + " has unknown alphaMode '" + m.alphaMode + "'");
+            if (!(mat.alpha >= 0.0f && mat.alpha <= 1.0f) || !(mat.alpha_cutoff.value_or(0.0f) >= 0.0f) ||
+                !std::isfinite(mat.alpha_cutoff.value_or(0.0f)))
+                fail(what + " has an alpha or alphaCutoff that is not a number in range");
             double strength = 1.0;
             auto ext = m.extensions.find("KHR_materials_emissive_strength");
             if (ext != m.extensions.end() && ext->second.Has("emissiveStrength"))
@@ -158,10 +268,36 @@ private:
             if (!(glm::all(glm::greaterThanEqual(mat.base_color, Color(0.0f))) &&
                   glm::all(glm::greaterThanEqual(mat.emission, Color(0.0f))) &&
                   std::isfinite(max_component(mat.emission))))
-                fail("material " + std::to_string(i) + " has a negative or non-finite colour");
+                fail(what + " has a negative or non-finite colour");
             scene_.add_material(mat);
+            mappings_.push_back(mapping);
         }
-        default_material_ = scene_.add_material(Material{"default", Color(0.8f), -1, Color(0.0f)});
+        Material fallback;
+        fallback.name = "default";
+        default_material_ = scene_.add_material(fallback);
+        mappings_.emplace_back();
+    }
+
+    // Every glTF camera, placed later by the nodes that use it.
+    void read_cameras() {
+        for (size_t i = 0; i < model_.cameras.size(); ++i) {
+            const tinygltf::Camera& c = model_.cameras[i];
+            const std::string what = "camera " + std::to_string(i);
+            Camera cam;
+            cam.name = c.name;
+            if (c.type == "perspective") {
+                if (!(c.perspective.yfov > 0.0 && c.perspective.yfov < kPi)) fail(what + " has yfov outside (0, pi)");
+                cam.yfov = static_cast<float>(c.perspective.yfov);
+            } else if (c.type == "orthographic") {
+                if (!(c.orthographic.ymag > 0.0 && std::isfinite(c.orthographic.ymag)))
+                    fail(what + " has an ymag that is not a positive number");
+                cam.projection = Camera::Projection::Orthographic;
+                cam.ymag = static_cast<float>(c.orthographic.ymag);
+            } else {
+                fail(what + " has unknown type '" + c.type + "'");
+            }
+            gltf_cameras_.push_back(cam);
+        }
     }
 
     static mat4 local_transform(const tinygltf::Node& node) {
@@ -191,19 +327,18 @@ private:
 
         if (node.mesh >= 0) {
             if (node.mesh >= static_cast<int>(model_.meshes.size())) fail("node " + std::to_string(index) + " uses mesh out of range");
-            load_mesh(node.mesh, world);
+            // Morph target weights: the node's override the mesh's.
+            load_mesh(node.mesh, world, node.weights.empty() ? model_.meshes[node.mesh].weights : node.weights);
         }
         if (node.camera >= 0) {
-            if (node.camera >= static_cast<int>(scene_.cameras.size()))
+            if (node.camera >= static_cast<int>(gltf_cameras_.size()))
                 fail("node " + std::to_string(index) + " uses camera out of range");
-            Camera& cam = scene_.cameras[node.camera];
-            if (!cam.placed) {
-                // Cameras are rigid: drop any scale from the world matrix.
-                cam.camera_to_world = mat4(vec4(glm::normalize(vec3(world[0])), 0.0f),
-                                           vec4(glm::normalize(vec3(world[1])), 0.0f),
-                                           vec4(glm::normalize(vec3(world[2])), 0.0f), world[3]);
-                cam.placed = true;
-            }
+            Camera cam = gltf_cameras_[node.camera];
+            if (!node.name.empty()) cam.name = node.name;
+            // Cameras are rigid: drop any scale from the world matrix.
+            cam.camera_to_world = mat4(vec4(glm::normalize(vec3(world[0])), 0.0f), vec4(glm::normalize(vec3(world[1])), 0.0f),
+                                       vec4(glm::normalize(vec3(world[2])), 0.0f), world[3]);
+            scene_.cameras.push_back(cam);
         }
         auto light_ext = node.extensions.find("KHR_lights_punctual");
         if (light_ext != node.extensions.end() && light_ext->second.Has("light"))
@@ -240,96 +375,140 @@ private:
         if (max_component(light.intensity) > 0.0f) scene_.punctual_lights.push_back(light);
     }
 
-    // Reads accessor `index` as `components` floats per element (float or normalized integers).
-    std::vector<float> read_floats(int index, int components, const std::string& what) {
-        const tinygltf::Accessor& a = accessor(index, what);
-        const int expected_type = components == 2 ? TINYGLTF_TYPE_VEC2 : TINYGLTF_TYPE_VEC3;
-        if (a.type != expected_type) fail(what + " accessor " + std::to_string(index) + " has the wrong type");
-        size_t comp_size = 0;
-        switch (a.componentType) {
-        case TINYGLTF_COMPONENT_TYPE_FLOAT: comp_size = 4; break;
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: comp_size = 1; break;
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: comp_size = 2; break;
-        default: fail(what + " accessor " + std::to_string(index) + " has an unsupported component type");
-        }
-        if (comp_size != 4 && !a.normalized)
-            fail(what + " accessor " + std::to_string(index) + " has integer components that are not normalized");
-        const uint8_t* data = nullptr;
-        size_t stride = 0;
-        element_span(index, what, comp_size * components, &data, &stride);
-        std::vector<float> out(a.count * components);
-        for (size_t e = 0; e < a.count; ++e) {
-            const uint8_t* p = data + e * stride;
-            for (int c = 0; c < components; ++c) {
-                float v;
-                if (comp_size == 4) {
-                    std::memcpy(&v, p + 4 * c, 4);
-                } else if (comp_size == 1) {
-                    v = p[c] / 255.0f;
-                } else {
-                    uint16_t s;
-                    std::memcpy(&s, p + 2 * c, 2);
-                    v = s / 65535.0f;
-                }
-                if (!std::isfinite(v)) fail(what + " accessor " + std::to_string(index) + " has a NaN or infinite value");
-                out[e * components + c] = v;
-            }
-        }
-        return out;
-    }
-
-    std::vector<uint32_t> read_indices(int index, const std::string& what) {
-        const tinygltf::Accessor& a = accessor(index, what);
-        if (a.type != TINYGLTF_TYPE_SCALAR) fail(what + " accessor " + std::to_string(index) + " is not scalar");
-        size_t size = 0;
-        switch (a.componentType) {
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: size = 1; break;
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: size = 2; break;
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: size = 4; break;
-        default: fail(what + " accessor " + std::to_string(index) + " has an unsupported index type");
-        }
-        const uint8_t* data = nullptr;
-        size_t stride = 0;
-        element_span(index, what, size, &data, &stride);
-        std::vector<uint32_t> out(a.count);
-        for (size_t e = 0; e < a.count; ++e) {
-            const uint8_t* p = data + e * stride;
-            if (size == 1) out[e] = p[0];
-            else if (size == 2) { uint16_t s; std::memcpy(&s, p, 2); out[e] = s; }
-            else std::memcpy(&out[e], p, 4);
-        }
-        return out;
-    }
-
     const tinygltf::Accessor& accessor(int index, const std::string& what) const {
         if (index < 0 || index >= static_cast<int>(model_.accessors.size()))
             fail(what + " accessor " + std::to_string(index) + " out of range");
-        const tinygltf::Accessor& a = model_.accessors[index];
-        if (a.sparse.isSparse) fail(what + " accessor " + std::to_string(index) + " is sparse, which is not supported");
-        return a;
+        return model_.accessors[index];
     }
 
-    // Checks that every element of the accessor lies inside its bufferView and buffer.
-    void element_span(int index, const std::string& what, size_t element_size, const uint8_t** data, size_t* stride) const {
-        const tinygltf::Accessor& a = model_.accessors[index];
+    // Accessor `index` as floats (float components, or normalized unsigned bytes or shorts), of a
+    // vector or scalar type with one of the given component counts.
+    Floats read_floats(int index, const std::string& what, std::initializer_list<int> allowed) const {
+        const tinygltf::Accessor& a = accessor(index, what);
         const std::string name = what + " accessor " + std::to_string(index);
-        if (a.bufferView < 0 || a.bufferView >= static_cast<int>(model_.bufferViews.size()))
-            fail(name + " has no valid bufferView");
-        const tinygltf::BufferView& view = model_.bufferViews[a.bufferView];
-        if (view.buffer < 0 || view.buffer >= static_cast<int>(model_.buffers.size()))
-            fail("bufferView " + std::to_string(a.bufferView) + " has no valid buffer");
-        const tinygltf::Buffer& buffer = model_.buffers[view.buffer];
-        if (view.byteOffset + view.byteLength > buffer.data.size())
-            fail("bufferView " + std::to_string(a.bufferView) + " reaches past the end of buffer " +
-                 std::to_string(view.buffer));
-        *stride = view.byteStride ? view.byteStride : element_size;
-        if (*stride < element_size) fail("bufferView " + std::to_string(a.bufferView) + " has a byteStride smaller than its elements");
-        if (a.count > 0 && a.byteOffset + (a.count - 1) * *stride + element_size > view.byteLength)
-            fail(name + " reads past the end of bufferView " + std::to_string(a.bufferView) + " (out of range)");
-        *data = buffer.data.data() + view.byteOffset + a.byteOffset;
+        Floats out;
+        for (int n : allowed) {
+            const int type = n == 1 ? TINYGLTF_TYPE_SCALAR : n == 2 ? TINYGLTF_TYPE_VEC2 : n == 3 ? TINYGLTF_TYPE_VEC3 : TINYGLTF_TYPE_VEC4;
+            if (a.type == type) out.components = n;
+        }
+        if (out.components == 0) fail(name + " has the wrong type");
+        const size_t size = component_size(a.componentType);
+        if (size == 0 || a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+            fail(name + " has an unsupported component type");
+        const bool is_float = a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT;
+        if (!is_float && !a.normalized) fail(name + " has integer components that are not normalized");
+        const std::vector<uint8_t> bytes = accessor_bytes(index, name, size * out.components);
+        const float scale = size == 1 ? 1.0f / 255.0f : 1.0f / 65535.0f;
+        out.values.resize(bytes.size() / size);
+        for (size_t i = 0; i < out.values.size(); ++i) {
+            float v;
+            if (is_float) std::memcpy(&v, &bytes[i * 4], 4);
+            else v = scale * static_cast<float>(read_unsigned(&bytes[i * size], size));
+            if (!std::isfinite(v)) fail(name + " has a NaN or infinite value");
+            out.values[i] = v;
+        }
+        return out;
     }
 
-    void load_mesh(int mesh_index, const mat4& world) {
+    std::vector<uint32_t> read_indices(int index, const std::string& what) const {
+        const tinygltf::Accessor& a = accessor(index, what);
+        const std::string name = what + " accessor " + std::to_string(index);
+        if (a.type != TINYGLTF_TYPE_SCALAR) fail(name + " is not scalar");
+        const size_t size = component_size(a.componentType);
+        if (size == 0 || a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT) fail(name + " has an unsupported index type");
+        const std::vector<uint8_t> bytes = accessor_bytes(index, name, size);
+        std::vector<uint32_t> out(a.count);
+        for (size_t e = 0; e < a.count; ++e) out[e] = read_unsigned(&bytes[e * size], size);
+        return out;
+    }
+
+    // An accessor's elements, tightly packed: its bufferView's (zeros without one, as glTF says)
+    // with the sparse substitutions applied.
+    std::vector<uint8_t> accessor_bytes(int index, const std::string& name, size_t element_size) const {
+        const tinygltf::Accessor& a = model_.accessors[index];
+        constexpr size_t kMaxElements = size_t(1) << 28;
+        if (a.bufferView < 0 && a.count > kMaxElements) fail(name + " has too many elements (" + std::to_string(a.count) + ")");
+        std::vector<uint8_t> out;
+        if (a.bufferView >= 0) {
+            const Span span = view_span(a.bufferView, a.byteOffset, a.count, element_size, name);
+            out.resize(a.count * element_size);
+            for (size_t e = 0; e < a.count; ++e)
+                std::memcpy(&out[e * element_size], span.data + e * span.stride, element_size);
+        } else {
+            out.assign(a.count * element_size, 0);
+        }
+        if (!a.sparse.isSparse) return out;
+
+        const size_t count = static_cast<size_t>(std::max(a.sparse.count, 0));
+        if (count < 1 || count > a.count) fail(name + " (sparse) has a count outside [1, " + std::to_string(a.count) + "]");
+        const size_t index_size = component_size(a.sparse.indices.componentType);
+        if (index_size == 0 || a.sparse.indices.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT)
+            fail(name + " (sparse indices) has an unsupported component type");
+        const Span indices = view_span(a.sparse.indices.bufferView, static_cast<size_t>(std::max(a.sparse.indices.byteOffset, 0)),
+                                       count, index_size, name + " (sparse indices)");
+        const Span values = view_span(a.sparse.values.bufferView, static_cast<size_t>(std::max(a.sparse.values.byteOffset, 0)),
+                                      count, element_size, name + " (sparse values)");
+        for (size_t k = 0; k < count; ++k) {
+            const uint32_t e = read_unsigned(indices.data + k * indices.stride, index_size);
+            if (e >= a.count)
+                fail(name + " (sparse indices) has index " + std::to_string(e) + " out of range (" + std::to_string(a.count) + " elements)");
+            std::memcpy(&out[e * element_size], values.data + k * values.stride, element_size);
+        }
+        return out;
+    }
+
+    struct Span {
+        const uint8_t* data;
+        size_t stride;
+    };
+    // The `count` elements of `element_size` bytes at `byte_offset` in a bufferView, checked to lie
+    // inside it and its buffer.
+    Span view_span(int view_index, size_t byte_offset, size_t count, size_t element_size, const std::string& name) const {
+        if (view_index < 0 || view_index >= static_cast<int>(model_.bufferViews.size()))
+            fail(name + " has no valid bufferView");
+        const std::string view_name = "bufferView " + std::to_string(view_index);
+        const tinygltf::BufferView& view = model_.bufferViews[view_index];
+        if (view.buffer < 0 || view.buffer >= static_cast<int>(model_.buffers.size()))
+            fail(view_name + " has no valid buffer");
+        const tinygltf::Buffer& buffer = model_.buffers[view.buffer];
+        if (view.byteOffset > buffer.data.size() || view.byteLength > buffer.data.size() - view.byteOffset)
+            fail(view_name + " reaches past the end of buffer " + std::to_string(view.buffer));
+        const size_t stride = view.byteStride ? view.byteStride : element_size;
+        if (stride < element_size) fail(view_name + " has a byteStride smaller than its elements");
+        const size_t length = view.byteLength;
+        const bool fits = count == 0 || (byte_offset <= length && element_size <= length - byte_offset &&
+                                         count - 1 <= (length - byte_offset - element_size) / stride);
+        if (!fits) fail(name + " reads past the end of " + view_name + " (out of range)");
+        return {buffer.data.data() + view.byteOffset + byte_offset, stride};
+    }
+
+    // POSITION and NORMAL moved by the morph targets at `weights`.
+    void apply_morph_targets(const tinygltf::Primitive& prim, const std::vector<double>& weights, const std::string& what,
+                             Floats& positions, Floats* normals) {
+        if (prim.targets.empty()) return;
+        if (!weights.empty() && weights.size() != prim.targets.size())
+            fail(what + " has " + std::to_string(prim.targets.size()) + " morph targets but " + std::to_string(weights.size()) +
+                 " weights");
+        for (size_t k = 0; k < weights.size(); ++k) {
+            const float w = static_cast<float>(weights[k]);
+            if (!std::isfinite(w)) fail(what + " has a non-finite morph target weight");
+            if (w == 0.0f) continue;
+            for (const auto& [attribute, index] : prim.targets[k]) {
+                if (attribute != "POSITION" && attribute != "NORMAL") {
+                    warn_once("morph targets of " + attribute + " are ignored");
+                    continue;
+                }
+                Floats* target = attribute == "POSITION" ? &positions : normals;
+                if (!target) continue;  // a NORMAL target of a primitive without normals
+                const Floats delta = read_floats(index, what + " target " + std::to_string(k) + " " + attribute, {3});
+                if (delta.values.size() != target->values.size())
+                    fail(what + " target " + std::to_string(k) + " " + attribute + " count differs from the attribute's");
+                for (size_t i = 0; i < delta.values.size(); ++i) target->values[i] += w * delta.values[i];
+            }
+        }
+    }
+
+    void load_mesh(int mesh_index, const mat4& world, const std::vector<double>& weights) {
         const tinygltf::Mesh& mesh = model_.meshes[mesh_index];
         const glm::mat3 linear(world);
         const glm::mat3 normal_matrix = glm::transpose(glm::inverse(linear));
@@ -342,25 +521,50 @@ private:
                 warn(what + " is not made of triangles; ignored");
                 continue;
             }
-            auto pos_it = prim.attributes.find("POSITION");
-            if (pos_it == prim.attributes.end()) fail(what + " has no POSITION");
-            const std::vector<float> pos = read_floats(pos_it->second, 3, what + " POSITION");
-            const size_t n = pos.size() / 3;
-            std::vector<vec3> positions(n), normals;
-            std::vector<vec2> uvs;
-            for (size_t i = 0; i < n; ++i) positions[i] = vec3(world * vec4(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2], 1.0f));
-            if (auto it = prim.attributes.find("NORMAL"); it != prim.attributes.end()) {
-                const std::vector<float> nor = read_floats(it->second, 3, what + " NORMAL");
-                if (nor.size() != pos.size()) fail(what + " NORMAL count differs from POSITION count");
-                normals.resize(n);
-                for (size_t i = 0; i < n; ++i) normals[i] = normal_matrix * vec3(nor[3 * i], nor[3 * i + 1], nor[3 * i + 2]);
+            uint32_t material = default_material_;
+            if (prim.material >= 0) {
+                if (prim.material >= static_cast<int>(model_.materials.size()))
+                    fail(what + " uses material " + std::to_string(prim.material) + ", out of range");
+                material = static_cast<uint32_t>(prim.material);
             }
-            if (auto it = prim.attributes.find("TEXCOORD_0"); it != prim.attributes.end()) {
-                const std::vector<float> tc = read_floats(it->second, 2, what + " TEXCOORD_0");
-                if (tc.size() / 2 != n) fail(what + " TEXCOORD_0 count differs from POSITION count");
-                uvs.resize(n);
-                for (size_t i = 0; i < n; ++i) uvs[i] = vec2(tc[2 * i], tc[2 * i + 1]);
+            auto attribute = [&](const std::string& name) {
+                auto it = prim.attributes.find(name);
+                return it == prim.attributes.end() ? -1 : it->second;
+            };
+            // Reads an optional attribute, one element per vertex.
+            auto read_attribute = [&](const std::string& name, std::initializer_list<int> components, size_t n) {
+                Floats f;
+                if (attribute(name) < 0) return f;
+                f = read_floats(attribute(name), what + " " + name, components);
+                if (f.count() != n) fail(what + " " + name + " count differs from POSITION count");
+                return f;
+            };
+            if (attribute("POSITION") < 0) fail(what + " has no POSITION");
+            Floats pos = read_floats(attribute("POSITION"), what + " POSITION", {3});
+            const size_t n = pos.count();
+            Floats nor = read_attribute("NORMAL", {3}, n);
+            apply_morph_targets(prim, weights, what, pos, nor.components ? &nor : nullptr);
+
+            std::vector<vec3> positions(n);
+            VertexAttributes attributes;
+            for (size_t i = 0; i < n; ++i) positions[i] = vec3(world * vec4(pos.vec3_at(i), 1.0f));
+            if (nor.components) {
+                attributes.normals.resize(n);
+                for (size_t i = 0; i < n; ++i) attributes.normals[i] = normal_matrix * nor.vec3_at(i);
             }
+            const TextureMapping& mapping = mappings_[material];
+            const Floats tc = read_attribute("TEXCOORD_" + std::to_string(mapping.set), {2}, n);
+            if (tc.components) {
+                attributes.uvs.resize(n);
+                for (size_t i = 0; i < n; ++i) attributes.uvs[i] = mapping.apply(vec2(tc.at(i, 0), tc.at(i, 1)));
+            }
+            const Floats colors = read_attribute("COLOR_0", {3, 4}, n);
+            if (colors.components) {
+                attributes.colors.resize(n);
+                for (size_t i = 0; i < n; ++i)
+                    attributes.colors[i] = vec4(colors.vec3_at(i), colors.components == 4 ? colors.at(i, 3) : 1.0f);
+            }
+
             std::vector<uint32_t> idx;
             if (prim.indices >= 0) {
                 idx = read_indices(prim.indices, what + " indices");
@@ -384,13 +588,7 @@ private:
             } else {
                 for (size_t i = 1; i + 1 < idx.size(); ++i) add(idx[0], idx[i], idx[i + 1]);
             }
-            uint32_t material = default_material_;
-            if (prim.material >= 0) {
-                if (prim.material >= static_cast<int>(model_.materials.size()))
-                    fail(what + " uses material " + std::to_string(prim.material) + ", out of range");
-                material = static_cast<uint32_t>(prim.material);
-            }
-            if (!tris.empty()) scene_.add_mesh(positions, tris, material, normals, uvs);
+            if (!tris.empty()) scene_.add_mesh(positions, tris, material, attributes);
         }
     }
 
@@ -399,6 +597,10 @@ private:
     tinygltf::Model model_;
     Scene scene_;
     uint32_t default_material_ = 0;
+    std::vector<TextureMapping> mappings_;  // per scene material: its base colour texture's mapping
+    std::map<int, int> textures_;           // glTF texture -> scene texture
+    std::vector<Camera> gltf_cameras_;      // per glTF camera, not yet placed
+    std::set<std::string> warned_;
 };
 
 }  // namespace

@@ -11,7 +11,7 @@ glm::u8vec3 level_colour(int level) {
     }
 }
 
-std::vector<uint8_t> draw_vpl_overlay(const Image& image, float exposure, const PinholeCamera& camera,
+std::vector<uint8_t> draw_vpl_overlay(const Image& image, float exposure, const ImageCamera& camera,
                                       const std::vector<Vpl>& vpls, const std::vector<uint32_t>& representatives) {
     std::vector<uint8_t> rgb = to_srgb8(image, exposure);
     auto put = [&](int x, int y, glm::u8vec3 c) {

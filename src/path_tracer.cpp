@@ -43,7 +43,7 @@ public:
         Sample s;
         s.position = (1 - b.x - b.y) * scene_.positions[v.x] + b.x * scene_.positions[v.y] + b.y * scene_.positions[v.z];
         s.normal = scene_.triangle_normal(t);
-        s.radiance = light.radiance;
+        s.radiance = scene_.cut_out(t, b.x, b.y) ? Color(0.0f) : light.radiance;  // holes do not emit
         s.pdf_area = static_cast<float>(p_light / light.area);
         return s;
     }
@@ -128,7 +128,7 @@ private:
 
 }  // namespace
 
-PathTracerResult render_path_traced(const RayTracer& tracer, const PinholeCamera& camera,
+PathTracerResult render_path_traced(const RayTracer& tracer, const ImageCamera& camera,
                                     const PathTracerOptions& options, bool show_progress) {
     if (options.spp < 1) throw Error("--spp must be at least 1");
     if (options.max_bounces < 0) throw Error("--max-bounces must be 0 or more");
@@ -144,7 +144,7 @@ PathTracerResult render_path_traced(const RayTracer& tracer, const PinholeCamera
             Rng rng(hash_key(options.seed, 0x7a7e, pixel));
             dvec3 sum(0.0);
             for (const vec2& s : pixel_samples(options.spp, options.seed, pixel))
-                sum += pt.trace(camera.origin(), camera.direction(x + s.x, y + s.y), rng, row_rays[y]);
+                sum += pt.trace(camera.origin(x + s.x, y + s.y), camera.direction(x + s.x, y + s.y), rng, row_rays[y]);
             result.radiance[pixel] = sum / static_cast<double>(options.spp);
         }
         if (show_progress) progress.advance();

@@ -2,6 +2,7 @@
 
 #include <embree3/rtcore.h>
 
+#include <array>
 #include <cstddef>
 
 namespace mrcs {
@@ -14,9 +15,18 @@ static_assert(offsetof(ShadowPacket16, tfar) == offsetof(RTCRay16, tfar) &&
                   offsetof(ShadowPacket16, valid) == sizeof(RTCRay16),
               "ShadowPacket16 must start with an RTCRay16");
 
+// Opaque triangles and alpha-tested ones are separate Embree geometries, so that only the latter
+// pay for a filter function. Each maps its primitives back to the scene's triangles.
+struct TriangleGeometry {
+    const Scene* scene = nullptr;
+    std::vector<uint32_t> triangles;
+};
+constexpr unsigned kOpaqueGeometry = 0, kAlphaTestedGeometry = 1;
+
 struct RayTracer::Impl {
     RTCDevice device = nullptr;
     RTCScene scene = nullptr;
+    std::array<TriangleGeometry, 2> geometries;  // by Embree geometry ID
     ~Impl() {
         if (scene) rtcReleaseScene(scene);
         if (device) rtcReleaseDevice(device);
@@ -38,6 +48,46 @@ void check_device(RTCDevice device) {
     if (e != RTC_ERROR_NONE) throw Error("embree: error " + std::to_string(static_cast<int>(e)));
 }
 
+// Embree filter of the alpha-tested geometry: a hit in a hole of the alpha mask is rejected, so
+// camera, VPL, shadow and path rays all go on through it.
+void reject_hits_in_holes(const RTCFilterFunctionNArguments* args) {
+    const auto* geometry = static_cast<const TriangleGeometry*>(args->geometryUserPtr);
+    for (unsigned i = 0; i < args->N; ++i) {
+        if (args->valid[i] == 0) continue;
+        const uint32_t t = geometry->triangles[RTCHitN_primID(args->hit, args->N, i)];
+        if (geometry->scene->cut_out(t, RTCHitN_u(args->hit, args->N, i), RTCHitN_v(args->hit, args->N, i)))
+            args->valid[i] = 0;
+    }
+}
+
+void attach_triangles(RTCDevice device, RTCScene scene, const TriangleGeometry& g, unsigned id) {
+    RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    const std::vector<vec3>& positions = g.scene->positions;
+    auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
+        geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), positions.size()));
+    for (size_t i = 0; i < positions.size(); ++i) {
+        vertices[3 * i + 0] = positions[i].x;
+        vertices[3 * i + 1] = positions[i].y;
+        vertices[3 * i + 2] = positions[i].z;
+    }
+    auto* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+        geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), g.triangles.size()));
+    for (size_t k = 0; k < g.triangles.size(); ++k) {
+        const glm::uvec3& t = g.scene->triangles[g.triangles[k]];
+        indices[3 * k + 0] = t.x;
+        indices[3 * k + 1] = t.y;
+        indices[3 * k + 2] = t.z;
+    }
+    if (id == kAlphaTestedGeometry) {
+        rtcSetGeometryUserData(geom, const_cast<TriangleGeometry*>(&g));
+        rtcSetGeometryIntersectFilterFunction(geom, reject_hits_in_holes);
+        rtcSetGeometryOccludedFilterFunction(geom, reject_hits_in_holes);
+    }
+    rtcCommitGeometry(geom);
+    rtcAttachGeometryByID(scene, geom, id);
+    rtcReleaseGeometry(geom);
+}
+
 }  // namespace
 
 RayTracer::RayTracer(const Scene& scene) : scene_(scene), impl_(std::make_unique<Impl>()) {
@@ -46,24 +96,15 @@ RayTracer::RayTracer(const Scene& scene) : scene_(scene), impl_(std::make_unique
     impl_->scene = rtcNewScene(impl_->device);
     rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
 
-    RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
-        geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), scene.positions.size()));
-    for (size_t i = 0; i < scene.positions.size(); ++i) {
-        vertices[3 * i + 0] = scene.positions[i].x;
-        vertices[3 * i + 1] = scene.positions[i].y;
-        vertices[3 * i + 2] = scene.positions[i].z;
-    }
-    auto* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
-        geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), scene.triangles.size()));
-    for (size_t t = 0; t < scene.triangles.size(); ++t) {
-        indices[3 * t + 0] = scene.triangles[t].x;
-        indices[3 * t + 1] = scene.triangles[t].y;
-        indices[3 * t + 2] = scene.triangles[t].z;
-    }
-    rtcCommitGeometry(geom);
-    rtcAttachGeometry(impl_->scene, geom);
-    rtcReleaseGeometry(geom);
+    for (TriangleGeometry& g : impl_->geometries) g.scene = &scene;
+    for (uint32_t t = 0; t < scene.triangles.size(); ++t)
+        impl_->geometries[scene.alpha_tested(t) ? kAlphaTestedGeometry : kOpaqueGeometry].triangles.push_back(t);
+    if (!impl_->geometries[kAlphaTestedGeometry].triangles.empty() &&
+        !rtcGetDeviceProperty(impl_->device, RTC_DEVICE_PROPERTY_FILTER_FUNCTION_SUPPORTED))
+        throw Error("embree: this Embree build has no filter functions, which alpha-masked materials need");
+    for (unsigned id : {kOpaqueGeometry, kAlphaTestedGeometry})
+        if (!impl_->geometries[id].triangles.empty())
+            attach_triangles(impl_->device, impl_->scene, impl_->geometries[id], id);
     rtcCommitScene(impl_->scene);
     check_device(impl_->device);
 
@@ -88,7 +129,7 @@ Hit RayTracer::intersect(const vec3& origin, const vec3& direction, float tmax) 
     hit.t = rh.ray.tfar;
     hit.u = rh.hit.u;
     hit.v = rh.hit.v;
-    hit.triangle = rh.hit.primID;
+    hit.triangle = impl_->geometries[rh.hit.geomID].triangles[rh.hit.primID];
     return hit;
 }
 

@@ -18,10 +18,18 @@ float wrap_coordinate(float x, Texture::Wrap wrap) {
     return x - std::floor(x);
 }
 
+// A per-vertex attribute of triangle i at barycentrics (u, v); exact where the three are equal
+// (white vertex colours leave the albedo untouched).
+template <class T>
+T interpolate(const std::vector<T>& attribute, const glm::uvec3& i, float u, float v) {
+    const T& a = attribute[i.x];
+    return a + u * (attribute[i.y] - a) + v * (attribute[i.z] - a);
+}
+
 }  // namespace
 
-Color Texture::sample(vec2 uv) const {
-    if (width <= 0 || height <= 0) return Color(1.0f);
+vec4 Texture::sample(vec2 uv) const {
+    if (width <= 0 || height <= 0) return vec4(1.0f);
     float x = wrap_coordinate(uv.x, wrap_s) * width - 0.5f;
     float y = wrap_coordinate(uv.y, wrap_t) * height - 0.5f;
     int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
@@ -49,15 +57,16 @@ uint32_t Scene::add_material(const Material& material) {
 }
 
 uint32_t Scene::add_mesh(const std::vector<vec3>& mesh_positions, const std::vector<glm::uvec3>& mesh_triangles,
-                         uint32_t material, const std::vector<vec3>& mesh_normals,
-                         const std::vector<vec2>& mesh_uvs) {
+                         uint32_t material, const VertexAttributes& attributes) {
     const uint32_t base = static_cast<uint32_t>(positions.size());
     const uint32_t first = static_cast<uint32_t>(triangles.size());
-    const bool smooth = mesh_normals.size() == mesh_positions.size();
-    for (size_t i = 0; i < mesh_positions.size(); ++i) {
+    const size_t n = mesh_positions.size();
+    const bool smooth = attributes.normals.size() == n;
+    for (size_t i = 0; i < n; ++i) {
         positions.push_back(mesh_positions[i]);
-        normals.push_back(smooth ? glm::normalize(mesh_normals[i]) : vec3(0.0f));
-        uvs.push_back(mesh_uvs.size() == mesh_positions.size() ? mesh_uvs[i] : vec2(0.0f));
+        normals.push_back(smooth ? glm::normalize(attributes.normals[i]) : vec3(0.0f));
+        uvs.push_back(attributes.uvs.size() == n ? attributes.uvs[i] : vec2(0.0f));
+        colors.push_back(attributes.colors.size() == n ? attributes.colors[i] : vec4(1.0f));
     }
     for (const glm::uvec3& t : mesh_triangles) {
         triangles.push_back(t + glm::uvec3(base));
@@ -85,9 +94,14 @@ void Scene::finalize() {
     mesh_starts_.pop_back();
 }
 
-Bounds Scene::bounds() const {
+Bounds Scene::geometry_bounds() const {
     Bounds b;
     for (const vec3& p : positions) b.extend(p);
+    return b;
+}
+
+Bounds Scene::bounds() const {
+    Bounds b = geometry_bounds();
     for (const PunctualLight& l : punctual_lights) b.extend(l.position);
     return b;
 }
@@ -125,13 +139,19 @@ SurfaceHit Scene::surface_at(uint32_t t, float u, float v, const vec3& dir) cons
     }
     hit.shading_normal = ns;
     const Material& mat = materials[triangle_material[t]];
-    hit.albedo = mat.base_color;
-    if (mat.texture >= 0) {
-        vec2 uv = w * uvs[i.x] + u * uvs[i.y] + v * uvs[i.z];
-        hit.albedo *= textures[mat.texture].sample(uv);
-    }
+    hit.albedo = mat.base_color * Color(interpolate(colors, i, u, v));
+    if (mat.texture >= 0) hit.albedo *= Color(textures[mat.texture].sample(interpolate(uvs, i, u, v)));
     hit.emission = front_facing ? mat.emission : Color(0.0f);
     return hit;
+}
+
+bool Scene::cut_out(uint32_t t, float u, float v) const {
+    const Material& mat = materials[triangle_material[t]];
+    if (!mat.alpha_cutoff) return false;
+    const glm::uvec3& i = triangles[t];
+    float alpha = mat.alpha * interpolate(colors, i, u, v).a;
+    if (mat.texture >= 0) alpha *= textures[mat.texture].sample(interpolate(uvs, i, u, v)).a;
+    return alpha < *mat.alpha_cutoff;
 }
 
 }  // namespace mrcs

@@ -27,6 +27,7 @@ void sample_area_light(const Scene& scene, const AreaLight& light, int count, Rn
         const float u1 = static_cast<float>(glm::clamp((u - lo) / (cdf[i] - lo), 0.0, 1.0));
         const uint32_t t = light.triangles[i];
         const vec2 b = sample_triangle(u1, rng.uniform());
+        if (scene.cut_out(t, b.x, b.y)) continue;  // holes do not emit: the light's flux shrinks with its area
         const glm::uvec3& v = scene.triangles[t];
         Vpl vpl;
         vpl.position = (1 - b.x - b.y) * scene.positions[v.x] + b.x * scene.positions[v.y] + b.y * scene.positions[v.z];

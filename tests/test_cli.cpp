@@ -148,14 +148,26 @@ TEST(Cli, CompareOfAnImageWithItselfIsZero) {
 TEST(Cli, BadInputFailsWithOneClearLine) {
     const std::string dir = out_dir();
     expect_clean_failure("render /nonexistent.gltf -o " + dir + "/x.exr", "/nonexistent.gltf: cannot open file");
-    test::GltfWriter no_camera;
-    no_camera.mesh(test::kQuad, no_camera.indices(test::kQuadIndices), no_camera.material({0.5f, 0.5f, 0.5f}, {1, 1, 1}));
-    const std::string path = no_camera.write("no_camera");
-    expect_clean_failure("render " + path + " -o " + dir + "/x.exr", "no camera");
     expect_clean_failure("render " + test::scene_path("cornell_box") + " --camera 3 -o " + dir + "/x.exr", "--camera 3 out of range");
+    expect_clean_failure("render " + test::scene_path("holed_wall") + " --camera top -o " + dir + "/x.exr",
+                         "'top': no camera of that name (cameras: 0 'right part (left part hidden)', 1 'through the holes')");
     expect_clean_failure("render " + test::scene_path("cornell_box") + " --hemicube 5 -o " + dir + "/x.exr", "odd");
     expect_clean_failure("render " + test::scene_path("cornell_box") + " --width 8 -o /nonexistent/dir/x.exr", "does not exist");
     expect_clean_failure("compare " + dir + "/missing.exr " + dir + "/missing.exr", "missing.exr: cannot open file");
+}
+
+TEST(Cli, CamerasByIndexOrNameAndADefaultOneWithout) {
+    const std::string dir = out_dir(), scene = test::scene_path("holed_wall"), small = " --width 16 --levels 0";
+    ASSERT_EQ(mrcs("render " + scene + small + " --camera 1 -o " + dir + "/index.exr").status, 0);
+    ASSERT_EQ(mrcs("render " + scene + small + " --camera 'through the holes' -o " + dir + "/name.exr").status, 0);
+    EXPECT_EQ(bytes(dir + "/index.exr"), bytes(dir + "/name.exr"));
+
+    test::GltfWriter no_camera;
+    no_camera.mesh(test::kQuad, no_camera.indices(test::kQuadIndices), no_camera.material({0.5f, 0.5f, 0.5f}, {1, 1, 1}));
+    const RunResult r = mrcs("render " + no_camera.write("no_camera") + small + " -o " + dir + "/default.exr");
+    EXPECT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.err.find("warning: " + fs::temp_directory_path().string()), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("no camera: using a default camera framing the scene"), std::string::npos) << r.err;
 }
 
 TEST(Cli, AFailedRunLeavesNoPartialFile) {

@@ -15,12 +15,12 @@ namespace {
 struct PlaneCase {
     Scene scene = test::plane(0.7f);
     std::unique_ptr<RayTracer> tracer = std::make_unique<RayTracer>(scene);
-    PinholeCamera camera{scene.cameras[0], 32, 24};
+    ImageCamera camera{scene.cameras[0], 32, 24};
     GatherPoints gather = make_gather_points(*tracer, camera, 1, 1);
 
     vec3 hit(int x, int y) const {
-        const vec3 d = camera.direction(x + 0.5f, y + 0.5f);
-        return camera.origin() + d * (-camera.origin().y / d.y);
+        const vec3 o = camera.origin(x + 0.5f, y + 0.5f), d = camera.direction(x + 0.5f, y + 0.5f);
+        return o + d * (-o.y / d.y);
     }
 };
 
@@ -68,7 +68,7 @@ TEST(FullRenderer, OccludersCastExactShadows) {
     test::add_quad(scene, {-0.5f, 1, -0.5f}, {0, 0, 1}, {1, 0, 0}, m);
     scene.finalize();
     const RayTracer tracer(scene);
-    const PinholeCamera camera(scene.cameras[0], 64, 48);
+    const ImageCamera camera(scene.cameras[0], 64, 48);
     Vpl vpl;
     vpl.position = vec3(0, 2, 0);
     vpl.normal = vec3(0, -1, 0);
@@ -108,7 +108,7 @@ TEST(FullRenderer, DirectPunctualLightEqualsThePathTracersNextEventEstimate) {
     scene.punctual_lights = {point, spot};
     scene.finalize();
     const RayTracer tracer(scene);
-    const PinholeCamera camera(scene.cameras[0], 40, 30);
+    const ImageCamera camera(scene.cameras[0], 40, 30);
     VplOptions o;
     o.levels = 0;
     const VplSet vpls = generate_vpls(tracer, o);
@@ -137,7 +137,7 @@ TEST(FullRenderer, AgreesWithThePathTracerOnTheCornellBox) {
     ThreadScope threads(0);
     const Scene scene = load_gltf(test::scene_path("cornell_box"));
     const RayTracer tracer(scene);
-    const PinholeCamera camera(scene.cameras[0], 48, 48);
+    const ImageCamera camera(scene.cameras[0], 48, 48);
     VplOptions o;
     o.levels = 1;
     o.area_samples = 64;

@@ -38,7 +38,7 @@ TEST(GltfLoader, LoadsGeometryMaterialsLightsAndCamera) {
     EXPECT_NEAR(s.triangle_normal(s.area_lights[0].triangles[0]).z, -1.0f, 1e-6f);
     EXPECT_NEAR(s.positions[s.triangles[2].x].z, 2.0f, 1e-6f);  // node translation applied
     ASSERT_EQ(s.cameras.size(), 1u);
-    EXPECT_TRUE(s.cameras[0].placed);
+    EXPECT_EQ(s.cameras[0].projection, Camera::Projection::Perspective);
     EXPECT_EQ(vec3(s.cameras[0].camera_to_world[3]), vec3(0, 0, 5));
     EXPECT_FLOAT_EQ(s.cameras[0].yfov, 0.8f);
 }

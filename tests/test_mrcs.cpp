@@ -59,7 +59,7 @@ struct SmallCornell {
     ThreadScope threads{0};
     Scene scene = load_gltf(test::scene_path("cornell_box"));
     RayTracer tracer{scene};
-    PinholeCamera camera{scene.cameras[0], 24, 24};
+    ImageCamera camera{scene.cameras[0], 24, 24};
     GatherPoints gather = make_gather_points(tracer, camera, 1, 1);
     VplSet vpls;
     std::vector<dvec3> full;
@@ -155,7 +155,7 @@ TEST(Mrcs, ThreeHundredRowsAndNineHundredColumnsAreWithinTwoPercentOnTheCornellB
     ThreadScope threads(0);
     const Scene scene = load_gltf(test::scene_path("cornell_box"));
     const RayTracer tracer(scene);
-    const PinholeCamera camera(scene.cameras[0], 64, 64);
+    const ImageCamera camera(scene.cameras[0], 64, 64);
     const GatherPoints g = make_gather_points(tracer, camera, 1, 1);
     VplOptions vo;
     vo.area_samples = 72;
@@ -177,7 +177,7 @@ TEST(Mrcs, TheViewThroughTheHolesPicksMoreRepresentativesOnTheRedPlane) {
     const VplSet vpls = generate_vpls(tracer, vo);
     int on_red[2] = {0, 0};
     for (int camera = 0; camera < 2; ++camera) {
-        const PinholeCamera cam(scene.cameras[camera], 320, 180);
+        const ImageCamera cam(scene.cameras[camera], 320, 180);
         const GatherPoints g = make_gather_points(tracer, cam, 1, 1);
         MrcsOptions o;
         o.clustering.columns = 300;

@@ -1,27 +1,42 @@
-// A pinhole camera over an image of given size: primary rays and the projection back to pixels.
+// A scene camera over an image of given size: primary rays and the projection back to pixels.
 #pragma once
 
 #include "mrcs/scene.h"
 
 #include <optional>
+#include <string>
 
 namespace mrcs {
 
-class PinholeCamera {
+class ImageCamera {
 public:
-    PinholeCamera(const Camera& camera, int width, int height);
+    ImageCamera(const Camera& camera, int width, int height);
     int width() const { return width_; }
     int height() const { return height_; }
-    vec3 origin() const { return origin_; }
-    // Unit direction through image position (x, y) in pixels, (0,0) the top-left corner.
+    // Where the primary ray through image position (x, y) starts, in pixels with (0,0) the top-left
+    // corner: the eye of a perspective camera, the image plane of an orthographic one.
+    vec3 origin(float x, float y) const;
+    // That ray's unit direction (the camera's axis for every pixel of an orthographic camera).
     vec3 direction(float x, float y) const;
     // Image position of a world point, if it lies in front of the camera.
     std::optional<vec2> project(const vec3& p) const;
 
 private:
+    // The image-plane offset of (x, y) at unit distance (perspective) or in world units (orthographic).
+    vec2 screen(float x, float y) const;
+
     int width_, height_;
+    bool orthographic_;
     vec3 origin_, right_, up_, forward_;
-    float tan_half_y_, aspect_;
+    float half_height_, aspect_;  // half_height_: tan(yfov / 2), or ymag
 };
+
+// The camera glTF viewers make for a scene without one: looking along -Z at the centre of the
+// bounding box, far enough that the bounding sphere fits a vertical field of view of 0.8 rad.
+Camera framing_camera(const Bounds& bounds);
+
+// The camera a --camera value names: a 0-based index in the order of the scene's camera nodes, or a
+// camera's name. Errors start with `path` and list the scene's cameras.
+const Camera& select_camera(const Scene& scene, const std::string& index_or_name, const std::string& path);
 
 }  // namespace mrcs

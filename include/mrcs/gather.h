@@ -34,7 +34,7 @@ struct GatherPoints {
 };
 
 // Pixel centres for spp = 1, else spp stratified jittered samples per pixel (keyed by seed, pixel).
-GatherPoints make_gather_points(const RayTracer& tracer, const PinholeCamera& camera, int spp, uint64_t seed);
+GatherPoints make_gather_points(const RayTracer& tracer, const ImageCamera& camera, int spp, uint64_t seed);
 
 // The gather points of the listed tiles only (for timing a render on a sample of tiles).
 GatherPoints select_tiles(const GatherPoints& gather, const std::vector<size_t>& tiles);

@@ -13,7 +13,7 @@ namespace mrcs {
 // Colour of a level in the overlay (0 yellow, 1 cyan, 2 magenta, 3+ orange).
 glm::u8vec3 level_colour(int level);
 
-std::vector<uint8_t> draw_vpl_overlay(const Image& image, float exposure, const PinholeCamera& camera,
+std::vector<uint8_t> draw_vpl_overlay(const Image& image, float exposure, const ImageCamera& camera,
                                       const std::vector<Vpl>& vpls, const std::vector<uint32_t>& representatives = {});
 
 }  // namespace mrcs

@@ -20,7 +20,7 @@ struct PathTracerResult {
     uint64_t rays = 0;            // primary, bounce and shadow rays
 };
 
-PathTracerResult render_path_traced(const RayTracer& tracer, const PinholeCamera& camera,
+PathTracerResult render_path_traced(const RayTracer& tracer, const ImageCamera& camera,
                                     const PathTracerOptions& options, bool show_progress = true);
 
 }  // namespace mrcs

@@ -1,5 +1,5 @@
 // The scene as mrcs sees it: world-space triangles with Lambertian materials, area and
-// punctual lights and perspective cameras. Built by the glTF loader or by hand in tests.
+// punctual lights and cameras. Built by the glTF loader or by hand in tests.
 #pragma once
 
 #include "mrcs/common.h"
@@ -10,13 +10,13 @@
 
 namespace mrcs {
 
-// An sRGB-decoded RGB texture, sampled bilinearly with glTF's wrap modes.
+// An RGBA texture (RGB sRGB-decoded, alpha linear), sampled bilinearly with glTF's wrap modes.
 struct Texture {
     enum class Wrap { Repeat, Clamp, Mirror };
     int width = 0, height = 0;
-    std::vector<Color> texels;  // linear RGB, row-major, top row first (glTF's uv origin)
+    std::vector<vec4> texels;  // linear RGB and alpha, row-major, top row first (glTF's uv origin)
     Wrap wrap_s = Wrap::Repeat, wrap_t = Wrap::Repeat;
-    Color sample(vec2 uv) const;
+    vec4 sample(vec2 uv) const;
 };
 
 struct Material {
@@ -24,6 +24,10 @@ struct Material {
     Color base_color{0.8f};   // baseColorFactor.rgb
     int texture = -1;         // baseColorTexture, index into Scene::textures
     Color emission{0.0f};     // emissiveFactor x emissive_strength: radiance Le of the front face
+    float alpha = 1.0f;       // baseColorFactor.a
+    // alphaMode MASK (BLEND is read as MASK at 0.5): where alpha x texture alpha x vertex alpha is
+    // below the cutoff the surface is a hole, empty space for every ray. Unset: opaque.
+    std::optional<float> alpha_cutoff;
 };
 
 // An isotropic point or a glTF spot light (radiant intensity in W/sr).
@@ -45,11 +49,22 @@ struct AreaLight {
     float area = 0.0f;
 };
 
+// A camera node: glTF's perspective or orthographic projection. Both follow the image's aspect
+// ratio, as glTF viewers do, so only the vertical extent is kept.
 struct Camera {
-    std::string name;
+    enum class Projection { Perspective, Orthographic };
+    std::string name;            // the node's name, else the glTF camera's
     mat4 camera_to_world{1.0f};  // looks along -Z, +Y up
-    float yfov = 0.8f;           // radians
-    bool placed = true;          // false when no node of the default scene uses it
+    Projection projection = Projection::Perspective;
+    float yfov = 0.8f;           // perspective: vertical field of view, radians
+    float ymag = 1.0f;           // orthographic: half the image height, world units
+};
+
+// A mesh's optional per-vertex attributes: each empty or one per position.
+struct VertexAttributes {
+    std::vector<vec3> normals;
+    std::vector<vec2> uvs;
+    std::vector<vec4> colors;
 };
 
 // The interaction at a ray hit, with normals flipped to the side the ray came from.
@@ -67,7 +82,8 @@ struct Scene {
     // Flattened world-space geometry; triangles are wound counter-clockwise seen from their front.
     std::vector<vec3> positions;
     std::vector<vec3> normals;  // per vertex, used where triangle_smooth is set
-    std::vector<vec2> uvs;      // per vertex (zero where the mesh has none)
+    std::vector<vec2> uvs;      // per vertex, of the material's base colour texture (zero where the mesh has none)
+    std::vector<vec4> colors;   // per vertex, COLOR_0 (white where the mesh has none)
     std::vector<glm::uvec3> triangles;
     std::vector<uint32_t> triangle_material;
     std::vector<uint8_t> triangle_smooth;
@@ -75,23 +91,27 @@ struct Scene {
     std::vector<Texture> textures;
     std::vector<AreaLight> area_lights;
     std::vector<PunctualLight> punctual_lights;
-    std::vector<Camera> cameras;
+    std::vector<Camera> cameras;  // in the order of the scene's camera nodes
     std::optional<glm::ivec2> image_size;  // from the scene's extras.image_size
 
     // Appends a triangle mesh (world space); returns the index of its first triangle.
     uint32_t add_mesh(const std::vector<vec3>& positions, const std::vector<glm::uvec3>& triangles,
-                      uint32_t material, const std::vector<vec3>& normals = {},
-                      const std::vector<vec2>& uvs = {});
+                      uint32_t material, const VertexAttributes& attributes = {});
     uint32_t add_material(const Material& material);
     // Groups emissive triangles into area lights (one per emissive mesh run) and checks the scene.
     // Call once, after every mesh and light is added.
     void finalize();
 
-    Bounds bounds() const;
+    Bounds bounds() const;           // of the geometry and the punctual lights
+    Bounds geometry_bounds() const;  // of the triangles' vertices
     float triangle_area(uint32_t t) const;
     vec3 triangle_normal(uint32_t t) const;  // unit, front side
     // Fills the interaction at barycentrics (u, v) of triangle t, hit along direction dir.
     SurfaceHit surface_at(uint32_t t, float u, float v, const vec3& dir) const;
+    // Whether triangle t can have holes (its material is alpha-tested).
+    bool alpha_tested(uint32_t t) const { return materials[triangle_material[t]].alpha_cutoff.has_value(); }
+    // Whether barycentrics (u, v) of triangle t fall in a hole of its alpha mask.
+    bool cut_out(uint32_t t, float u, float v) const;
     bool has_lights() const { return !area_lights.empty() || !punctual_lights.empty(); }
 
 private:

@@ -11,8 +11,10 @@ void add_scene_flags(CLI::App& app, SceneArgs& a) {
     app.add_option("--width", a.width, "image width in pixels (default: the scene's extras.image_size, else 512)")
         ->check(CLI::Range(1, 65536));
     app.add_option("--height", a.height, "image height in pixels (default: as --width)")->check(CLI::Range(1, 65536));
-    app.add_option("--camera", a.camera, "glTF camera to render, 0-based in the order of the file's cameras")
-        ->check(CLI::NonNegativeNumber)->capture_default_str();
+    app.add_option("--camera", a.camera,
+                   "camera to render: 0-based in the order of the scene's camera nodes, or a name (the node's, else the "
+                   "camera's); a scene without one gets a default camera framing it")
+        ->capture_default_str();
     app.add_option("--spp", a.spp,
                    "samples per pixel: 1 = the pixel centre; more = stratified jittered samples, averaged "
                    "(a box-filtered pixel); for --method path, paths per pixel")
@@ -106,12 +108,7 @@ LoadedScene load_scene(const SceneArgs& args, Timings& timings) {
     for (const std::string& w : warnings) std::cerr << "warning: " << w << "\n";
     timings.load = load.seconds();
 
-    if (s.scene.cameras.empty()) throw Error(args.scene + ": the scene has no camera");
-    if (args.camera >= static_cast<int>(s.scene.cameras.size()))
-        throw Error(args.scene + ": --camera " + std::to_string(args.camera) + " out of range (the scene has " +
-                    std::to_string(s.scene.cameras.size()) + " camera(s))");
-    const Camera& camera = s.scene.cameras[args.camera];
-    if (!camera.placed) throw Error(args.scene + ": camera " + std::to_string(args.camera) + " is not used by any node");
+    const Camera& camera = select_camera(s.scene, args.camera, args.scene);
     glm::ivec2 size = s.scene.image_size.value_or(glm::ivec2(512, 512));
     if (args.width > 0) size = glm::ivec2(args.width, args.height > 0 ? args.height : args.width);
     else if (args.height > 0) size = glm::ivec2(args.height, args.height);
@@ -119,7 +116,7 @@ LoadedScene load_scene(const SceneArgs& args, Timings& timings) {
     Stopwatch bvh;
     s.tracer = std::make_unique<RayTracer>(s.scene);
     timings.bvh = bvh.seconds();
-    s.camera = std::make_unique<PinholeCamera>(camera, size.x, size.y);
+    s.camera = std::make_unique<ImageCamera>(camera, size.x, size.y);
     s.diagonal = s.scene.bounds().diagonal();
     return s;
 }

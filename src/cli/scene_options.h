@@ -17,7 +17,7 @@ namespace mrcs::cli {
 struct SceneArgs {
     std::string scene;
     int width = 0, height = 0;  // 0: the scene's extras.image_size, else 512
-    int camera = 0;
+    std::string camera = "0";  // an index or a name
     int spp = 1;
     uint64_t seed = 1;
     int threads = 0;
@@ -43,7 +43,7 @@ void add_mrcs_flags(CLI::App& app, MrcsArgs& args);
 struct LoadedScene {
     Scene scene;
     std::unique_ptr<RayTracer> tracer;
-    std::unique_ptr<PinholeCamera> camera;
+    std::unique_ptr<ImageCamera> camera;
     float diagonal = 0.0f;
 };
 
