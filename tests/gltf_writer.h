@@ -3,6 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -27,6 +28,59 @@ inline std::string base64(const std::vector<uint8_t>& data) {
     return out;
 }
 
+// An 8-bit RGBA PNG with stored (uncompressed) deflate blocks: small enough to write by hand.
+inline std::vector<uint8_t> png_rgba(int width, int height, const std::vector<uint8_t>& rgba) {
+    std::vector<uint8_t> png = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    auto be32 = [](std::vector<uint8_t>& out, uint32_t v) {
+        for (int s = 24; s >= 0; s -= 8) out.push_back(static_cast<uint8_t>(v >> s));
+    };
+    auto chunk = [&](const char* type, const std::vector<uint8_t>& data) {
+        be32(png, static_cast<uint32_t>(data.size()));
+        std::vector<uint8_t> body(type, type + 4);
+        body.insert(body.end(), data.begin(), data.end());
+        uint32_t crc = ~0u;
+        for (uint8_t b : body) {
+            crc ^= b;
+            for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
+        }
+        png.insert(png.end(), body.begin(), body.end());
+        be32(png, ~crc);
+    };
+    std::vector<uint8_t> header;
+    be32(header, static_cast<uint32_t>(width));
+    be32(header, static_cast<uint32_t>(height));
+    header.insert(header.end(), {8, 6, 0, 0, 0});  // 8 bits, RGBA, deflate, no filter, no interlace
+    chunk("IHDR", header);
+    std::vector<uint8_t> raw;  // each row: filter type 0, then its pixels
+    for (int y = 0; y < height; ++y) {
+        raw.push_back(0);
+        raw.insert(raw.end(), rgba.begin() + 4 * y * width, rgba.begin() + 4 * (y + 1) * width);
+    }
+    std::vector<uint8_t> z = {0x78, 0x01};
+    for (size_t at = 0; at < raw.size() || at == 0; at += 65535) {
+        const uint16_t n = static_cast<uint16_t>(std::min<size_t>(65535, raw.size() - at));
+        z.insert(z.end(), {static_cast<uint8_t>(at + n >= raw.size()), static_cast<uint8_t>(n), static_cast<uint8_t>(n >> 8),
+                           static_cast<uint8_t>(~n), static_cast<uint8_t>(~n >> 8)});
+        z.insert(z.end(), raw.begin() + at, raw.begin() + at + n);
+    }
+    uint32_t a = 1, b = 0;
+    for (uint8_t c : raw) {
+        a = (a + c) % 65521;
+        b = (b + a) % 65521;
+    }
+    be32(z, (b << 16) | a);
+    chunk("IDAT", z);
+    chunk("IEND", {});
+    return png;
+}
+
+template <class T>
+std::vector<uint8_t> bytes_of(const std::vector<T>& v) {
+    std::vector<uint8_t> bytes(v.size() * sizeof(T));
+    std::memcpy(bytes.data(), v.data(), bytes.size());
+    return bytes;
+}
+
 // A glTF document with one embedded buffer that accessors are appended to.
 class GltfWriter {
 public:
@@ -36,16 +90,26 @@ public:
                           {"materials", nlohmann::json::array()}};
 
     int floats(const std::vector<float>& v, const char* type, int components) {
-        std::vector<uint8_t> bytes(v.size() * 4);
-        std::memcpy(bytes.data(), v.data(), bytes.size());
-        return accessor(bytes, 5126, v.size() / components, type);
+        return accessor(bytes_of(v), 5126, v.size() / components, type);
+    }
+    // Normalized unsigned bytes or shorts.
+    template <class T>
+    int normalized(const std::vector<T>& v, const char* type, int components) {
+        const int a = accessor(bytes_of(v), sizeof(T) == 1 ? 5121 : 5123, v.size() / components, type);
+        doc["accessors"][a]["normalized"] = true;
+        return a;
+    }
+    // Makes an accessor sparse: its elements at `at` (u16 indices) become `values`, raw bytes of its
+    // component type.
+    void make_sparse(int accessor_index, const std::vector<uint16_t>& at, const std::vector<uint8_t>& values) {
+        doc["accessors"][accessor_index]["sparse"] = {{"count", at.size()},
+                                                      {"indices", {{"bufferView", view(bytes_of(at))}, {"componentType", 5123}}},
+                                                      {"values", {{"bufferView", view(values)}}}};
     }
     template <class T>
     int indices(const std::vector<T>& v) {
-        std::vector<uint8_t> bytes(v.size() * sizeof(T));
-        std::memcpy(bytes.data(), v.data(), bytes.size());
         const int type = sizeof(T) == 1 ? 5121 : sizeof(T) == 2 ? 5123 : 5125;
-        return accessor(bytes, type, v.size(), "SCALAR");
+        return accessor(bytes_of(v), type, v.size(), "SCALAR");
     }
     int material(const std::vector<float>& colour, const std::vector<float>& emission = {}, float strength = 1.0f) {
         nlohmann::json m = {{"pbrMetallicRoughness", {{"baseColorFactor", {colour[0], colour[1], colour[2], 1.0}}}}};
@@ -53,6 +117,17 @@ public:
         if (strength != 1.0f) m["extensions"]["KHR_materials_emissive_strength"]["emissiveStrength"] = strength;
         doc["materials"].push_back(m);
         return static_cast<int>(doc["materials"].size()) - 1;
+    }
+    // An embedded RGBA PNG texture with the given wrap mode (default clamp to edge); returns its index.
+    int texture_rgba(int width, int height, const std::vector<uint8_t>& rgba, int wrap = 33071) {
+        doc["images"].push_back({{"uri", "data:image/png;base64," + base64(png_rgba(width, height, rgba))}});
+        doc["samplers"].push_back({{"wrapS", wrap}, {"wrapT", wrap}});
+        doc["textures"].push_back({{"source", doc["images"].size() - 1}, {"sampler", doc["samplers"].size() - 1}});
+        return static_cast<int>(doc["textures"].size()) - 1;
+    }
+    // Sets an attribute of the first primitive of a mesh.
+    void attribute(int mesh, const std::string& name, int accessor_index) {
+        doc["meshes"][mesh]["primitives"][0]["attributes"][name] = accessor_index;
     }
     // A mesh of the given triangles; returns its node, added to the scene's roots when root is set.
     int mesh(const std::vector<float>& positions, int index_accessor, int material, nlohmann::json node = {}, bool root = true) {
@@ -68,9 +143,11 @@ public:
         if (root) doc["scenes"][0]["nodes"].push_back(index);
         return index;
     }
-    void camera(const std::vector<float>& translation = {0, 0, 5}) {
+    void camera(const std::vector<float>& translation = {0, 0, 5}, nlohmann::json node = {}) {
         doc["cameras"].push_back({{"type", "perspective"}, {"perspective", {{"yfov", 0.8}, {"znear", 0.01}}}});
-        add_node({{"camera", doc["cameras"].size() - 1}, {"translation", translation}});
+        node["camera"] = doc["cameras"].size() - 1;
+        node["translation"] = translation;
+        add_node(node);
     }
     void light(const nlohmann::json& light, const nlohmann::json& node = {}) {
         doc["extensions"]["KHR_lights_punctual"]["lights"].push_back(light);
@@ -113,11 +190,14 @@ public:
     }
 
 private:
-    int accessor(const std::vector<uint8_t>& bytes, int component_type, size_t count, const char* type) {
+    int view(const std::vector<uint8_t>& bytes) {
         while (bin.size() % 4) bin.push_back(0);
         doc["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", bin.size()}, {"byteLength", bytes.size()}});
         bin.insert(bin.end(), bytes.begin(), bytes.end());
-        doc["accessors"].push_back({{"bufferView", doc["bufferViews"].size() - 1}, {"componentType", component_type},
+        return static_cast<int>(doc["bufferViews"].size()) - 1;
+    }
+    int accessor(const std::vector<uint8_t>& bytes, int component_type, size_t count, const char* type) {
+        doc["accessors"].push_back({{"bufferView", view(bytes)}, {"componentType", component_type},
                                     {"count", count}, {"type", type}});
         return static_cast<int>(doc["accessors"].size()) - 1;
     }
