@@ -137,6 +137,195 @@ TEST(GltfLoader, AlbedoIsTheBaseColorFactorTimesTheDecodedTexture) {
     EXPECT_NEAR(white.b, 1.0f, 1e-4f);
 }
 
+// Albedo and alpha mask of the white quad of lit_quad (mesh 0) at quad point (x, y), in its first
+// triangle (0,0), (1,0), (1,1): barycentrics x - y and y.
+Color albedo_at(const Scene& s, float x, float y) { return s.surface_at(0, x - y, y, vec3(0, 0, -1)).albedo; }
+bool cut_out_at(const Scene& s, float x, float y) { return s.cut_out(0, x - y, y); }
+
+// The quad's uvs are its (x, y) positions.
+const std::vector<float> kQuadUvs = {0, 0, 1, 0, 1, 1, 0, 1};
+
+TEST(GltfLoader, AlphaMaskCutsWhereFactorTimesTextureTimesVertexAlphaIsBelowTheCutoff) {
+    // Texel 0 opaque, texel 1 of alpha 128/255; the factor's alpha is 0.8.
+    for (const char* mode : {"MASK", "BLEND", "OPAQUE"}) {
+        test::GltfWriter w = test::lit_quad();
+        const int texture = w.texture_rgba(2, 1, {255, 255, 255, 255, 255, 255, 255, 128});
+        w.doc["materials"][0]["pbrMetallicRoughness"] = {{"baseColorFactor", {1, 1, 1, 0.8}},
+                                                          {"baseColorTexture", {{"index", texture}}}};
+        w.doc["materials"][0]["alphaMode"] = mode;
+        if (std::string(mode) == "MASK") w.doc["materials"][0]["alphaCutoff"] = 0.45;
+        w.attribute(0, "TEXCOORD_0", w.floats(kQuadUvs, "VEC2", 2));
+        const Scene s = load_gltf(w.write("alpha_mask"));
+        EXPECT_EQ(s.alpha_tested(0), std::string(mode) != "OPAQUE") << mode;
+        EXPECT_FALSE(cut_out_at(s, 0.25f, 0.1f)) << mode;  // 0.8 x 1: kept at 0.45 and at BLEND's 0.5
+        // 0.8 x 128/255 = 0.40: below both cutoffs (MASK's 0.45, BLEND's 0.5); opaque keeps it.
+        EXPECT_EQ(cut_out_at(s, 0.75f, 0.1f), std::string(mode) != "OPAQUE") << mode;
+        EXPECT_FALSE(s.alpha_tested(2)) << "the light quad stays opaque";
+    }
+    // Without alphaCutoff, MASK cuts at 0.5; a vertex alpha of 0.5 halves the alpha everywhere.
+    test::GltfWriter w = test::lit_quad();
+    w.doc["materials"][0]["alphaMode"] = "MASK";
+    w.doc["materials"][0]["pbrMetallicRoughness"]["baseColorFactor"] = {1, 1, 1, 0.9};
+    w.attribute(0, "COLOR_0", w.floats({1, 1, 1, 0.5f, 1, 1, 1, 0.5f, 1, 1, 1, 0.5f, 1, 1, 1, 0.5f}, "VEC4", 4));
+    EXPECT_TRUE(cut_out_at(load_gltf(w.write("vertex_alpha")), 0.5f, 0.2f));  // 0.9 x 0.5 < 0.5
+    w.doc["materials"][0]["pbrMetallicRoughness"]["baseColorFactor"] = {1, 1, 1, 1};
+    EXPECT_FALSE(cut_out_at(load_gltf(w.write("vertex_alpha")), 0.5f, 0.2f));  // 1 x 0.5 = 0.5: kept
+}
+
+TEST(GltfLoader, VertexColoursMultiplyTheAlbedoInEveryEncoding) {
+    // Vertices red, green, blue and white, as float vec3, normalized u8 vec4 and u16 vec4.
+    const std::vector<float> rgb = {1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 1, 1};
+    for (int encoding = 0; encoding < 3; ++encoding) {
+        test::GltfWriter w = test::lit_quad();
+        std::vector<uint8_t> u8;
+        std::vector<uint16_t> u16;
+        for (size_t i = 0; i < rgb.size(); ++i) {
+            u8.push_back(static_cast<uint8_t>(255 * rgb[i]));
+            u16.push_back(static_cast<uint16_t>(65535 * rgb[i]));
+            if (i % 3 == 2) {
+                u8.push_back(255);
+                u16.push_back(65535);
+            }
+        }
+        w.attribute(0, "COLOR_0", encoding == 0 ? w.floats(rgb, "VEC3", 3)
+                                  : encoding == 1 ? w.normalized(u8, "VEC4", 4)
+                                                  : w.normalized(u16, "VEC4", 4));
+        const Scene s = load_gltf(w.write("vertex_colours"));
+        EXPECT_EQ(albedo_at(s, 0, 0), Color(0.8f, 0, 0)) << encoding;      // at the red vertex
+        EXPECT_EQ(albedo_at(s, 1, 1), Color(0, 0, 0.8f)) << encoding;      // at the blue vertex
+        const Color centre = albedo_at(s, 2.0f / 3.0f, 1.0f / 3.0f);       // the triangle's centroid
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(centre[c], 0.8f / 3.0f, 1e-6f) << encoding;
+        EXPECT_EQ(s.surface_at(3, 0.0f, 0.0f, vec3(0, 0, -1)).albedo, Color(0.0f)) << "the light quad has none";
+    }
+}
+
+TEST(GltfLoader, BaseColourTextureUsesItsTexCoordSetAndKhrTextureTransform) {
+    // 2 x 2 texels: red, green on the top row; blue, white below. Repeat wrap.
+    const std::vector<uint8_t> texels = {255, 0, 0, 255, 0, 255, 0, 255, 0, 0, 255, 255, 255, 255, 255, 255};
+    const std::vector<float> uvs = kQuadUvs;
+    for (int encoding = 0; encoding < 3; ++encoding) {
+        test::GltfWriter w = test::lit_quad();
+        const int texture = w.texture_rgba(2, 2, texels, 10497);
+        // The transform's own texCoord (1) overrides the textureInfo's (0), whose uvs are all zero.
+        // The spec's example: offset (0, 1), rotation pi/2, scale 0.5 maps the unit square onto
+        // the lower left quadrant turned clockwise: uv (0.5, 0.5) lands on the blue texel's centre.
+        w.doc["materials"][0]["pbrMetallicRoughness"]["baseColorFactor"] = {1, 1, 1, 1};
+        w.doc["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {
+            {"index", texture}, {"texCoord", 0},
+            {"extensions", {{"KHR_texture_transform", {{"offset", {0, 1}}, {"rotation", kPi / 2}, {"scale", {0.5, 0.5}}, {"texCoord", 1}}}}}};
+        w.doc["extensionsUsed"] = {"KHR_texture_transform"};
+        w.attribute(0, "TEXCOORD_0", w.floats(std::vector<float>(8, 0.0f), "VEC2", 2));
+        std::vector<uint8_t> u8(uvs.begin(), uvs.end());
+        std::vector<uint16_t> u16(uvs.begin(), uvs.end());
+        for (auto& x : u8) x *= 255;
+        for (auto& x : u16) x *= 65535;
+        w.attribute(0, "TEXCOORD_1", encoding == 0 ? w.floats(uvs, "VEC2", 2)
+                                     : encoding == 1 ? w.normalized(u8, "VEC2", 2)
+                                                     : w.normalized(u16, "VEC2", 2));
+        std::vector<std::string> warnings;
+        const Scene s = load_gltf(w.write("texture_transform"), &warnings);
+        EXPECT_TRUE(warnings.empty()) << warnings[0];
+        // Turned the other way, (0.5, 0.5) would land on the green texel.
+        const Color c = albedo_at(s, 0.5f, 0.5f);
+        EXPECT_NEAR(c.b, 1.0f, 1e-5f) << encoding;
+        EXPECT_NEAR(c.r + c.g, 0.0f, 1e-5f) << encoding;
+    }
+}
+
+TEST(GltfLoader, SamplersWrapRepeatMirrorAndClamp) {
+    // 2 x 1 texels, red then green, sampled left of and right of the unit square.
+    test::GltfWriter w = test::lit_quad();
+    for (int wrap : {10497, 33648, 33071}) {  // REPEAT, MIRRORED_REPEAT, CLAMP_TO_EDGE
+        const int m = w.material({1, 1, 1});
+        w.doc["materials"][m]["pbrMetallicRoughness"]["baseColorTexture"] = {
+            {"index", w.texture_rgba(2, 1, {255, 0, 0, 255, 0, 255, 0, 255}, wrap)}};
+    }
+    const Scene s = load_gltf(w.write("wrap_modes"));
+    ASSERT_EQ(s.textures.size(), 3u);
+    const Color red(1, 0, 0), green(0, 1, 0);
+    auto at = [&](int t, float u) { return Color(s.textures[t].sample(vec2(u, 0.5f))); };
+    EXPECT_EQ(at(0, 1.25f), red);     // repeat: 0.25
+    EXPECT_EQ(at(0, -0.25f), green);  // repeat: 0.75
+    EXPECT_EQ(at(1, 1.25f), green);   // mirror: 0.75
+    EXPECT_EQ(at(1, -0.25f), red);    // mirror: 0.25
+    EXPECT_EQ(at(2, 1.25f), green);   // clamp: the right edge
+    EXPECT_EQ(at(2, -0.25f), red);    // clamp: the left edge
+}
+
+TEST(GltfLoader, SparseAccessorsSubstituteOnTheirBaseOrOnZeros) {
+    test::GltfWriter w = test::lit_quad();
+    // POSITION of the white quad: vertex 2 moves up to z = 0.5.
+    const int position = w.doc["meshes"][0]["primitives"][0]["attributes"]["POSITION"];
+    w.make_sparse(position, {2}, test::bytes_of(std::vector<float>{1, 1, 0.5f}));
+    // Its indices: the last one, 3, becomes 1.
+    w.make_sparse(w.doc["meshes"][0]["primitives"][0]["indices"], {5}, test::bytes_of(std::vector<uint16_t>{1}));
+    // A third quad whose positions have no bufferView: zeros, then vertices 1 to 3 substituted.
+    const int node = w.mesh(test::kQuad, w.indices(test::kQuadIndices), 0, {{"translation", {0, 0, -1}}});
+    const int zeros = w.doc["meshes"][w.doc["nodes"][node]["mesh"].get<int>()]["primitives"][0]["attributes"]["POSITION"];
+    w.doc["accessors"][zeros].erase("bufferView");
+    w.make_sparse(zeros, {1, 2, 3}, test::bytes_of(std::vector<float>{1, 0, 0, 1, 1, 0, 0, 1, 0}));
+    const Scene s = load_gltf(w.write("sparse"));
+    ASSERT_EQ(s.triangles.size(), 6u);
+    EXPECT_EQ(s.positions[2], vec3(1, 1, 0.5f));
+    EXPECT_EQ(s.positions[1], vec3(1, 0, 0));
+    EXPECT_EQ(s.triangles[1], glm::uvec3(0, 2, 1));
+    for (int i = 0; i < 4; ++i) EXPECT_EQ(s.positions[8 + i], vec3(test::kQuad[3 * i], test::kQuad[3 * i + 1], -1.0f)) << i;
+
+    w.make_sparse(position, {9}, test::bytes_of(std::vector<float>{1, 1, 0.5f}));
+    expect_one_line_error(w.write("sparse_range"), "POSITION accessor " + std::to_string(position) +
+                                                       " (sparse indices) has index 9 out of range (4 elements)");
+}
+
+TEST(GltfLoader, RequiredExtensionsWeCannotHonourAreErrorsOthersAWarningEach) {
+    test::GltfWriter w = test::lit_quad();
+    w.doc["extensionsUsed"] = {"KHR_draco_mesh_compression"};
+    w.doc["extensionsRequired"] = {"KHR_draco_mesh_compression"};
+    expect_one_line_error(w.write("required_extension"), "extension KHR_draco_mesh_compression is required but not supported");
+
+    w.doc["extensionsUsed"] = {"KHR_lights_punctual", "KHR_materials_variants", "KHR_materials_clearcoat",
+                               "KHR_texture_transform", "KHR_materials_emissive_strength", "KHR_materials_specular"};
+    w.doc["extensionsRequired"] = {"KHR_materials_specular", "KHR_texture_transform"};  // specular only: ignorable
+    std::vector<std::string> warnings;
+    load_gltf(w.write("used_extensions"), &warnings);
+    ASSERT_EQ(warnings.size(), 3u);
+    const char* ignored[] = {"KHR_materials_clearcoat", "KHR_materials_specular", "KHR_materials_variants"};
+    for (int i = 0; i < 3; ++i) {
+        EXPECT_NE(warnings[i].find("extension " + std::string(ignored[i]) + " is not supported; ignored"), std::string::npos)
+            << warnings[i];
+        EXPECT_EQ(warnings[i].find("specular reflection") != std::string::npos, i < 2) << warnings[i];
+    }
+}
+
+TEST(GltfLoader, MorphTargetsAtTheNodesWeightsElseTheMeshsAnimationsAndSkinsIgnored) {
+    for (bool node_weights : {false, true}) {
+        test::GltfWriter w = test::lit_quad();
+        // Target 0 lifts vertex 2 by 1 and turns its normal; target 1 moves its uvs (ignored).
+        w.attribute(0, "NORMAL", w.floats({0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1}, "VEC3", 3));
+        w.attribute(0, "TEXCOORD_0", w.floats(kQuadUvs, "VEC2", 2));
+        const int lift = w.floats({0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0}, "VEC3", 3);
+        const int turn = w.floats({0, 0, 0, 0, 0, 0, 2, 0, 0, 0, 0, 0}, "VEC3", 3);
+        const int shift = w.floats(kQuadUvs, "VEC2", 2);
+        w.doc["meshes"][0]["primitives"][0]["targets"] = {{{"POSITION", lift}, {"NORMAL", turn}}, {{"TEXCOORD_0", shift}}};
+        w.doc["meshes"][0]["weights"] = {0.5, 1.0};
+        if (node_weights) w.doc["nodes"][0]["weights"] = {0.25, 1.0};
+        // The same mesh twice: its ignored target is said once.
+        w.add_node({{"mesh", 0}, {"translation", {0, 0, -3}}});
+        w.doc["animations"] = {{{"channels", nlohmann::json::array()}, {"samplers", nlohmann::json::array()}}};
+        w.doc["skins"] = {{{"joints", {0}}}};
+        std::vector<std::string> warnings;
+        const Scene s = load_gltf(w.write("morph"), &warnings);
+        const float weight = node_weights ? 0.25f : 0.5f;
+        EXPECT_EQ(s.positions[2], vec3(1, 1, weight));
+        EXPECT_EQ(s.positions[1], vec3(1, 0, 0));
+        EXPECT_NEAR(glm::dot(s.normals[2], glm::normalize(vec3(2 * weight, 0, 1))), 1.0f, 1e-6f);
+        EXPECT_EQ(s.uvs[2], vec2(1, 1));
+        ASSERT_EQ(warnings.size(), 3u);
+        EXPECT_NE(warnings[0].find("morph targets of TEXCOORD_0 are ignored"), std::string::npos) << warnings[0];
+        EXPECT_NE(warnings[1].find("1 animation(s) ignored: the rest pose is rendered"), std::string::npos) << warnings[1];
+        EXPECT_NE(warnings[2].find("1 skin(s) ignored"), std::string::npos) << warnings[2];
+    }
+}
+
 TEST(GltfLoader, ReadsTheImageSizeFromExtras) {
     test::GltfWriter w = test::lit_quad();
     w.doc["scenes"][0]["extras"]["image_size"] = {320, 200};
