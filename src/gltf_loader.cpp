@@ -255,9 +255,9 @@ private:
             if (m.alphaMode == "MASK") mat.alpha_cutoff = static_cast<float>(m.alphaCutoff);
             else if (m.alphaMode == "BLEND") mat.alpha_cutoff = 0.5f;  // no blending: what is mostly opaque is opaque
             else if (m.alphaMode != "OPAQUE" && !m.alphaMode.empty()) fail(what + " has unknown alphaMode '" + m.alphaMode + "'");
-            if (!(mat.alpha >= 0.0f && mat.alpha <= 1.0f) || !(mat.alpha_cutoff.value_or(0.0f) >= 0.0f) ||
-                !std::isfinite(mat.alpha_cutoff.value_or(0.0f)))
-                fail(what + " has an alpha or alphaCutoff that is not a number in range");
+            const float cutoff = mat.alpha_cutoff.value_or(0.0f);
+            if (!(mat.alpha >= 0.0f && mat.alpha <= 1.0f) || !(cutoff >= 0.0f && std::isfinite(cutoff)))
+                fail(what + " has a baseColorFactor alpha outside [0, 1] or a negative or non-finite alphaCutoff");
             double strength = 1.0;
             auto ext = m.extensions.find("KHR_materials_emissive_strength");
             if (ext != m.extensions.end() && ext->second.Has("emissiveStrength"))
