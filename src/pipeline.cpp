@@ -55,7 +55,11 @@ MrcsOptions RenderSettings::mrcs_options() const {
 }
 
 nlohmann::json RenderSettings::to_json() const {
-    nlohmann::json j = {{"method", method_name(method)}, {"camera", camera}, {"spp", spp}, {"seed", seed}};
+    const bool index = !camera.empty() && camera.find_first_not_of("0123456789") == std::string::npos;
+    nlohmann::json j = {{"method", method_name(method)},
+                        {"camera", index ? nlohmann::json(std::stoll(camera)) : nlohmann::json(camera)},
+                        {"spp", spp},
+                        {"seed", seed}};
     if (method == Method::Path) {
         j["max-bounces"] = max_bounces;
         return j;
@@ -93,19 +97,12 @@ std::unique_ptr<LoadedScene> load_scene(const std::string& path, double* load_se
     return s;
 }
 
-PinholeCamera make_camera(const LoadedScene& s, const RenderSettings& settings) {
-    const std::vector<Camera>& cameras = s.scene.cameras;
-    if (cameras.empty()) throw Error(settings.scene + ": the scene has no camera");
-    if (settings.camera < 0 || settings.camera >= static_cast<int>(cameras.size()))
-        throw Error(settings.scene + ": --camera " + std::to_string(settings.camera) + " out of range (the scene has " +
-                    std::to_string(cameras.size()) + " camera(s))");
-    const Camera& camera = cameras[settings.camera];
-    if (!camera.placed)
-        throw Error(settings.scene + ": camera " + std::to_string(settings.camera) + " is not used by any node");
+ImageCamera make_camera(const LoadedScene& s, const RenderSettings& settings) {
+    const Camera& camera = select_camera(s.scene, settings.camera, settings.scene);
     glm::ivec2 size = s.scene.image_size.value_or(glm::ivec2(512, 512));
     if (settings.width > 0) size = glm::ivec2(settings.width, settings.height > 0 ? settings.height : settings.width);
     else if (settings.height > 0) size = glm::ivec2(settings.height, settings.height);
-    return PinholeCamera(camera, size.x, size.y);
+    return ImageCamera(camera, size.x, size.y);
 }
 
 template <class T, class Make>
@@ -148,7 +145,7 @@ std::shared_ptr<const VplSet> RenderCache::vpls(const LoadedScene& scene, const 
     });
 }
 
-std::shared_ptr<const GatherPoints> RenderCache::gather(const LoadedScene& scene, const PinholeCamera& camera,
+std::shared_ptr<const GatherPoints> RenderCache::gather(const LoadedScene& scene, const ImageCamera& camera,
                                                         const RenderSettings& s, std::vector<std::string>& reused) {
     const nlohmann::json key = {scene_key(s), s.camera, camera.width(), camera.height(), s.spp, s.seed};
     return find_or_make(gathers_, key.dump(), "gather_points", reused, [&] {
@@ -281,7 +278,7 @@ RenderResult run_render(const RenderSettings& settings, const RenderOutputs& out
     Timings timings;
     std::vector<std::string> reused;
     const std::shared_ptr<const LoadedScene> s = cache.scene(settings, timings, reused);
-    const PinholeCamera camera = make_camera(*s, settings);
+    const ImageCamera camera = make_camera(*s, settings);
     const int width = camera.width(), height = camera.height();
     ShadowRayCounts rays;
     std::shared_ptr<const VplSet> vpls = std::make_shared<const VplSet>();

@@ -39,7 +39,7 @@ TEST(RandomLights, IsUnbiasedOverSeeds) {
     ThreadScope threads(0);
     const Scene scene = load_gltf(test::scene_path("cornell_box"));
     const RayTracer tracer(scene);
-    const PinholeCamera camera(scene.cameras[0], 24, 24);
+    const ImageCamera camera(scene.cameras[0], 24, 24);
     const GatherPoints g = make_gather_points(tracer, camera, 1, 1);
     VplOptions o;
     o.area_samples = 16;

@@ -26,7 +26,7 @@ const char* method_name(Method m);
 struct RenderSettings {
     std::string scene;
     int width = 0, height = 0;  // 0: the scene's extras.image_size, else 512 (height 0: as width)
-    int camera = 0;
+    std::string camera = "0";  // an index in the order of the camera nodes, or a name
     int spp = 1;
     uint64_t seed = 1;
 
@@ -57,7 +57,7 @@ struct LoadedScene {
 // Loads a glTF scene and builds its BVH; warnings go to stderr.
 std::unique_ptr<LoadedScene> load_scene(const std::string& path, double* load_seconds, double* bvh_seconds);
 // The camera of the settings, over the settings' image size.
-PinholeCamera make_camera(const LoadedScene& scene, const RenderSettings& settings);
+ImageCamera make_camera(const LoadedScene& scene, const RenderSettings& settings);
 
 // What runs of one process share: scenes with their BVHs, VPL sets and gather points, keyed by
 // the settings that make them, so a study loads, builds and shoots each only once. Holds the
@@ -68,7 +68,7 @@ public:
     std::shared_ptr<const LoadedScene> scene(const RenderSettings& s, Timings& t, std::vector<std::string>& reused);
     std::shared_ptr<const VplSet> vpls(const LoadedScene& scene, const RenderSettings& s, Timings& t,
                                        std::vector<std::string>& reused);
-    std::shared_ptr<const GatherPoints> gather(const LoadedScene& scene, const PinholeCamera& camera,
+    std::shared_ptr<const GatherPoints> gather(const LoadedScene& scene, const ImageCamera& camera,
                                                const RenderSettings& s, std::vector<std::string>& reused);
 
 private:

@@ -72,7 +72,7 @@ struct BenchSetup {
     ThreadScope threads;
     Timings timings;
     std::unique_ptr<LoadedScene> s;
-    PinholeCamera camera;
+    ImageCamera camera;
     VplSet vpls;
     GatherPoints g;
     ShadingOptions shading;

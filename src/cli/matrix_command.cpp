@@ -26,7 +26,7 @@ struct MatrixArgs {
 int run_matrix(const MatrixArgs& args) {
     ThreadScope threads(args.threads);
     const std::unique_ptr<LoadedScene> s = load_scene(args.settings.scene, nullptr, nullptr);
-    const PinholeCamera camera = make_camera(*s, args.settings);
+    const ImageCamera camera = make_camera(*s, args.settings);
     const VplSet vpls = generate_vpls(*s->tracer, args.settings.vpl_options());
     const size_t pixels = static_cast<size_t>(camera.width()) * camera.height(), n = vpls.vpls.size();
     const double bytes = static_cast<double>(pixels) * n * 3 * sizeof(float);

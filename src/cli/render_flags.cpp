@@ -33,8 +33,10 @@ void add_scene_flags(CLI::App& app, RenderSettings& s, int& threads) {
     app.add_option("--width", s.width, "image width in pixels (default: the scene's extras.image_size, else 512)")
         ->check(CLI::Range(1, 65536));
     app.add_option("--height", s.height, "image height in pixels (default: as --width)")->check(CLI::Range(1, 65536));
-    app.add_option("--camera", s.camera, "glTF camera to render, 0-based in the order of the file's cameras")
-        ->check(CLI::NonNegativeNumber)->capture_default_str();
+    app.add_option("--camera", s.camera,
+                   "camera to render: 0-based in the order of the scene's camera nodes, or a name (the node's, else the "
+                   "camera's); a scene without one gets a default camera framing it")
+        ->capture_default_str();
     app.add_option("--spp", s.spp,
                    "samples per pixel: 1 = the pixel centre; more = stratified jittered samples, averaged "
                    "(a box-filtered pixel); for --method path, paths per pixel")
