@@ -3,12 +3,14 @@
 #include "mrcs/compare.h"
 #include "mrcs/gltf_loader.h"
 #include "mrcs/npy.h"
+#include "mrcs/random_lights.h"
 #include "mrcs/threading.h"
 
 #include "test_scenes.h"
 
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <set>
 
 namespace mrcs {
@@ -103,7 +105,30 @@ TEST(Mrcs, OneClusterPerVplIsExactlyTheFullRender) {
     for (size_t p = 0; p < s.full.size(); ++p) ASSERT_EQ(m.render.radiance[p], s.full[p]) << "pixel " << p;
 }
 
-// E[MRCS] = A.1 (DESIGN.md 4.5): the mean of K estimates converges to the full render like 1/sqrt(K).
+// An unbiased estimator: the mean of K estimates (seeds 1..K) converges to the full render like 1/sqrt(K).
+void expect_unbiased_over_seeds(const SmallCornell& s, const std::function<std::vector<dvec3>(uint64_t)>& estimate) {
+    std::vector<dvec3> sum(s.full.size(), dvec3(0.0));
+    auto mean_error = [&](int k) {
+        std::vector<dvec3> mean(sum.size());
+        for (size_t p = 0; p < sum.size(); ++p) mean[p] = sum[p] / static_cast<double>(k);
+        return s.error(mean);
+    };
+    double single = 0.0, after16 = 0.0;  // single: the mean error of one estimate
+    for (int k = 1; k <= 64; ++k) {
+        const std::vector<dvec3> e = estimate(1000 + k);
+        single += s.error(e) / 64.0;
+        for (size_t p = 0; p < sum.size(); ++p) sum[p] += e[p];
+        if (k == 16) after16 = mean_error(16);
+    }
+    const double after64 = mean_error(64);
+    EXPECT_GT(single, 0.05);  // one estimate from 24 of ~700 VPLs is far off...
+    EXPECT_LT(after64, 0.2 * single);  // ...the mean of 64 is close (1/8 of it for an unbiased one),
+    // and four times the seeds halves the error (1/sqrt(K)), within sampling noise.
+    EXPECT_GT(after64 / after16, 0.3);
+    EXPECT_LT(after64 / after16, 0.75);
+}
+
+// E[MRCS] = A.1 (DESIGN.md 4.5).
 TEST(Mrcs, IsUnbiasedOverSeeds) {
     const SmallCornell s;
     MrcsOptions o;
@@ -111,26 +136,19 @@ TEST(Mrcs, IsUnbiasedOverSeeds) {
     o.rows.estimator = RowEstimator::Block;
     o.rows.block_samples = 0;  // no column is dropped, so the estimate is unbiased
     o.clustering.columns = 24;
-    std::vector<dvec3> sum(s.full.size(), dvec3(0.0));
-    auto mean_error = [&](int k) {
-        std::vector<dvec3> mean(sum.size());
-        for (size_t p = 0; p < sum.size(); ++p) mean[p] = sum[p] / static_cast<double>(k);
-        return s.error(mean);
-    };
-    double single = 0.0, after16 = 0.0;
-    for (int k = 1; k <= 64; ++k) {
-        o.seed = 1000 + k;
-        const MrcsResult m = s.mrcs(o);
-        for (size_t p = 0; p < sum.size(); ++p) sum[p] += m.render.radiance[p];
-        if (k == 1) single = mean_error(1);
-        if (k == 16) after16 = mean_error(16);
-    }
-    const double after64 = mean_error(64);
-    EXPECT_GT(single, 0.05);  // one estimate from 24 of ~700 VPLs is far off...
-    EXPECT_LT(after64, 0.2 * single);  // ...the mean of 64 is close,
-    // and four times the seeds halves the error (1/sqrt(K)), within sampling noise.
-    EXPECT_GT(after64 / after16, 0.3);
-    EXPECT_LT(after64 / after16, 0.75);
+    expect_unbiased_over_seeds(s, [&](uint64_t seed) {
+        o.seed = seed;
+        return s.mrcs(o).render.radiance;
+    });
+}
+
+// The random baseline (DESIGN.md 4.7) is unbiased too.
+TEST(RandomLights, IsUnbiasedOverSeeds) {
+    const SmallCornell s;
+    expect_unbiased_over_seeds(s, [&](uint64_t seed) {
+        return render_full(s.tracer, s.gather, sample_random_vpls(s.vpls.vpls, 24, seed), ShadingOptions{s.clamp}, false)
+            .radiance;
+    });
 }
 
 TEST(Mrcs, EveryPhase1MethodAndBothEstimatorsGiveAGoodImage) {

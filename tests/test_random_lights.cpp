@@ -1,12 +1,5 @@
 #include "mrcs/random_lights.h"
 
-#include "mrcs/compare.h"
-#include "mrcs/full_renderer.h"
-#include "mrcs/gltf_loader.h"
-#include "mrcs/threading.h"
-
-#include "test_scenes.h"
-
 #include <gtest/gtest.h>
 
 namespace mrcs {
@@ -32,40 +25,6 @@ TEST(RandomLights, DrawsCountVplsAndKeepsTheTotalLuminanceExactly) {
     EXPECT_NEAR(sum, total, 1e-5 * total);
     EXPECT_EQ(sample_random_vpls(vpls, 40, 7).size(), drawn.size());  // deterministic
     EXPECT_THROW(sample_random_vpls(vpls, 0, 7), Error);
-}
-
-// E[random] = A.1: the mean of K images from K seeds converges to the full render like 1/sqrt(K).
-TEST(RandomLights, IsUnbiasedOverSeeds) {
-    ThreadScope threads(0);
-    const Scene scene = load_gltf(test::scene_path("cornell_box"));
-    const RayTracer tracer(scene);
-    const ImageCamera camera(scene.cameras[0], 24, 24);
-    const GatherPoints g = make_gather_points(tracer, camera, 1, 1);
-    VplOptions o;
-    o.area_samples = 16;
-    o.hemicube = {4};
-    const VplSet vpls = generate_vpls(tracer, o);
-    const ShadingOptions shading{0.05f * scene.bounds().diagonal()};
-    const Image full = to_image(24, 24, render_full(tracer, g, vpls.vpls, shading, false).radiance);
-    std::vector<dvec3> sum(full.pixels.size(), dvec3(0.0));
-    auto mean_error = [&](int k) {
-        std::vector<dvec3> mean(sum.size());
-        for (size_t p = 0; p < sum.size(); ++p) mean[p] = sum[p] / static_cast<double>(k);
-        return compare_images(to_image(24, 24, mean), full).relative_rmse;
-    };
-    double single = 0.0, after16 = 0.0;
-    for (int k = 1; k <= 64; ++k) {
-        const std::vector<Vpl> drawn = sample_random_vpls(vpls.vpls, 24, 500 + k);
-        const std::vector<dvec3> r = render_full(tracer, g, drawn, shading, false).radiance;
-        for (size_t p = 0; p < sum.size(); ++p) sum[p] += r[p];
-        if (k == 1) single = mean_error(1);
-        if (k == 16) after16 = mean_error(16);
-    }
-    const double after64 = mean_error(64);
-    EXPECT_GT(single, 0.1);
-    EXPECT_LT(after64, 0.2 * single);
-    EXPECT_GT(after64 / after16, 0.3);
-    EXPECT_LT(after64 / after16, 0.75);
 }
 
 }  // namespace

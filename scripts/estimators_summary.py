@@ -1,0 +1,97 @@
+#!/usr/bin/python3
+"""Row estimators and the random baseline at equal cost, from the results of studies/estimators.json.
+
+    scripts/estimators_summary.py out/studies/estimators/results.csv --out docs/studies/estimators
+
+For every scene and method (point rows, block rows, random), groups the runs by --columns and
+takes the mean and std over their MRCS seeds of the relative RMSE against the full render and
+the mean render seconds (rows + clustering + columns). Writes OUT/summary.md (the table, and the
+seconds each method needs to reach 2% and 1%, interpolated log-log between column counts) and
+OUT/error_vs_time_SCENE.png (error against seconds, a line per method, +- one std).
+"""
+import argparse
+import csv
+import math
+import os
+import statistics
+from collections import defaultdict
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+TARGETS = (0.02, 0.01)
+
+
+def method_label(row):
+    if row["method"] == "random":
+        return "random (flux-proportional, no rows)"
+    if row["row-estimator"] == "block":
+        return "block rows, r=%s x K=%s" % (row["rows"], row["block-samples"])
+    return "point rows, r=%s" % row["rows"]
+
+
+def time_to(points, target):
+    """Seconds at which the mean error falls to target, interpolated log-log; None if never."""
+    for (t0, e0), (t1, e1) in zip(points, points[1:]):
+        if e0 > target >= e1:
+            f = math.log(e0 / target) / math.log(e0 / e1)
+            return math.exp(math.log(t0) + f * math.log(t1 / t0))
+    return points[0][0] if points and points[0][1] <= target else None
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("results", metavar="RESULTS.csv")
+    p.add_argument("--out", required=True, metavar="FOLDER")
+    args = p.parse_args()
+    groups = defaultdict(list)
+    for row in csv.DictReader(open(args.results)):
+        if row["relative_rmse"]:
+            groups[(row["id"].split("-")[0], method_label(row), int(row["columns"]))].append(row)
+    os.makedirs(args.out, exist_ok=True)
+    lines = ["| scene | method | columns | runs | relative RMSE (mean ± std) | render seconds | shadow rays |",
+             "| --- | --- | ---: | ---: | ---: | ---: | ---: |"]
+    curves = defaultdict(list)
+    for (scene, method, columns), rows in sorted(groups.items()):
+        errors = [float(r["relative_rmse"]) for r in rows]
+        seconds = statistics.mean(float(r["time_render"]) for r in rows)
+        rays = statistics.mean(float(r["shadow_rays"]) for r in rows)
+        std = statistics.stdev(errors) if len(errors) > 1 else 0.0
+        curves[(scene, method)].append((seconds, statistics.mean(errors), std))
+        lines.append("| %s | %s | %d | %d | %.2f%% ± %.2f | %.3f | %.3g |" % (
+            scene, method, columns, len(rows), 100 * statistics.mean(errors), 100 * std, seconds, rays))
+    lines += ["", "| scene | method | seconds to 2% | seconds to 1% |", "| --- | --- | ---: | ---: |"]
+    for (scene, method), points in sorted(curves.items()):
+        points.sort()
+        cells = []
+        for target in TARGETS:
+            t = time_to([(s, e) for s, e, _ in points], target)
+            cells.append("%.2f" % t if t is not None else "not reached (best %.2f%%)" % (100 * min(e for _, e, _ in points)))
+        lines.append("| %s | %s | %s | %s |" % (scene, method, cells[0], cells[1]))
+    with open(os.path.join(args.out, "summary.md"), "w") as f:
+        f.write("\n".join(lines) + "\n")
+    for scene in sorted({s for s, _ in curves}):
+        fig, ax = plt.subplots(figsize=(7, 4.5))
+        for (s, method), points in sorted(curves.items()):
+            if s != scene:
+                continue
+            points.sort()
+            ax.errorbar([t for t, _, _ in points], [100 * e for _, e, _ in points],
+                        yerr=[100 * d for _, _, d in points], marker="o", capsize=3, label=method)
+        for target in TARGETS:
+            ax.axhline(100 * target, color="grey", lw=0.5, ls="--")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("render seconds (rows + clustering + columns)")
+        ax.set_ylabel("relative RMSE against the full render (%)")
+        ax.set_title("%s: error against time, mean ± std over MRCS seeds" % scene)
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(os.path.join(args.out, "error_vs_time_%s.png" % scene), dpi=110)
+        plt.close(fig)
+
+
+if __name__ == "__main__":
+    main()

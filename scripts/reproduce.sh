@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Regenerates every study figure, table and plot in docs/ from a fresh clone: the report's Table 1
+# and Figures 2-5, the row estimators against each other and the random baseline, and the images
+# of docs/RESULTS.md. Renders go to out/studies/ (a study that was interrupted resumes there;
+# pass --force to render everything again); what docs show is copied to docs/studies/.
+# About an hour on 2 cores, most of it studies/estimators.json.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+py=/usr/bin/python3
+out=out/studies
+docs=docs/studies
+for study in table1 figures estimators results; do
+  ./build/mrcs batch "studies/$study.json" "$@"
+  mkdir -p "$docs/$study"
+  cp "$out/$study/results.csv" "$out/$study/results.json" "$docs/$study/"
+done
+
+# Table 1: the report's times beside ours.
+$py scripts/table1.py "$out/table1/results.csv" > "$docs/table1/table1.md"
+
+# Figures 2-5: every image, and Figure 2's convergence.
+cp "$out"/figures/*.png "$docs/figures/"
+$py scripts/plot_study.py "$out/figures/results.csv" --x vpls --y relative_rmse --filter method=full --log \
+  --title "Figure 2: full render against 41,753 VPLs" -o "$docs/figures/fig2_convergence.png"
+
+# Estimators: error against columns per scene, error against time, the time to 2% and 1%.
+for scene in cornell_box holed_wall; do
+  $py scripts/plot_study.py "$out/estimators/results.csv" --x columns --y relative_rmse \
+    --group method,row-estimator,rows --filter "scene=../scenes/$scene.gltf" --log \
+    --title "$scene: error against columns, mean ± std over 16 MRCS seeds" \
+    -o "$docs/estimators/error_vs_columns_$scene.png"
+done
+$py scripts/estimators_summary.py "$out/estimators/results.csv" --out "$docs/estimators"
+
+# docs/RESULTS.md: its images and error maps.
+cp "$out"/results/*.png "$docs/results/"
+for pair in cornell-mrcs:cornell-levels1 cornell-vpls-unclamped-16spp:cornell-path-1024spp demo-mrcs:demo-full; do
+  ./build/mrcs compare "$out/results/${pair%%:*}.exr" "$out/results/${pair##*:}.exr" \
+    --error-map "$docs/results/${pair%%:*}_error.png" > /dev/null
+done
+echo "reproduce: docs/studies/ regenerated"
