@@ -273,7 +273,6 @@ nlohmann::json seed_study(const RenderOutputs& out, const LoadedScene& s, const 
 RenderResult run_render(const RenderSettings& settings, const RenderOutputs& out, RenderCache& cache) {
     if (out.seeds > 1 && settings.method != Method::Mrcs) throw Error("--seeds needs --method mrcs");
     if (out.aovs && settings.method == Method::Path) throw Error("--aovs is not available with --method path");
-    if (settings.method == Method::Random && settings.columns < 1) throw Error("--columns must be at least 1");
     Stopwatch total;
     Timings timings;
     std::vector<std::string> reused;
@@ -286,9 +285,8 @@ RenderResult run_render(const RenderSettings& settings, const RenderOutputs& out
     std::vector<Color> emission;
     std::vector<ImageLayer> layers;
     std::vector<uint32_t> marked;  // representatives, for the overlay
-    const nlohmann::json parameters = settings.to_json();
     nlohmann::json report = {{"scene", settings.scene}, {"width", width}, {"height", height},
-                             {"method", method_name(settings.method)}, {"parameters", parameters}};
+                             {"method", method_name(settings.method)}, {"parameters", settings.to_json()}};
 
     if (settings.method == Method::Path) {
         PathTracerOptions pt{settings.spp, settings.max_bounces, settings.seed};
@@ -305,22 +303,21 @@ RenderResult run_render(const RenderSettings& settings, const RenderOutputs& out
         const float clamp = static_cast<float>(settings.clamp_distance * s->diagonal);
         emission = g.emission;
         if (out.aovs) layers = aov_layers(g);
-        if (settings.method == Method::Full) {
+        if (settings.method == Method::Full || settings.method == Method::Random) {
+            // Every VPL, or the random baseline's scaled draw of them (its sampling timed as its clustering).
+            std::vector<Vpl> drawn;
+            if (settings.method == Method::Random) {
+                Stopwatch sampling;
+                drawn = sample_random_vpls(vpls->vpls, settings.columns, settings.mrcs_options().seed);
+                timings.clustering = sampling.seconds();
+                report["random"] = {{"distinct_vpls", drawn.size()}};
+            }
+            const std::vector<Vpl>& columns = settings.method == Method::Random ? drawn : vpls->vpls;
             Stopwatch render;
-            const FullRenderResult r = render_full(*s->tracer, g, vpls->vpls, ShadingOptions{clamp});
+            const FullRenderResult r = render_full(*s->tracer, g, columns, ShadingOptions{clamp});
             timings.columns = render.seconds();
             rays.columns = r.shadow_rays;
             image = to_image(width, height, r.radiance, &g.emission);
-        } else if (settings.method == Method::Random) {
-            Stopwatch sampling;
-            const std::vector<Vpl> drawn = sample_random_vpls(vpls->vpls, settings.columns, settings.mrcs_options().seed);
-            timings.clustering = sampling.seconds();
-            Stopwatch render;
-            const FullRenderResult r = render_full(*s->tracer, g, drawn, ShadingOptions{clamp});
-            timings.columns = render.seconds();
-            rays.columns = r.shadow_rays;
-            image = to_image(width, height, r.radiance, &g.emission);
-            report["random"] = {{"distinct_vpls", drawn.size()}};
         } else {
             const MrcsOptions options = settings.mrcs_options();
             const MrcsResult m = render_mrcs(*s->tracer, g, vpls->vpls, options, clamp);
