@@ -5,9 +5,10 @@
 
 For every scene and method (point rows, block rows, random), groups the runs by --columns and
 takes the mean and std over their MRCS seeds of the relative RMSE against the full render and
-the mean render seconds (rows + clustering + columns). Writes OUT/summary.md (the table, and the
-seconds each method needs to reach 2% and 1%, interpolated log-log between column counts) and
-OUT/error_vs_time_SCENE.png (error against seconds, a line per method, +- one std).
+the mean render seconds (rows + clustering + columns) and shadow rays. Writes OUT/summary.md (the
+table, and the seconds and shadow rays each method needs to reach 2% and 1%, interpolated log-log
+between consecutive column counts) and OUT/error_vs_time_SCENE.png (error against seconds, a line
+per method, +- one std).
 """
 import argparse
 import csv
@@ -32,13 +33,17 @@ def method_label(row):
     return "point rows, r=%s" % row["rows"]
 
 
-def time_to(points, target):
-    """Seconds at which the mean error falls to target, interpolated log-log; None if never."""
+def cost_to(points, target, form):
+    """The cost at which the mean error first falls to target, interpolated log-log between
+    consecutive (cost, error) points in column order, as text: "<= cost" where the fewest columns
+    are already below it, "" where it never falls to it."""
+    if points and points[0][1] <= target:
+        return "≤ " + form % points[0][0]
     for (t0, e0), (t1, e1) in zip(points, points[1:]):
         if e0 > target >= e1:
             f = math.log(e0 / target) / math.log(e0 / e1)
-            return math.exp(math.log(t0) + f * math.log(t1 / t0))
-    return points[0][0] if points and points[0][1] <= target else None
+            return form % math.exp(math.log(t0) + f * math.log(t1 / t0))
+    return ""
 
 
 def main():
@@ -59,17 +64,19 @@ def main():
         seconds = statistics.mean(float(r["time_render"]) for r in rows)
         rays = statistics.mean(float(r["shadow_rays"]) for r in rows)
         std = statistics.stdev(errors) if len(errors) > 1 else 0.0
-        curves[(scene, method)].append((seconds, statistics.mean(errors), std))
+        curves[(scene, method)].append((columns, seconds, rays, statistics.mean(errors), std))
         lines.append("| %s | %s | %d | %d | %.2f%% ± %.2f | %.3f | %.3g |" % (
             scene, method, columns, len(rows), 100 * statistics.mean(errors), 100 * std, seconds, rays))
-    lines += ["", "| scene | method | seconds to 2% | seconds to 1% |", "| --- | --- | ---: | ---: |"]
+    lines += ["", "| scene | method | seconds to 2% | seconds to 1% | shadow rays to 2% | shadow rays to 1% |",
+              "| --- | --- | ---: | ---: | ---: | ---: |"]
     for (scene, method), points in sorted(curves.items()):
         points.sort()
+        best = "not reached (best %.2f%%)" % (100 * min(p[3] for p in points))
         cells = []
-        for target in TARGETS:
-            t = time_to([(s, e) for s, e, _ in points], target)
-            cells.append("%.2f" % t if t is not None else "not reached (best %.2f%%)" % (100 * min(e for _, e, _ in points)))
-        lines.append("| %s | %s | %s | %s |" % (scene, method, cells[0], cells[1]))
+        for index, form in ((1, "%.2f"), (2, "%.3g")):
+            for target in TARGETS:
+                cells.append(cost_to([(p[index], p[3]) for p in points], target, form) or best)
+        lines.append("| %s | %s | %s |" % (scene, method, " | ".join(cells)))
     with open(os.path.join(args.out, "summary.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
     for scene in sorted({s for s, _ in curves}):
@@ -78,8 +85,8 @@ def main():
             if s != scene:
                 continue
             points.sort()
-            ax.errorbar([t for t, _, _ in points], [100 * e for _, e, _ in points],
-                        yerr=[100 * d for _, _, d in points], marker="o", capsize=3, label=method)
+            ax.errorbar([p[1] for p in points], [100 * p[3] for p in points],
+                        yerr=[100 * p[4] for p in points], marker="o", capsize=3, label=method)
         for target in TARGETS:
             ax.axhline(100 * target, color="grey", lw=0.5, ls="--")
         ax.set_xscale("log")

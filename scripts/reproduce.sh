@@ -33,10 +33,11 @@ for scene in cornell_box holed_wall; do
 done
 $py scripts/estimators_summary.py "$out/estimators/results.csv" --out "$docs/estimators"
 
-# docs/RESULTS.md: its images and error maps.
+# docs/RESULTS.md's images, and the error maps the docs show (|test - reference|).
 cp "$out"/results/*.png "$docs/results/"
-for pair in cornell-mrcs:cornell-levels1 cornell-vpls-unclamped-16spp:cornell-path-1024spp demo-mrcs:demo-full; do
-  ./build/mrcs compare "$out/results/${pair%%:*}.exr" "$out/results/${pair##*:}.exr" \
-    --error-map "$docs/results/${pair%%:*}_error.png" > /dev/null
+for pair in figures/fig4-sampled-150:fig4-all-1327 results/cornell-mrcs:cornell-levels1 \
+    results/cornell-vpls-unclamped-4spp:cornell-path-1024spp results/demo-mrcs:demo-full; do
+  test=${pair%%:*} study=${pair%%/*}
+  ./build/mrcs compare "$out/$test.exr" "$out/$study/${pair##*:}.exr" --error-map "$docs/${test}_error.png" > /dev/null
 done
 echo "reproduce: docs/studies/ regenerated"

@@ -11,6 +11,7 @@ over their MRCS seeds (runs ID-s1, ID-s2, ...). Our extra rows with the paper's 
 (`sampling`) follow the report's.
 """
 import csv
+import re
 import statistics
 import sys
 
@@ -32,7 +33,7 @@ def main():
     runs = {r["id"]: r for r in csv.DictReader(open(sys.argv[1]))}
 
     def line(run_id, total, columns, phase1, method, report_ms):
-        seeds = [r for i, r in runs.items() if i == run_id or i.startswith(run_id + "-s")]
+        seeds = [r for i, r in runs.items() if i == run_id or re.fullmatch(re.escape(run_id) + r"-s\d+", i)]
         full = runs["%d-full" % total]
         seconds = statistics.mean(float(r["time_render"]) for r in seeds)
         cells = [str(total), seeds[0]["vpls"], "all" if columns is None else str(columns),
