@@ -41,6 +41,21 @@ std::optional<vec2> ImageCamera::project(const vec3& p) const {
     return vec2((sx + 1.0f) * 0.5f * width_, (1.0f - sy) * 0.5f * height_);
 }
 
+vec2 ImageCamera::direction_marker(const vec3& d) const {
+    const float z = glm::dot(d, forward_);
+    // A perspective camera sees a direction in front of it at a finite image point; otherwise only
+    // the way it leans across the image plane is known.
+    const float depth = !orthographic_ && z > 0.0f ? z : 1.0f;
+    const float sx = glm::dot(d, right_) / (depth * half_height_ * aspect_), sy = glm::dot(d, up_) / (depth * half_height_);
+    const vec2 centre(0.5f * width_, 0.5f * height_);
+    const vec2 offset(sx * centre.x, -sy * centre.y);
+    if (!orthographic_ && z > 0.0f && std::abs(sx) <= 1.0f && std::abs(sy) <= 1.0f) return centre + offset;
+    if (std::abs(offset.x) + std::abs(offset.y) <= 0.0f) return centre;  // straight along the axis
+    const float to_border = std::min(std::abs(offset.x) > 0.0f ? centre.x / std::abs(offset.x) : INFINITY,
+                                     std::abs(offset.y) > 0.0f ? centre.y / std::abs(offset.y) : INFINITY);
+    return glm::clamp(centre + to_border * offset, vec2(0.0f), vec2(width_ - 1.0f, height_ - 1.0f));
+}
+
 Camera framing_camera(const Bounds& bounds) {
     Camera c;
     c.name = "default";

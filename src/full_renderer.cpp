@@ -17,7 +17,7 @@ int build_shadow_packet(const RayTracer& tracer, const GatherPoints& g, uint32_t
         const uint32_t i = first + l;
         contribution[l] = unshadowed_contribution(vpl, g.position[i], g.shading_normal[i], g.weight[i], clamp2);
         if (is_black(contribution[l])) continue;
-        const RayTracer::Segment seg = tracer.segment_to(g.position[i], g.geometric_normal[i], vpl.position);
+        const RayTracer::Segment seg = shadow_segment(tracer, g.position[i], g.geometric_normal[i], vpl);
         set_lane(packet, static_cast<int>(l), seg.origin, seg.direction, seg.tfar);
         ++active;
     }

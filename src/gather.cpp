@@ -20,7 +20,8 @@ std::vector<vec2> pixel_samples(int spp, uint64_t seed, uint32_t pixel) {
     return out;
 }
 
-GatherPoints make_gather_points(const RayTracer& tracer, const ImageCamera& camera, int spp, uint64_t seed) {
+GatherPoints make_gather_points(const RayTracer& tracer, const ImageCamera& camera, int spp, uint64_t seed,
+                                const Environment* sky) {
     if (spp < 1) throw Error("--spp must be at least 1");
     const Scene& scene = tracer.scene();
     GatherPoints g;
@@ -52,7 +53,10 @@ GatherPoints make_gather_points(const RayTracer& tracer, const ImageCamera& came
                         for (const vec2& s : pixel_samples(spp, seed, pixel)) {
                             const vec3 dir = camera.direction(x + s.x, y + s.y);
                             const Hit hit = tracer.intersect(camera.origin(x + s.x, y + s.y), dir);
-                            if (!hit.valid) continue;
+                            if (!hit.valid) {
+                                if (sky) g.emission[pixel] += sky->radiance(dir) / static_cast<float>(spp);
+                                continue;
+                            }
                             const SurfaceHit sh = scene.surface_at(hit.triangle, hit.u, hit.v, dir);
                             g.emission[pixel] += sh.emission / static_cast<float>(spp);
                             g.albedo[pixel] += sh.albedo / static_cast<float>(spp);

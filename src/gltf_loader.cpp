@@ -114,8 +114,6 @@ public:
             warn("no camera: using a default camera framing the scene");
         }
         scene_.finalize();
-        if (!scene_.has_lights())
-            fail("the scene has no light (no emissive material and no KHR_lights_punctual point or spot light)");
         return std::move(scene_);
     }
 
@@ -351,28 +349,31 @@ private:
             fail("KHR_lights_punctual light " + std::to_string(index) + " out of range");
         const tinygltf::Light& l = model_.lights[index];
         const std::string name = "light " + std::to_string(index);
-        PunctualLight light;
+        if (l.type != "point" && l.type != "spot" && l.type != "directional")
+            fail(name + " has unknown type '" + l.type + "'");
+        Color color(1.0f);
+        if (l.color.size() >= 3) color = Color(l.color[0], l.color[1], l.color[2]);
+        const Color intensity = color * static_cast<float>(l.intensity);
+        if (!std::isfinite(max_component(intensity)) || glm::any(glm::lessThan(intensity, Color(0.0f))))
+            fail(name + " has a negative or non-finite intensity");
+        const bool dark = max_component(intensity) <= 0.0f;
+        const vec3 axis = -glm::normalize(vec3(world[2]));  // the node's -Z
         if (l.type == "directional") {
-            warn(name + " is directional, which is not supported; ignored");
+            if (!dark) scene_.directional_lights.push_back({axis, intensity});  // intensity is irradiance (lux) here
             return;
         }
+        PunctualLight light;
         if (l.type == "spot") {
             light.type = PunctualLight::Type::Spot;
             if (!(l.spot.outerConeAngle > 0.0 && l.spot.innerConeAngle >= 0.0 && l.spot.innerConeAngle < l.spot.outerConeAngle))
                 fail(name + " has invalid cone angles");
             light.cos_outer = static_cast<float>(std::cos(l.spot.outerConeAngle));
             light.cos_inner = static_cast<float>(std::cos(l.spot.innerConeAngle));
-        } else if (l.type != "point") {
-            fail(name + " has unknown type '" + l.type + "'");
         }
-        Color color(1.0f);
-        if (l.color.size() >= 3) color = Color(l.color[0], l.color[1], l.color[2]);
-        light.intensity = color * static_cast<float>(l.intensity);
-        if (!std::isfinite(max_component(light.intensity)) || glm::any(glm::lessThan(light.intensity, Color(0.0f))))
-            fail(name + " has a negative or non-finite intensity");
+        light.intensity = intensity;
         light.position = vec3(world[3]);
-        light.direction = -glm::normalize(vec3(world[2]));
-        if (max_component(light.intensity) > 0.0f) scene_.punctual_lights.push_back(light);
+        light.direction = axis;
+        if (!dark) scene_.punctual_lights.push_back(light);
     }
 
     const tinygltf::Accessor& accessor(int index, const std::string& what) const {

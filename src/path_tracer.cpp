@@ -69,7 +69,10 @@ public:
         ++rays;
         Hit hit = tracer_.intersect(origin, direction);
         seen = Color(0.0f);
-        if (!hit.valid) return dvec3(0.0);
+        if (!hit.valid) {
+            if (options_.sky) seen = options_.sky->radiance(direction);
+            return dvec3(seen);
+        }
         SurfaceHit s = scene_.surface_at(hit.triangle, hit.u, hit.v, direction);
         seen = s.emission;
         dvec3 radiance(s.emission);
@@ -105,6 +108,18 @@ private:
                 if (!is_black(c) && visible(s, y.position, rays)) sum += c;
             }
         }
+        for (const DirectionalLight& sun : scene_.directional_lights) {
+            const Color c = sun.irradiance * glm::max(0.0f, -glm::dot(s.shading_normal, sun.direction));
+            if (!is_black(c) && open_towards(s, -sun.direction, rays)) sum += c;
+        }
+        if (options_.sky) {
+            const Environment::Sample d = options_.sky->sample(rng.uniform_double(), rng.uniform());
+            const float cos_x = glm::dot(s.shading_normal, d.direction);
+            if (d.pdf > 0.0f && cos_x > 0.0f) {
+                const Color c = options_.sky->radiance(d.direction) * (cos_x / d.pdf);
+                if (!is_black(c) && open_towards(s, d.direction, rays)) sum += c;
+            }
+        }
         return sum;
     }
 
@@ -119,6 +134,13 @@ private:
         ++rays;
         const RayTracer::Segment seg = tracer_.segment_to(s.position, s.geometric_normal, target);
         return !tracer_.occluded(seg.origin, seg.direction, seg.tfar);
+    }
+
+    // Whether nothing lies between s and infinity along unit direction d.
+    bool open_towards(const SurfaceHit& s, const vec3& d, uint64_t& rays) const {
+        ++rays;
+        return !tracer_.occluded(tracer_.offset_origin(s.position, s.geometric_normal, d), d,
+                                 std::numeric_limits<float>::infinity());
     }
 
     const RayTracer& tracer_;

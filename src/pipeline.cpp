@@ -60,10 +60,17 @@ nlohmann::json RenderSettings::to_json() const {
                         {"camera", index ? nlohmann::json(std::stoll(camera)) : nlohmann::json(camera)},
                         {"spp", spp},
                         {"seed", seed}};
+    if (has_sky()) {
+        if (!env.empty()) j["env"] = env;
+        else j["env-color"] = env_color;
+        j["env-scale"] = env_scale;
+    }
     if (method == Method::Path) {
         j["max-bounces"] = max_bounces;
         return j;
     }
+    j["sun-grid"] = vpl.sun_grid;
+    if (has_sky()) j.update({{"env-lights", vpl.env_lights}, {"env-grid", vpl.env_grid}});
     j.update({{"levels", vpl.levels},
               {"area-samples", vpl.area_samples},
               {"hemicube", vpl.hemicube},
@@ -105,6 +112,29 @@ ImageCamera make_camera(const LoadedScene& s, const RenderSettings& settings) {
     return ImageCamera(camera, size.x, size.y);
 }
 
+std::shared_ptr<const Environment> load_sky(const RenderSettings& s) {
+    if (!s.env.empty() && !s.env_color.empty()) throw Error("--env and --env-color exclude each other");
+    const float scale = static_cast<float>(s.env_scale);
+    if (!s.env.empty()) return std::make_shared<const Environment>(Environment::from_file(s.env, scale));
+    if (s.env_color.empty()) return nullptr;
+    if (s.env_color.size() != 3) throw Error("--env-color needs three values R,G,B");
+    const Color c(static_cast<float>(s.env_color[0]), static_cast<float>(s.env_color[1]), static_cast<float>(s.env_color[2]));
+    return std::make_shared<const Environment>(Environment::constant(c * scale));
+}
+
+void require_light(const Scene& scene, const Environment* sky, const std::string& path) {
+    if (!scene.has_lights() && !sky)
+        throw Error(path + ": the scene has no light (no emissive material, no KHR_lights_punctual light) and no "
+                           "--env or --env-color sky is given");
+}
+
+nlohmann::json light_counts(const Scene& scene, const Environment* sky) {
+    size_t spots = 0;
+    for (const PunctualLight& l : scene.punctual_lights) spots += l.type == PunctualLight::Type::Spot;
+    return {{"area", scene.area_lights.size()}, {"point", scene.punctual_lights.size() - spots}, {"spot", spots},
+            {"directional", scene.directional_lights.size()}, {"env", sky ? 1 : 0}};
+}
+
 template <class T, class Make>
 std::shared_ptr<const T> RenderCache::find_or_make(Entries<T>& entries, const std::string& key, const char* what,
                                                    std::vector<std::string>& reused, Make make) {
@@ -124,6 +154,13 @@ namespace {
 
 std::string scene_key(const RenderSettings& s) { return std::filesystem::absolute(s.scene).lexically_normal().string(); }
 
+// Everything that makes the sky; empty without one.
+std::string sky_key(const RenderSettings& s) {
+    if (!s.has_sky()) return "";
+    const std::string file = s.env.empty() ? "" : std::filesystem::absolute(s.env).lexically_normal().string();
+    return nlohmann::json{file, s.env_color, s.env_scale}.dump();
+}
+
 }  // namespace
 
 std::shared_ptr<const LoadedScene> RenderCache::scene(const RenderSettings& s, Timings& t,
@@ -132,24 +169,30 @@ std::shared_ptr<const LoadedScene> RenderCache::scene(const RenderSettings& s, T
                         [&] { return std::shared_ptr<const LoadedScene>(load_scene(s.scene, &t.load, &t.bvh)); });
 }
 
-std::shared_ptr<const VplSet> RenderCache::vpls(const LoadedScene& scene, const RenderSettings& s, Timings& t,
-                                                std::vector<std::string>& reused) {
+std::shared_ptr<const Environment> RenderCache::sky(const RenderSettings& s, std::vector<std::string>& reused) {
+    if (!s.has_sky()) return nullptr;
+    return find_or_make(skies_, sky_key(s), "sky", reused, [&] { return load_sky(s); });
+}
+
+std::shared_ptr<const VplSet> RenderCache::vpls(const LoadedScene& scene, const Environment* sky, const RenderSettings& s,
+                                                Timings& t, std::vector<std::string>& reused) {
     const VplOptions o = s.vpl_options();
     const nlohmann::json key = {scene_key(s), o.levels, o.area_samples, o.hemicube, o.jitter, static_cast<int>(o.weights),
-                                static_cast<int>(o.sampling), o.seed};
+                                static_cast<int>(o.sampling), o.seed, o.sun_grid, sky_key(s), o.env_lights, o.env_grid};
     return find_or_make(vpls_, key.dump(), "vpls", reused, [&] {
         Stopwatch time;
-        auto v = std::make_shared<const VplSet>(generate_vpls(*scene.tracer, o));
+        auto v = std::make_shared<const VplSet>(generate_vpls(*scene.tracer, o, sky));
         t.vpls = time.seconds();
         return v;
     });
 }
 
-std::shared_ptr<const GatherPoints> RenderCache::gather(const LoadedScene& scene, const ImageCamera& camera,
-                                                        const RenderSettings& s, std::vector<std::string>& reused) {
-    const nlohmann::json key = {scene_key(s), s.camera, camera.width(), camera.height(), s.spp, s.seed};
+std::shared_ptr<const GatherPoints> RenderCache::gather(const LoadedScene& scene, const Environment* sky,
+                                                        const ImageCamera& camera, const RenderSettings& s,
+                                                        std::vector<std::string>& reused) {
+    const nlohmann::json key = {scene_key(s), s.camera, camera.width(), camera.height(), s.spp, s.seed, sky_key(s)};
     return find_or_make(gathers_, key.dump(), "gather_points", reused, [&] {
-        return std::make_shared<const GatherPoints>(make_gather_points(*scene.tracer, camera, s.spp, s.seed));
+        return std::make_shared<const GatherPoints>(make_gather_points(*scene.tracer, camera, s.spp, s.seed, sky));
     });
 }
 
@@ -178,8 +221,9 @@ nlohmann::json representative_summary(const Scene& scene, const std::vector<Vpl>
     std::vector<int> by_level;
     for (const Representative& r : m.representatives) {
         const Vpl& v = vpls[r.column];
-        const std::string name = v.triangle == Vpl::kNoTriangle ? "(punctual light)"
-                                                                 : scene.materials[scene.triangle_material[v.triangle]].name;
+        const std::string name = v.kind == Vpl::Kind::Directional ? "(sun)"
+                                 : v.triangle == Vpl::kNoTriangle ? "(punctual light)"
+                                                                  : scene.materials[scene.triangle_material[v.triangle]].name;
         ++by_material[name];
         if (by_level.size() <= v.level) by_level.resize(v.level + 1, 0);
         ++by_level[v.level];
@@ -278,6 +322,8 @@ RenderResult run_render(const RenderSettings& settings, const RenderOutputs& out
     Timings timings;
     std::vector<std::string> reused;
     const std::shared_ptr<const LoadedScene> s = cache.scene(settings, timings, reused);
+    const std::shared_ptr<const Environment> sky = cache.sky(settings, reused);
+    require_light(s->scene, sky.get(), settings.scene);
     const ImageCamera camera = make_camera(*s, settings);
     const int width = camera.width(), height = camera.height();
     ShadowRayCounts rays;
@@ -291,7 +337,7 @@ RenderResult run_render(const RenderSettings& settings, const RenderOutputs& out
                              {"method", method_name(settings.method)}, {"parameters", parameters}};
 
     if (settings.method == Method::Path) {
-        PathTracerOptions pt{settings.spp, settings.max_bounces, settings.seed};
+        PathTracerOptions pt{settings.spp, settings.max_bounces, settings.seed, sky.get()};
         Stopwatch render;
         PathTracerResult r = render_path_traced(*s->tracer, camera, pt);
         timings.columns = render.seconds();
@@ -299,8 +345,8 @@ RenderResult run_render(const RenderSettings& settings, const RenderOutputs& out
         image = to_image(width, height, r.radiance);
         emission = std::move(r.emission);
     } else {
-        vpls = cache.vpls(*s, settings, timings, reused);
-        const std::shared_ptr<const GatherPoints> gp = cache.gather(*s, camera, settings, reused);
+        vpls = cache.vpls(*s, sky.get(), settings, timings, reused);
+        const std::shared_ptr<const GatherPoints> gp = cache.gather(*s, sky.get(), camera, settings, reused);
         const GatherPoints& g = *gp;
         const float clamp = static_cast<float>(settings.clamp_distance * s->diagonal);
         emission = g.emission;
@@ -313,7 +359,8 @@ RenderResult run_render(const RenderSettings& settings, const RenderOutputs& out
             image = to_image(width, height, r.radiance, &g.emission);
         } else if (settings.method == Method::Random) {
             Stopwatch sampling;
-            const std::vector<Vpl> drawn = sample_random_vpls(vpls->vpls, settings.columns, settings.mrcs_options().seed);
+            const std::vector<Vpl> drawn = sample_random_vpls(vpls->vpls, settings.columns, settings.mrcs_options().seed,
+                                                                scene_radius(s->scene));
             timings.clustering = sampling.seconds();
             Stopwatch render;
             const FullRenderResult r = render_full(*s->tracer, g, drawn, ShadingOptions{clamp});
@@ -362,6 +409,7 @@ RenderResult run_render(const RenderSettings& settings, const RenderOutputs& out
 
     report["threads"] = active_threads();
     report["seed"] = settings.seed;
+    report["lights"] = light_counts(s->scene, sky.get());
     report["vpls"] = vpls->vpls.size();
     report["vpls_per_level"] = vpls->per_level;
     report["shadow_rays"] = rays.to_json();

@@ -13,11 +13,11 @@ double luminance(const Color& c) { return 0.2126 * c.r + 0.7152 * c.g + 0.0722 *
 
 }  // namespace
 
-std::vector<Vpl> sample_random_vpls(const std::vector<Vpl>& vpls, int count, uint64_t seed) {
+std::vector<Vpl> sample_random_vpls(const std::vector<Vpl>& vpls, int count, uint64_t seed, float scene_radius) {
     if (count < 1) throw Error("--columns must be at least 1");
     std::vector<double> cdf(vpls.size());
     double total = 0.0;
-    for (size_t j = 0; j < vpls.size(); ++j) cdf[j] = total += std::max(0.0, luminance(vpls[j].flux));
+    for (size_t j = 0; j < vpls.size(); ++j) cdf[j] = total += std::max(0.0, luminance(emitted_power(vpls[j], scene_radius)));
     if (!(total > 0.0)) return {};
     std::map<size_t, int> times;
     Rng rng(hash_key(seed, 0x4a4d));
@@ -28,7 +28,7 @@ std::vector<Vpl> sample_random_vpls(const std::vector<Vpl>& vpls, int count, uin
     }
     std::vector<Vpl> out;
     for (const auto& [j, t] : times) {
-        const double p = luminance(vpls[j].flux) / total;
+        const double p = luminance(emitted_power(vpls[j], scene_radius)) / total;
         Vpl v = vpls[j];
         v.flux *= static_cast<float>(t / (count * p));
         out.push_back(v);

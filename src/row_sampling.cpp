@@ -87,7 +87,7 @@ uint64_t pixel_row(const RayTracer& tracer, const GatherPoints& g, uint32_t pixe
             for (size_t j = j0; j < j1; ++j) {
                 const Color c = unshadowed_contribution(vpls[j], g.position[i], g.shading_normal[i], g.weight[i], clamp2);
                 if (is_black(c)) continue;
-                const RayTracer::Segment seg = tracer.segment_to(g.position[i], g.geometric_normal[i], vpls[j].position);
+                const RayTracer::Segment seg = shadow_segment(tracer, g.position[i], g.geometric_normal[i], vpls[j]);
                 rays[count] = make_shadow_ray(seg.origin, seg.direction, seg.tfar);
                 which[count] = static_cast<uint32_t>(j);
                 value[count++] = c;

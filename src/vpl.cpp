@@ -47,7 +47,10 @@ struct ShotRay {
 
 class Shooter {
 public:
-    Shooter(const RayTracer& tracer, const VplOptions& options) : tracer_(tracer), options_(options) {
+    Shooter(const RayTracer& tracer, const VplOptions& options)
+        : tracer_(tracer), options_(options), radius_(scene_radius(tracer.scene())) {
+        const Bounds b = tracer.scene().bounds();
+        centre_ = 0.5f * (b.lower + b.upper);
         for (int n : options.hemicube) {
             hemicubes_.emplace_back(n, make_hemicube(n));
             cubes_.emplace_back(n, make_cube(n));
@@ -67,7 +70,6 @@ public:
             const Hit hit = tracer_.intersect(origin, r.direction);
             if (!hit.valid) continue;
             const SurfaceHit s = tracer_.scene().surface_at(hit.triangle, hit.u, hit.v, r.direction);
-            if (is_black(s.albedo)) continue;
             float share = r.weight;
             if (isotropic) share *= source.kind == Vpl::Kind::Spot ? source.spot_falloff(r.direction) : 1.0f;
             if (options_.weights == VplWeights::Seed && options_.sampling == VplSampling::Hemicube) {
@@ -76,19 +78,47 @@ public:
                 const float dist = glm::length(s.position - source.position);
                 share *= cos_o * cos_i / (dist * dist);
             }
-            Vpl vpl;
-            vpl.position = s.position;
-            vpl.normal = s.shading_normal;
-            vpl.flux = source.flux * s.albedo * share;
-            vpl.kind = Vpl::Kind::Cosine;
-            vpl.level = static_cast<uint8_t>(source.level + 1);
-            vpl.triangle = hit.triangle;
-            if (!is_black(vpl.flux)) out.push_back(vpl);
+            deposit(s, source.flux, share, source.level, out);
         }
         return out;
     }
 
+    // A sun's orthographic ray grid: G x G parallel rays over the square of side 2R perpendicular
+    // to the light, centred on the scene, starting outside its bounding sphere; each ray carries the
+    // irradiance over its cell, E (2R/G)^2. Cell centres, or a uniform point of each cell (jitter).
+    std::vector<Vpl> shoot_parallel(const Vpl& sun, int grid, bool jitter, uint64_t key) const {
+        Rng rng(key);
+        const Frame frame(sun.normal);
+        const float cell = 2.0f * radius_ / grid;
+        std::vector<Vpl> out;
+        for (int j = 0; j < grid; ++j)
+            for (int i = 0; i < grid; ++i) {
+                const float a = -radius_ + (i + (jitter ? rng.uniform() : 0.5f)) * cell;
+                const float b = -radius_ + (j + (jitter ? rng.uniform() : 0.5f)) * cell;
+                const vec3 origin = centre_ + a * frame.t + b * frame.b - 2.0f * radius_ * sun.normal;
+                const Hit hit = tracer_.intersect(origin, sun.normal);
+                if (!hit.valid) continue;
+                deposit(tracer_.scene().surface_at(hit.triangle, hit.u, hit.v, sun.normal), sun.flux, cell * cell, sun.level, out);
+            }
+        return out;
+    }
+
 private:
+    // The cosine VPL a ray leaves on the surface it hits: the source's flux times the albedo there
+    // times the ray's share, facing the ray's origin; nothing on a black surface.
+    static void deposit(const SurfaceHit& s, const Color& source_flux, float share, uint8_t source_level,
+                        std::vector<Vpl>& out) {
+        if (is_black(s.albedo)) return;
+        Vpl vpl;
+        vpl.position = s.position;
+        vpl.normal = s.shading_normal;
+        vpl.flux = source_flux * s.albedo * share;
+        vpl.kind = Vpl::Kind::Cosine;
+        vpl.level = static_cast<uint8_t>(source_level + 1);
+        vpl.triangle = s.triangle;
+        if (!is_black(vpl.flux)) out.push_back(vpl);
+    }
+
     const std::vector<CubeTexel>& texels(int resolution, bool isotropic) const {
         auto& cache = isotropic ? cubes_ : hemicubes_;
         for (const auto& [n, t] : cache)
@@ -134,6 +164,8 @@ private:
 
     const RayTracer& tracer_;
     const VplOptions& options_;
+    float radius_;
+    vec3 centre_;
     std::vector<std::pair<int, std::vector<CubeTexel>>> hemicubes_, cubes_;
 };
 
@@ -154,15 +186,35 @@ Vpl punctual_vpl(const PunctualLight& light) {
     return vpl;
 }
 
-VplSet generate_vpls(const RayTracer& tracer, const VplOptions& options) {
+Vpl directional_vpl(const DirectionalLight& light) {
+    Vpl vpl;
+    vpl.kind = Vpl::Kind::Directional;
+    vpl.normal = light.direction;
+    vpl.flux = light.irradiance;
+    return vpl;
+}
+
+float scene_radius(const Scene& scene) { return 0.5f * scene.bounds().diagonal(); }
+
+Color emitted_power(const Vpl& vpl, float scene_radius) {
+    return vpl.kind == Vpl::Kind::Directional ? vpl.flux * (kPi * scene_radius * scene_radius) : vpl.flux;
+}
+
+VplSet generate_vpls(const RayTracer& tracer, const VplOptions& options, const Environment* sky) {
     if (options.levels < 0) throw Error("--levels must be 0 or more");
     if (options.area_samples < 1) throw Error("--area-samples must be at least 1");
     if (options.hemicube.empty()) throw Error("--hemicube needs at least one resolution");
+    if (options.sun_grid < 1 || options.env_grid < 1) throw Error("--sun-grid and --env-grid must be at least 1");
     const Scene& scene = tracer.scene();
     VplSet set;
     Rng rng(hash_key(options.seed, 0));
     for (const AreaLight& light : scene.area_lights) sample_area_light(scene, light, options.area_samples, rng, set.vpls);
     for (const PunctualLight& light : scene.punctual_lights) set.vpls.push_back(punctual_vpl(light));
+    for (const DirectionalLight& light : scene.directional_lights) set.vpls.push_back(directional_vpl(light));
+    const size_t first_sky_sun = set.vpls.size();
+    if (sky)
+        for (const DirectionalLight& sun : sample_sky_suns(*sky, options.env_lights, options.seed))
+            set.vpls.push_back(directional_vpl(sun));
     set.per_level.push_back(set.vpls.size());
 
     const Shooter shooter(tracer, options);
@@ -170,14 +222,22 @@ VplSet generate_vpls(const RayTracer& tracer, const VplOptions& options) {
     for (int level = 0; level < options.levels; ++level) {
         const size_t level_end = set.vpls.size();
         const int resolution = options.resolution_for_source_level(level);
+        // Only level 0 has suns: a glTF sun's grid, or a sky sun's (always jittered).
+        auto sun_grid = [&](size_t i) { return i >= first_sky_sun ? options.env_grid : options.sun_grid; };
         std::vector<std::vector<Vpl>> shot(level_end - level_begin);
         tbb::parallel_for(size_t(0), shot.size(), [&](size_t i) {
             const Vpl& source = set.vpls[level_begin + i];
-            shot[i] = shooter.shoot(source, resolution, hash_key(options.seed, level + 1, i));
+            const uint64_t key = hash_key(options.seed, level + 1, i);
+            shot[i] = source.kind == Vpl::Kind::Directional
+                          ? shooter.shoot_parallel(source, sun_grid(i), i >= first_sky_sun || options.jitter, key)
+                          : shooter.shoot(source, resolution, key);
         });
         for (size_t i = 0; i < shot.size(); ++i) {
-            const bool isotropic = set.vpls[level_begin + i].kind != Vpl::Kind::Cosine;
-            set.rays += static_cast<uint64_t>(isotropic ? 6 : 3) * resolution * resolution;
+            const Vpl::Kind kind = set.vpls[level_begin + i].kind;
+            if (kind == Vpl::Kind::Directional)
+                set.rays += static_cast<uint64_t>(sun_grid(i)) * sun_grid(i);
+            else
+                set.rays += static_cast<uint64_t>(kind == Vpl::Kind::Cosine ? 3 : 6) * resolution * resolution;
         }
         size_t count = 0;
         for (auto& s : shot) {

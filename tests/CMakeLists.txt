@@ -10,6 +10,7 @@ add_executable(mrcs_tests
   test_hemicube.cpp
   test_mrcs.cpp
   test_random_lights.cpp
+  test_sky.cpp
   test_study.cpp
   test_vpl.cpp
 )

@@ -158,6 +158,53 @@ TEST(Cli, BadInputFailsWithOneClearLine) {
     expect_clean_failure("compare " + dir + "/missing.exr " + dir + "/missing.exr", "missing.exr: cannot open file");
 }
 
+// A file without lights is refused, unless the command line gives it a sky; then the report
+// counts the lights by kind and the sky's pixels are emission.
+TEST(Cli, ASceneWithoutLightsRendersOnlyUnderASky) {
+    const std::string dir = out_dir();
+    test::GltfWriter w;
+    w.mesh(test::kQuad, w.indices(test::kQuadIndices), w.material({0.5f, 0.5f, 0.5f}));
+    w.camera({0.5f, 0.5f, 3.0f});
+    const std::string scene = w.write("unlit"), small = " --width 16 --env-lights 16 --env-grid 2";
+    expect_clean_failure("render " + scene + small + " -o " + dir + "/x.exr", "no light");
+    expect_clean_failure("render " + scene + small + " --method path -o " + dir + "/x.exr", "no light");
+    const RunResult r = mrcs("render " + scene + small + " --env-color 1,2,3 -o " + dir + "/sky.exr");
+    ASSERT_EQ(r.status, 0) << r.err;
+    const nlohmann::json j = nlohmann::json::parse(bytes(dir + "/sky.json"));
+    EXPECT_EQ(j["lights"], (nlohmann::json{{"area", 0}, {"point", 0}, {"spot", 0}, {"directional", 0}, {"env", 1}}));
+    EXPECT_EQ(j["vpls_per_level"][0], 16);
+    EXPECT_EQ(j["parameters"]["env-color"], (nlohmann::json{1.0, 2.0, 3.0}));
+    EXPECT_EQ(j["parameters"]["env-lights"], 16);
+    // The corner pixel misses the quad and sees the sky, in the image and its emission layer.
+    const Image image = read_image(dir + "/sky.exr");
+    const std::optional<Image> emission = read_image_layer(dir + "/sky.exr", "emission");
+    ASSERT_TRUE(emission.has_value());
+    EXPECT_EQ(image.at(0, 0), Color(1, 2, 3));
+    EXPECT_EQ(emission->at(0, 0), Color(1, 2, 3));
+    EXPECT_EQ(emission->at(8, 8), Color(0.0f));  // the quad
+    EXPECT_GT(image.at(8, 8).r, 0.0f);
+}
+
+TEST(Cli, SkyFlagsAreChecked) {
+    const std::string dir = out_dir(), scene = test::scene_path("cornell_box") + " --width 8 -o " + dir + "/x.exr";
+    // Refused by the flag parser, which starts with the flag's name (and adds its --help hint).
+    auto refused = [&](const std::string& flags, const std::string& start) {
+        const RunResult r = mrcs("render " + scene + " " + flags);
+        EXPECT_NE(r.status, 0) << flags;
+        EXPECT_EQ(r.err.rfind(start, 0), 0u) << r.err;
+        EXPECT_FALSE(fs::exists(dir + "/x.exr"));
+    };
+    refused("--env-color 1,nan,1", "--env-color:");
+    refused("--env-color 1,-1,1", "--env-color:");
+    refused("--env-color 1,1", "--env-color:");
+    refused("--env-scale inf --env-color 1,1,1", "--env-scale:");
+    refused("--env-lights 0 --env-color 1,1,1", "--env-lights:");
+    refused("--env-grid 0 --env-color 1,1,1", "--env-grid:");
+    refused("--sun-grid 0", "--sun-grid:");
+    expect_clean_failure("render " + scene + " --env " + dir + "/none.hdr", "none.hdr");
+    refused("--env " + dir + "/none.hdr --env-color 1,1,1", "--env excludes");
+}
+
 TEST(Cli, CamerasByIndexOrNameAndADefaultOneWithout) {
     const std::string dir = out_dir(), scene = test::scene_path("holed_wall"), small = " --width 16 --levels 0";
     ASSERT_EQ(mrcs("render " + scene + small + " --camera 1 -o " + dir + "/index.exr").status, 0);

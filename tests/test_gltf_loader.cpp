@@ -88,7 +88,10 @@ TEST(GltfLoader, ReadsPunctualLights) {
     w.light({{"type", "point"}, {"color", {1, 0.5, 0.5}}, {"intensity", 4}}, {{"translation", {1, 2, 3}}});
     w.light({{"type", "spot"}, {"intensity", 2}, {"spot", {{"innerConeAngle", 0.2}, {"outerConeAngle", 0.5}}}},
             {{"rotation", {std::sin(-0.25 * kPi), 0, 0, std::cos(-0.25 * kPi)}}});
-    w.light({{"type", "directional"}, {"intensity", 2}});
+    // A sun tilted 30 degrees about x from straight down: -Z turned by -60 degrees about x.
+    const double half = -kPi / 6.0;
+    w.light({{"type", "directional"}, {"color", {1, 0.5, 0.25}}, {"intensity", 3}},
+            {{"rotation", {std::sin(half), 0, 0, std::cos(half)}}, {"translation", {5, 6, 7}}});
     std::vector<std::string> warnings;
     const Scene s = load_gltf(w.write("punctual"), &warnings);
     ASSERT_EQ(s.punctual_lights.size(), 2u);
@@ -100,8 +103,14 @@ TEST(GltfLoader, ReadsPunctualLights) {
     EXPECT_NEAR(spot.direction.y, -1.0f, 1e-6f);
     EXPECT_EQ(spot.intensity_towards(vec3(0, -1, 0)), Color(2.0f));
     EXPECT_EQ(spot.intensity_towards(glm::normalize(vec3(1, -1, 0))), Color(0.0f));  // 45 degrees: outside the cone
-    ASSERT_EQ(warnings.size(), 1u);
-    EXPECT_NE(warnings[0].find("directional"), std::string::npos);
+    // The sun travels along its node's -Z (its position is irrelevant), E = color x intensity.
+    ASSERT_EQ(s.directional_lights.size(), 1u);
+    const DirectionalLight& sun = s.directional_lights[0];
+    EXPECT_NEAR(sun.direction.x, 0.0f, 1e-6f);
+    EXPECT_NEAR(sun.direction.y, -std::sin(kPi / 3.0f), 1e-6f);
+    EXPECT_NEAR(sun.direction.z, -std::cos(kPi / 3.0f), 1e-6f);
+    EXPECT_EQ(sun.irradiance, Color(3.0f, 1.5f, 0.75f));
+    EXPECT_TRUE(warnings.empty());
 }
 
 TEST(GltfLoader, AlbedoIsTheBaseColorFactorTimesTheDecodedTexture) {
@@ -374,11 +383,13 @@ TEST(GltfLoader, NanVertex) {
     expect_one_line_error(w.write("nan_vertex"), "NaN");
 }
 
-TEST(GltfLoader, SceneWithoutLight) {
+// A sky from the command line may light it: the pipeline refuses it only without one (test_cli).
+TEST(GltfLoader, SceneWithoutLightLoadsWithNone) {
     test::GltfWriter w;
     w.mesh(test::kQuad, w.indices(test::kQuadIndices), w.material({0.5f, 0.5f, 0.5f}));
     w.camera();
-    expect_one_line_error(w.write("no_light"), "no light");
+    const Scene s = load_gltf(w.write("no_light"));
+    EXPECT_FALSE(s.has_lights());
 }
 
 TEST(GltfLoader, BadNodeReference) {

@@ -20,7 +20,7 @@ TEST(RandomLights, DrawsCountVplsAndKeepsTheTotalLuminanceExactly) {
     vpls[10].flux = Color(0.0f);  // never drawn
     double total = 0.0;
     for (const Vpl& v : vpls) total += luminance(v.flux);
-    const std::vector<Vpl> drawn = sample_random_vpls(vpls, 40, 7);
+    const std::vector<Vpl> drawn = sample_random_vpls(vpls, 40, 7, 1.0f);
     ASSERT_FALSE(drawn.empty());
     EXPECT_LE(drawn.size(), 40u);
     // Each distinct VPL drawn t times carries t/c of the total luminance: the sum is the total.
@@ -30,8 +30,8 @@ TEST(RandomLights, DrawsCountVplsAndKeepsTheTotalLuminanceExactly) {
         EXPECT_GT(luminance(v.flux), 0.0);
     }
     EXPECT_NEAR(sum, total, 1e-5 * total);
-    EXPECT_EQ(sample_random_vpls(vpls, 40, 7).size(), drawn.size());  // deterministic
-    EXPECT_THROW(sample_random_vpls(vpls, 0, 7), Error);
+    EXPECT_EQ(sample_random_vpls(vpls, 40, 7, 1.0f).size(), drawn.size());  // deterministic
+    EXPECT_THROW(sample_random_vpls(vpls, 0, 7, 1.0f), Error);
 }
 
 // E[random] = A.1: the mean of K images from K seeds converges to the full render like 1/sqrt(K).
@@ -55,7 +55,7 @@ TEST(RandomLights, IsUnbiasedOverSeeds) {
     };
     double single = 0.0, after16 = 0.0;
     for (int k = 1; k <= 64; ++k) {
-        const std::vector<Vpl> drawn = sample_random_vpls(vpls.vpls, 24, 500 + k);
+        const std::vector<Vpl> drawn = sample_random_vpls(vpls.vpls, 24, 500 + k, scene_radius(scene));
         const std::vector<dvec3> r = render_full(tracer, g, drawn, shading, false).radiance;
         for (size_t p = 0; p < sum.size(); ++p) sum[p] += r[p];
         if (k == 1) single = mean_error(1);

@@ -20,6 +20,10 @@ public:
     vec3 direction(float x, float y) const;
     // Image position of a world point, if it lies in front of the camera.
     std::optional<vec2> project(const vec3& p) const;
+    // Where the unit direction d (towards infinity, e.g. towards a sun) shows on the image: its
+    // projected point if that lies inside the image, else where the line from the image centre
+    // towards it (or, behind the camera, towards the side it leans to) meets the border.
+    vec2 direction_marker(const vec3& d) const;
 
 private:
     // The image-plane offset of (x, y) at unit distance (perspective) or in world units (orthographic).

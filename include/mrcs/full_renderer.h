@@ -13,13 +13,25 @@ struct ShadingOptions {
 };
 
 // Entry A_ij without visibility: the light VPL j sends to gather point i (zero when facing away).
+// A sun's is weight . E . max(0, n_x . -w): no distance, no clamping.
 inline Color unshadowed_contribution(const Vpl& vpl, const vec3& x, const vec3& n_x, const Color& weight, float clamp2) {
+    if (vpl.kind == Vpl::Kind::Directional) return weight * vpl.flux * glm::max(0.0f, -glm::dot(n_x, vpl.normal));
     const vec3 w = x - vpl.position;
     const float d2 = glm::dot(w, w);
     const vec3 omega = w / std::sqrt(d2);
     const float cos_x = -glm::dot(n_x, omega);
     if (!(cos_x > 0.0f) || !(d2 > 0.0f)) return Color(0.0f);
     return weight * vpl.intensity(omega) * (cos_x / glm::max(d2, clamp2));
+}
+
+// The shadow ray from gather point x (geometric normal ng) to a VPL: up to its position, or for a
+// sun towards it to infinity.
+inline RayTracer::Segment shadow_segment(const RayTracer& tracer, const vec3& x, const vec3& ng, const Vpl& vpl) {
+    if (vpl.kind == Vpl::Kind::Directional) {
+        const vec3 towards = -vpl.normal;
+        return {tracer.offset_origin(x, ng, towards), towards, std::numeric_limits<float>::infinity()};
+    }
+    return tracer.segment_to(x, ng, vpl.position);
 }
 
 // Fills `packet` with the shadow rays of gather points [first, first + lanes) towards one VPL and

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "mrcs/camera.h"
+#include "mrcs/environment.h"
 #include "mrcs/ray_tracer.h"
 
 #include <vector>
@@ -24,7 +25,7 @@ struct GatherPoints {
     std::vector<uint32_t> pixel_count;
 
     // Per pixel, averaged over its samples.
-    std::vector<Color> emission;  // Le seen directly
+    std::vector<Color> emission;  // Le seen directly, or the sky where primary rays miss
     std::vector<Color> albedo;
     std::vector<vec3> normal;
     std::vector<float> depth;     // distance to the first hit, 0 for a miss
@@ -34,7 +35,9 @@ struct GatherPoints {
 };
 
 // Pixel centres for spp = 1, else spp stratified jittered samples per pixel (keyed by seed, pixel).
-GatherPoints make_gather_points(const RayTracer& tracer, const ImageCamera& camera, int spp, uint64_t seed);
+// Primary rays that miss see the sky, if there is one.
+GatherPoints make_gather_points(const RayTracer& tracer, const ImageCamera& camera, int spp, uint64_t seed,
+                                const Environment* sky = nullptr);
 
 // The gather points of the listed tiles only (for timing a render on a sample of tiles).
 GatherPoints select_tiles(const GatherPoints& gather, const std::vector<size_t>& tiles);

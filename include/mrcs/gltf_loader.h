@@ -9,7 +9,8 @@
 namespace mrcs {
 
 // Loads every triangle primitive of the default scene with composed node transforms, materials,
-// emissive area lights, KHR_lights_punctual and cameras. Throws Error with one line
+// emissive area lights, KHR_lights_punctual (point, spot and directional) and cameras. A scene
+// without lights loads (a sky may light it; the pipeline checks). Throws Error with one line
 // "PATH: what is wrong" on any bad input; non-fatal oddities go to warnings.
 Scene load_gltf(const std::string& path, std::vector<std::string>* warnings = nullptr);
 

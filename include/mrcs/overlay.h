@@ -1,5 +1,6 @@
 // The VPL overlay: every VPL projected over the preview, even when occluded, coloured by level;
-// MRCS representatives ringed.
+// suns (glTF and sky) as diamonds where their direction meets the image, or its border; MRCS
+// representatives ringed.
 #pragma once
 
 #include "mrcs/camera.h"

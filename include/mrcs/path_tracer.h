@@ -1,8 +1,11 @@
 // An independent, unbiased estimate of the same light transport: a diffuse path tracer with
-// next-event estimation to the area and punctual lights, and no clamping.
+// next-event estimation to the area, punctual and directional lights and the sky, and no clamping.
+// The sky is reached by next-event estimation only (one direction per vertex, drawn by the sky's
+// own importance distribution): bounce rays that miss add nothing, camera rays that miss see it.
 #pragma once
 
 #include "mrcs/camera.h"
+#include "mrcs/environment.h"
 #include "mrcs/ray_tracer.h"
 
 #include <vector>
@@ -13,6 +16,7 @@ struct PathTracerOptions {
     int spp = 64;
     int max_bounces = 1;  // diffuse bounces after the first hit: 0 = direct light only
     uint64_t seed = 1;
+    const Environment* sky = nullptr;  // none: black
 };
 
 struct PathTracerResult {

@@ -33,6 +33,12 @@ struct RenderSettings {
     VplOptions vpl;                // its seed is `seed`
     double clamp_distance = 0.02;  // fraction of the scene's bounding-box diagonal
 
+    // The sky (DESIGN.md section 8): a lat-long EXR or HDR file, or a constant colour; neither: none.
+    std::string env;
+    std::vector<double> env_color;  // R, G, B
+    double env_scale = 1.0;
+    bool has_sky() const { return !env.empty() || !env_color.empty(); }
+
     Method method = Method::Full;
     int rows = 300, columns = 900, phase1 = -1;  // phase1 -1: round(2c/3)
     Phase1Method phase1_method = Phase1Method::Sampling;
@@ -58,6 +64,12 @@ struct LoadedScene {
 std::unique_ptr<LoadedScene> load_scene(const std::string& path, double* load_seconds, double* bvh_seconds);
 // The camera of the settings, over the settings' image size.
 ImageCamera make_camera(const LoadedScene& scene, const RenderSettings& settings);
+// The settings' sky, scaled by --env-scale; null without one.
+std::shared_ptr<const Environment> load_sky(const RenderSettings& settings);
+// Throws unless the scene or the sky gives some light.
+void require_light(const Scene& scene, const Environment* sky, const std::string& path);
+// How many lights of each kind light the scene: {area, point, spot, directional, env}.
+nlohmann::json light_counts(const Scene& scene, const Environment* sky);
 
 // What runs of one process share: scenes with their BVHs, VPL sets and gather points, keyed by
 // the settings that make them, so a study loads, builds and shoots each only once. Holds the
@@ -66,9 +78,11 @@ class RenderCache {
 public:
     explicit RenderCache(size_t capacity = 3) : capacity_(capacity) {}
     std::shared_ptr<const LoadedScene> scene(const RenderSettings& s, Timings& t, std::vector<std::string>& reused);
-    std::shared_ptr<const VplSet> vpls(const LoadedScene& scene, const RenderSettings& s, Timings& t,
-                                       std::vector<std::string>& reused);
-    std::shared_ptr<const GatherPoints> gather(const LoadedScene& scene, const ImageCamera& camera,
+    // Null without a sky.
+    std::shared_ptr<const Environment> sky(const RenderSettings& s, std::vector<std::string>& reused);
+    std::shared_ptr<const VplSet> vpls(const LoadedScene& scene, const Environment* sky, const RenderSettings& s,
+                                       Timings& t, std::vector<std::string>& reused);
+    std::shared_ptr<const GatherPoints> gather(const LoadedScene& scene, const Environment* sky, const ImageCamera& camera,
                                                const RenderSettings& s, std::vector<std::string>& reused);
 
 private:
@@ -79,6 +93,7 @@ private:
                                           std::vector<std::string>& reused, Make make);
     size_t capacity_;
     Entries<LoadedScene> scenes_;
+    Entries<Environment> skies_;
     Entries<VplSet> vpls_;
     Entries<GatherPoints> gathers_;
 };

@@ -42,6 +42,13 @@ struct PunctualLight {
     Color intensity_towards(const vec3& w) const;
 };
 
+// A sun (KHR_lights_punctual `directional`): parallel light of irradiance E (W/m^2 on a plane
+// perpendicular to it), without attenuation.
+struct DirectionalLight {
+    vec3 direction{0.0f, -1.0f, 0.0f};  // unit, the way the light travels (the node's -Z)
+    Color irradiance{1.0f};
+};
+
 // One emissive primitive: its front faces (counter-clockwise) radiate Le.
 struct AreaLight {
     std::vector<uint32_t> triangles;
@@ -91,6 +98,7 @@ struct Scene {
     std::vector<Texture> textures;
     std::vector<AreaLight> area_lights;
     std::vector<PunctualLight> punctual_lights;
+    std::vector<DirectionalLight> directional_lights;
     std::vector<Camera> cameras;  // in the order of the scene's camera nodes
     std::optional<glm::ivec2> image_size;  // from the scene's extras.image_size
 
@@ -112,7 +120,7 @@ struct Scene {
     bool alpha_tested(uint32_t t) const { return materials[triangle_material[t]].alpha_cutoff.has_value(); }
     // Whether barycentrics (u, v) of triangle t fall in a hole of its alpha mask.
     bool cut_out(uint32_t t, float u, float v) const;
-    bool has_lights() const { return !area_lights.empty() || !punctual_lights.empty(); }
+    bool has_lights() const { return !area_lights.empty() || !punctual_lights.empty() || !directional_lights.empty(); }
 
 private:
     std::vector<uint32_t> mesh_starts_;  // first triangle of every added mesh

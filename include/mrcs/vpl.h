@@ -1,7 +1,8 @@
 // Virtual point lights: the scene's lights (level 0) and the bounces shot from them through
-// ray-grid hemicubes (levels 1..L).
+// ray-grid hemicubes (levels 1..L), or, from a sun, through an orthographic ray grid.
 #pragma once
 
+#include "mrcs/environment.h"
 #include "mrcs/ray_tracer.h"
 
 #include <vector>
@@ -9,22 +10,26 @@
 namespace mrcs {
 
 struct Vpl {
-    enum class Kind : uint8_t { Cosine, Point, Spot };
-    vec3 position{0.0f};
-    vec3 normal{0.0f, 0.0f, 1.0f};  // cosine: the surface normal it emits around; spot: the axis
-    Color flux{0.0f};               // cosine: total flux; point and spot: 4 pi x peak intensity
+    // Directional: a sun (glTF's or a sky sun), parallel light from infinitely far away.
+    enum class Kind : uint8_t { Cosine, Point, Spot, Directional };
+    vec3 position{0.0f};            // directional: unused
+    vec3 normal{0.0f, 0.0f, 1.0f};  // cosine: the surface normal it emits around; spot: the axis;
+                                    // directional: the unit direction the light travels
+    Color flux{0.0f};               // cosine: total flux; point and spot: 4 pi x peak intensity;
+                                    // directional: irradiance E (W/m^2)
     float cos_outer = -1.0f, cos_inner = -1.0f;  // spot cone
     Kind kind = Kind::Cosine;
     uint8_t level = 0;
     uint32_t triangle = kNoTriangle;  // the surface it lies on (level-0 area samples: the emitter)
     static constexpr uint32_t kNoTriangle = ~0u;
 
-    // Radiant intensity I(w) towards unit direction w (W/sr).
+    // Radiant intensity I(w) towards unit direction w (W/sr), of a VPL with a position.
     Color intensity(const vec3& w) const {
         switch (kind) {
         case Kind::Cosine: return flux * (glm::max(0.0f, glm::dot(normal, w)) * kInvPi);
         case Kind::Point: return flux * (0.25f * kInvPi);
         case Kind::Spot: return flux * (0.25f * kInvPi * spot_falloff(w));
+        case Kind::Directional: break;  // no position, no intensity: its light is irradiance
         }
         return Color(0.0f);
     }
@@ -46,6 +51,9 @@ struct VplOptions {
     bool jitter = false;             // jitter each ray inside its texel
     VplWeights weights = VplWeights::FormFactor;
     VplSampling sampling = VplSampling::Hemicube;
+    int sun_grid = 64;     // G x G orthographic rays shoot a glTF sun's level 1 (jittered with `jitter`)
+    int env_lights = 1024; // sky suns the sky becomes
+    int env_grid = 4;      // G x G orthographic rays per sky sun, always jittered
     uint64_t seed = 1;
 
     int resolution_for_source_level(int level) const {
@@ -59,10 +67,20 @@ struct VplSet {
     uint64_t rays = 0;              // rays shot to place them
 };
 
-// Deterministic for a given seed, whatever the thread count.
-VplSet generate_vpls(const RayTracer& tracer, const VplOptions& options);
+// Level 0: the area lights' samples, the punctual lights, the glTF suns, then the sky's suns
+// (when there is a sky). Deterministic for a given seed, whatever the thread count.
+VplSet generate_vpls(const RayTracer& tracer, const VplOptions& options, const Environment* sky = nullptr);
 
 // The level-0 VPL of a punctual light.
 Vpl punctual_vpl(const PunctualLight& light);
+// The level-0 VPL of a sun.
+Vpl directional_vpl(const DirectionalLight& light);
+
+// Half the diagonal of the scene's bounding box: the radius of the sphere around it that sun
+// grids cover.
+float scene_radius(const Scene& scene);
+// All a VPL emits (W), for choosing among VPLs in proportion to it: its flux, or for a sun its
+// irradiance over the scene's cross-section pi R^2.
+Color emitted_power(const Vpl& vpl, float scene_radius);
 
 }  // namespace mrcs

@@ -72,6 +72,7 @@ struct BenchSetup {
     ThreadScope threads;
     Timings timings;
     std::unique_ptr<LoadedScene> s;
+    std::shared_ptr<const Environment> sky;
     ImageCamera camera;
     VplSet vpls;
     GatherPoints g;
@@ -80,11 +81,13 @@ struct BenchSetup {
     explicit BenchSetup(const BenchArgs& args)
         : threads(args.threads),
           s(load_scene(args.settings.scene, &timings.load, &timings.bvh)),
+          sky(load_sky(args.settings)),
           camera(make_camera(*s, args.settings)) {
+        require_light(s->scene, sky.get(), args.settings.scene);
         Stopwatch vpl_time;
-        vpls = generate_vpls(*s->tracer, args.settings.vpl_options());
+        vpls = generate_vpls(*s->tracer, args.settings.vpl_options(), sky.get());
         timings.vpls = vpl_time.seconds();
-        g = make_gather_points(*s->tracer, camera, args.settings.spp, args.settings.seed);
+        g = make_gather_points(*s->tracer, camera, args.settings.spp, args.settings.seed, sky.get());
         shading.clamp_distance = static_cast<float>(args.settings.clamp_distance * s->diagonal);
     }
 };
@@ -93,7 +96,7 @@ struct BenchSetup {
 // random sample of tiles and extrapolated by gather points.
 int run_mrcs_bench(const BenchArgs& args) {
     BenchSetup setup(args);
-    const auto& [threads, timings, s, camera, vpls, g, shading] = setup;
+    const auto& [threads, timings, s, sky, camera, vpls, g, shading] = setup;
     std::fprintf(stderr, "bench: MRCS over %zu gather points and %zu VPLs...\n", g.size(), vpls.vpls.size());
     const MrcsOptions options = args.settings.mrcs_options();
     const MrcsResult m = render_mrcs(*s->tracer, g, vpls.vpls, options, shading.clamp_distance);
@@ -154,7 +157,7 @@ int run_mrcs_bench(const BenchArgs& args) {
 
 int run_full_bench(const BenchArgs& args) {
     BenchSetup setup(args);
-    const auto& [threads, timings, s, camera, vpls, g, shading] = setup;
+    const auto& [threads, timings, s, sky, camera, vpls, g, shading] = setup;
 
     std::fprintf(stderr, "bench: full render of %zu gather points x %zu VPLs...\n", g.size(), vpls.vpls.size());
     Stopwatch render;

@@ -26,8 +26,10 @@ struct MatrixArgs {
 int run_matrix(const MatrixArgs& args) {
     ThreadScope threads(args.threads);
     const std::unique_ptr<LoadedScene> s = load_scene(args.settings.scene, nullptr, nullptr);
+    const std::shared_ptr<const Environment> sky = load_sky(args.settings);
+    require_light(s->scene, sky.get(), args.settings.scene);
     const ImageCamera camera = make_camera(*s, args.settings);
-    const VplSet vpls = generate_vpls(*s->tracer, args.settings.vpl_options());
+    const VplSet vpls = generate_vpls(*s->tracer, args.settings.vpl_options(), sky.get());
     const size_t pixels = static_cast<size_t>(camera.width()) * camera.height(), n = vpls.vpls.size();
     const double bytes = static_cast<double>(pixels) * n * 3 * sizeof(float);
     if (bytes > args.max_bytes)
@@ -35,7 +37,7 @@ int run_matrix(const MatrixArgs& args) {
                     std::to_string(static_cast<uint64_t>(bytes)) + " bytes, over --max-matrix-bytes " +
                     std::to_string(static_cast<uint64_t>(args.max_bytes)) +
                     "; lower --width/--height or the VPL count, or raise the limit");
-    const GatherPoints g = make_gather_points(*s->tracer, camera, args.settings.spp, args.settings.seed);
+    const GatherPoints g = make_gather_points(*s->tracer, camera, args.settings.spp, args.settings.seed, sky.get());
     const float clamp = static_cast<float>(args.settings.clamp_distance * s->diagonal);
     constexpr size_t kChunk = 256;
     Progress progress("matrix", (pixels + kChunk - 1) / kChunk);

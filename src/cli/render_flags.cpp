@@ -68,6 +68,28 @@ void add_vpl_flags(CLI::App& app, RenderSettings& s) {
     app.add_option("--clamp-distance", s.clamp_distance,
                    "clamp d^2 to at least (F x scene diagonal)^2 in the VPL geometry term; 0 disables it")
         ->check(finite_range(0.0, 1.0))->capture_default_str();
+    app.add_option("--sun-grid", v.sun_grid,
+                   "a glTF directional light's level-1 VPLs: G x G parallel rays over the scene (cell centres, "
+                   "jittered with --jitter)")
+        ->check(CLI::Range(1, 4096))->capture_default_str();
+    add_sky_flags(app, s);
+}
+
+void add_sky_flags(CLI::App& app, RenderSettings& s) {
+    CLI::Option* env = app.add_option(
+        "--env", s.env,
+        "sky: a lat-long EXR or HDR map (+Y up, row 0 straight up, u = atan2(d.x, -d.z) / 2pi); rays that miss the "
+        "scene see it, and it lights the scene as --env-lights sky suns");
+    app.add_option("--env-color", s.env_color, "sky: a constant radiance R,G,B instead of a map")
+        ->delimiter(',')->expected(3)->check(finite_range(0.0, 1e9))->excludes(env);
+    app.add_option("--env-scale", s.env_scale, "sky: radiance scale")->check(finite_range(0.0, 1e9))->capture_default_str();
+    app.add_option("--env-lights", s.vpl.env_lights,
+                   "sky: suns drawn by stratified importance sampling of luminance x solid angle, each of irradiance "
+                   "L / (M pdf): an unbiased estimate of the sky's direct light")
+        ->check(CLI::Range(1, 1 << 20))->capture_default_str();
+    app.add_option("--env-grid", s.vpl.env_grid,
+                   "sky: each sky sun's level-1 VPLs come from G x G parallel rays, always jittered")
+        ->check(CLI::Range(1, 4096))->capture_default_str();
 }
 
 void add_mrcs_flags(CLI::App& app, RenderSettings& s) {

@@ -20,8 +20,11 @@ CLI::Validator finite_range(double lo, double hi);
 
 // The scene, image and sampling flags: scene, --width, --height, --camera, --spp, --seed, --threads.
 void add_scene_flags(CLI::App& app, RenderSettings& settings, int& threads);
-// The VPL flags: --levels, --area-samples, --hemicube, --jitter, --vpl-weights, --vpl-sampling, --clamp-distance.
+// The VPL flags: --levels, --area-samples, --hemicube, --jitter, --vpl-weights, --vpl-sampling,
+// --clamp-distance, --sun-grid and the sky's.
 void add_vpl_flags(CLI::App& app, RenderSettings& settings);
+// The sky flags: --env, --env-color, --env-scale, --env-lights, --env-grid.
+void add_sky_flags(CLI::App& app, RenderSettings& settings);
 // The MRCS flags (--columns serves --method random too).
 void add_mrcs_flags(CLI::App& app, RenderSettings& settings);
 // Every flag of `mrcs render`.
