@@ -185,6 +185,33 @@ TEST(Cli, ASceneWithoutLightsRendersOnlyUnderASky) {
     EXPECT_GT(image.at(8, 8).r, 0.0f);
 }
 
+// The shipped sun-and-sky and many-light scenes render with the full method and MRCS; MRCS's error
+// against the full render (sky and emitters left out) is moderate; a sky run is the same for 1 and
+// 2 threads.
+TEST(Cli, AtriumAndOfficeRenderWithFullAndMrcs) {
+    const std::string dir = out_dir();
+    struct Case { std::string name, flags; };
+    for (const Case& c : {Case{"atrium", " --env " + std::string(MRCS_SCENES_DIR) + "/sky.hdr --env-lights 128 --sun-grid 32"},
+                          Case{"office", " --area-samples 1 --hemicube 2"}}) {
+        const std::string base = "render " + test::scene_path(c.name) + c.flags + " --width 64 --height 36 --levels 1";
+        const std::string full = dir + "/" + c.name + "_full.exr";
+        ASSERT_EQ(mrcs(base + " --threads 1 -o " + full).status, 0) << c.name;
+        ASSERT_EQ(mrcs(base + " --threads 2 -o " + dir + "/two.exr").status, 0) << c.name;
+        EXPECT_EQ(bytes(full), bytes(dir + "/two.exr")) << c.name;
+        const RunResult r = mrcs(base + " --method mrcs --rows 100 --columns 600 --reference " + full + " -o " + dir + "/" + c.name + "_mrcs.exr");
+        ASSERT_EQ(r.status, 0) << r.err;
+        const nlohmann::json j = nlohmann::json::parse(bytes(dir + "/" + c.name + "_mrcs.json"));
+        const double error = j["error"]["relative_rmse"].get<double>();
+        EXPECT_GT(error, 0.0) << c.name;
+        EXPECT_LT(error, 0.3) << c.name;
+        EXPECT_GT(j["error"]["pixels_excluded"].get<int>(), 20) << c.name;  // the sky or the ceiling panels
+    }
+    const nlohmann::json atrium = nlohmann::json::parse(bytes(dir + "/atrium_full.json"));
+    EXPECT_EQ(atrium["lights"], (nlohmann::json{{"area", 0}, {"point", 0}, {"spot", 0}, {"directional", 1}, {"env", 1}}));
+    const nlohmann::json office = nlohmann::json::parse(bytes(dir + "/office_full.json"));
+    EXPECT_EQ(office["lights"], (nlohmann::json{{"area", 208}, {"point", 0}, {"spot", 4}, {"directional", 0}, {"env", 0}}));
+}
+
 TEST(Cli, SkyFlagsAreChecked) {
     const std::string dir = out_dir(), scene = test::scene_path("cornell_box") + " --width 8 -o " + dir + "/x.exr";
     // Refused by the flag parser, which starts with the flag's name (and adds its --help hint).
