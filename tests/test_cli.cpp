@@ -328,6 +328,21 @@ TEST(Cli, BatchRendersEveryRunAsRenderWouldAndTabulatesThem) {
     EXPECT_EQ(csv[0].rfind("id,reference,", 0), 0u) << csv[0];
 }
 
+// A study's sky map, like its scene, is a path relative to the study file.
+TEST(Cli, AStudysSkyIsFoundBesideIt) {
+    const std::string dir = out_dir();
+    fs::copy_file(std::string(MRCS_SCENES_DIR) + "/sky.hdr", dir + "/sky.hdr", fs::copy_options::overwrite_existing);
+    const nlohmann::json study = {
+        {"output", "out"},
+        {"defaults", {{"scene", test::scene_path("cornell_box")}, {"width", 8}, {"levels", 0}, {"env-lights", 8}}},
+        {"runs", {{{"id", "sky"}, {"env", "sky.hdr"}}}}};
+    const RunResult r = mrcs("batch " + write_study(dir, study));
+    ASSERT_EQ(r.status, 0) << r.err;
+    const nlohmann::json j = nlohmann::json::parse(bytes(dir + "/out/sky.json"));
+    EXPECT_EQ(j["parameters"]["env"], dir + "/sky.hdr");
+    EXPECT_EQ(j["vpls_per_level"][0], 64 + 8);  // the area light's samples and the sky suns
+}
+
 TEST(Cli, BadStudiesAreRefusedBeforeAnythingRuns) {
     const std::string dir = out_dir();
     const std::pair<nlohmann::json, std::string> cases[] = {

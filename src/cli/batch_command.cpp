@@ -26,7 +26,7 @@ struct BatchArgs {
 
 // Keys that the study sets itself, and keys that name files relative to the study.
 const char* const kStudyOwned[] = {"output", "png", "report", "threads"};
-const char* const kPathKeys[] = {"scene"};
+const char* const kPathKeys[] = {"scene", "env"};
 // Output flags that a study turns on with `true`, written as <output>/<id><suffix>.
 const std::pair<const char*, const char*> kOptionalOutputs[] = {
     {"overlay", "_overlay.png"}, {"rows-out", "_rows.npy"}, {"clusters-out", "_clusters.json"}};
