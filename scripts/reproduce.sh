@@ -36,7 +36,8 @@ $py scripts/estimators_summary.py "$out/estimators/results.csv" --out "$docs/est
 # docs/RESULTS.md's images, and the error maps the docs show (|test - reference|).
 cp "$out"/results/*.png "$docs/results/"
 for pair in figures/fig4-sampled-150:fig4-all-1327 results/cornell-mrcs:cornell-levels1 \
-    results/cornell-vpls-unclamped-4spp:cornell-path-1024spp results/demo-mrcs:demo-full; do
+    results/cornell-vpls-unclamped-4spp:cornell-path-1024spp results/demo-mrcs:demo-full \
+    results/atrium-camera0-mrcs:atrium-camera0 results/atrium-camera1-mrcs:atrium-camera1 results/office-mrcs:office; do
   test=${pair%%:*} study=${pair%%/*}
   ./build/mrcs compare "$out/$test.exr" "$out/$study/${pair##*:}.exr" --error-map "$docs/${test}_error.png" > /dev/null
 done

@@ -158,6 +158,80 @@ TEST(Cli, BadInputFailsWithOneClearLine) {
     expect_clean_failure("compare " + dir + "/missing.exr " + dir + "/missing.exr", "missing.exr: cannot open file");
 }
 
+// A file without lights is refused, unless the command line gives it a sky; then the report
+// counts the lights by kind and the sky's pixels are emission.
+TEST(Cli, ASceneWithoutLightsRendersOnlyUnderASky) {
+    const std::string dir = out_dir();
+    test::GltfWriter w;
+    w.mesh(test::kQuad, w.indices(test::kQuadIndices), w.material({0.5f, 0.5f, 0.5f}));
+    w.camera({0.5f, 0.5f, 3.0f});
+    const std::string scene = w.write("unlit"), small = " --width 16 --env-lights 16 --env-grid 2";
+    expect_clean_failure("render " + scene + small + " -o " + dir + "/x.exr", "no light");
+    expect_clean_failure("render " + scene + small + " --method path -o " + dir + "/x.exr", "no light");
+    const RunResult r = mrcs("render " + scene + small + " --env-color 1,2,3 -o " + dir + "/sky.exr");
+    ASSERT_EQ(r.status, 0) << r.err;
+    const nlohmann::json j = nlohmann::json::parse(bytes(dir + "/sky.json"));
+    EXPECT_EQ(j["lights"], (nlohmann::json{{"area", 0}, {"point", 0}, {"spot", 0}, {"directional", 0}, {"env", 1}}));
+    EXPECT_EQ(j["vpls_per_level"][0], 16);
+    EXPECT_EQ(j["parameters"]["env-color"], (nlohmann::json{1.0, 2.0, 3.0}));
+    EXPECT_EQ(j["parameters"]["env-lights"], 16);
+    // The corner pixel misses the quad and sees the sky, in the image and its emission layer.
+    const Image image = read_image(dir + "/sky.exr");
+    const std::optional<Image> emission = read_image_layer(dir + "/sky.exr", "emission");
+    ASSERT_TRUE(emission.has_value());
+    EXPECT_EQ(image.at(0, 0), Color(1, 2, 3));
+    EXPECT_EQ(emission->at(0, 0), Color(1, 2, 3));
+    EXPECT_EQ(emission->at(8, 8), Color(0.0f));  // the quad
+    EXPECT_GT(image.at(8, 8).r, 0.0f);
+}
+
+// The shipped sun-and-sky and many-light scenes render with the full method and MRCS; MRCS's error
+// against the full render (sky and emitters left out) is moderate; a sky run is the same for 1 and
+// 2 threads.
+TEST(Cli, AtriumAndOfficeRenderWithFullAndMrcs) {
+    const std::string dir = out_dir();
+    struct Case { std::string name, flags; };
+    for (const Case& c : {Case{"atrium", " --env " + std::string(MRCS_SCENES_DIR) + "/sky.hdr --env-lights 128 --sun-grid 32"},
+                          Case{"office", " --area-samples 1 --hemicube 2"}}) {
+        const std::string base = "render " + test::scene_path(c.name) + c.flags + " --width 64 --height 36 --levels 1";
+        const std::string full = dir + "/" + c.name + "_full.exr";
+        ASSERT_EQ(mrcs(base + " --threads 1 -o " + full).status, 0) << c.name;
+        ASSERT_EQ(mrcs(base + " --threads 2 -o " + dir + "/two.exr").status, 0) << c.name;
+        EXPECT_EQ(bytes(full), bytes(dir + "/two.exr")) << c.name;
+        const RunResult r = mrcs(base + " --method mrcs --rows 100 --columns 600 --reference " + full + " -o " + dir + "/" + c.name + "_mrcs.exr");
+        ASSERT_EQ(r.status, 0) << r.err;
+        const nlohmann::json j = nlohmann::json::parse(bytes(dir + "/" + c.name + "_mrcs.json"));
+        const double error = j["error"]["relative_rmse"].get<double>();
+        EXPECT_GT(error, 0.0) << c.name;
+        EXPECT_LT(error, 0.3) << c.name;
+        EXPECT_GT(j["error"]["pixels_excluded"].get<int>(), 20) << c.name;  // the sky or the ceiling panels
+    }
+    const nlohmann::json atrium = nlohmann::json::parse(bytes(dir + "/atrium_full.json"));
+    EXPECT_EQ(atrium["lights"], (nlohmann::json{{"area", 0}, {"point", 0}, {"spot", 0}, {"directional", 1}, {"env", 1}}));
+    const nlohmann::json office = nlohmann::json::parse(bytes(dir + "/office_full.json"));
+    EXPECT_EQ(office["lights"], (nlohmann::json{{"area", 208}, {"point", 0}, {"spot", 4}, {"directional", 0}, {"env", 0}}));
+}
+
+TEST(Cli, SkyFlagsAreChecked) {
+    const std::string dir = out_dir(), scene = test::scene_path("cornell_box") + " --width 8 -o " + dir + "/x.exr";
+    // Refused by the flag parser, which starts with the flag's name (and adds its --help hint).
+    auto refused = [&](const std::string& flags, const std::string& start) {
+        const RunResult r = mrcs("render " + scene + " " + flags);
+        EXPECT_NE(r.status, 0) << flags;
+        EXPECT_EQ(r.err.rfind(start, 0), 0u) << r.err;
+        EXPECT_FALSE(fs::exists(dir + "/x.exr"));
+    };
+    refused("--env-color 1,nan,1", "--env-color:");
+    refused("--env-color 1,-1,1", "--env-color:");
+    refused("--env-color 1,1", "--env-color:");
+    refused("--env-scale inf --env-color 1,1,1", "--env-scale:");
+    refused("--env-lights 0 --env-color 1,1,1", "--env-lights:");
+    refused("--env-grid 0 --env-color 1,1,1", "--env-grid:");
+    refused("--sun-grid 0", "--sun-grid:");
+    expect_clean_failure("render " + scene + " --env " + dir + "/none.hdr", "none.hdr");
+    refused("--env " + dir + "/none.hdr --env-color 1,1,1", "--env excludes");
+}
+
 TEST(Cli, CamerasByIndexOrNameAndADefaultOneWithout) {
     const std::string dir = out_dir(), scene = test::scene_path("holed_wall"), small = " --width 16 --levels 0";
     ASSERT_EQ(mrcs("render " + scene + small + " --camera 1 -o " + dir + "/index.exr").status, 0);
@@ -252,6 +326,21 @@ TEST(Cli, BatchRendersEveryRunAsRenderWouldAndTabulatesThem) {
     const std::vector<std::string> csv = csv_without_timings(dir + "/out/results.csv");
     ASSERT_EQ(csv.size(), 5u);
     EXPECT_EQ(csv[0].rfind("id,reference,", 0), 0u) << csv[0];
+}
+
+// A study's sky map, like its scene, is a path relative to the study file.
+TEST(Cli, AStudysSkyIsFoundBesideIt) {
+    const std::string dir = out_dir();
+    fs::copy_file(std::string(MRCS_SCENES_DIR) + "/sky.hdr", dir + "/sky.hdr", fs::copy_options::overwrite_existing);
+    const nlohmann::json study = {
+        {"output", "out"},
+        {"defaults", {{"scene", test::scene_path("cornell_box")}, {"width", 8}, {"levels", 0}, {"env-lights", 8}}},
+        {"runs", {{{"id", "sky"}, {"env", "sky.hdr"}}}}};
+    const RunResult r = mrcs("batch " + write_study(dir, study));
+    ASSERT_EQ(r.status, 0) << r.err;
+    const nlohmann::json j = nlohmann::json::parse(bytes(dir + "/out/sky.json"));
+    EXPECT_EQ(j["parameters"]["env"], dir + "/sky.hdr");
+    EXPECT_EQ(j["vpls_per_level"][0], 64 + 8);  // the area light's samples and the sky suns
 }
 
 TEST(Cli, BadStudiesAreRefusedBeforeAnythingRuns) {

@@ -146,7 +146,7 @@ TEST(Mrcs, IsUnbiasedOverSeeds) {
 TEST(RandomLights, IsUnbiasedOverSeeds) {
     const SmallCornell s;
     expect_unbiased_over_seeds(s, [&](uint64_t seed) {
-        return render_full(s.tracer, s.gather, sample_random_vpls(s.vpls.vpls, 24, seed), ShadingOptions{s.clamp}, false)
+        return render_full(s.tracer, s.gather, sample_random_vpls(s.vpls.vpls, 24, seed, scene_radius(s.scene)), ShadingOptions{s.clamp}, false)
             .radiance;
     });
 }

@@ -13,7 +13,7 @@ TEST(RandomLights, DrawsCountVplsAndKeepsTheTotalLuminanceExactly) {
     vpls[10].flux = Color(0.0f);  // never drawn
     double total = 0.0;
     for (const Vpl& v : vpls) total += luminance(v.flux);
-    const std::vector<Vpl> drawn = sample_random_vpls(vpls, 40, 7);
+    const std::vector<Vpl> drawn = sample_random_vpls(vpls, 40, 7, 1.0f);
     ASSERT_FALSE(drawn.empty());
     EXPECT_LE(drawn.size(), 40u);
     // Each distinct VPL drawn t times carries t/c of the total luminance: the sum is the total.
@@ -23,8 +23,8 @@ TEST(RandomLights, DrawsCountVplsAndKeepsTheTotalLuminanceExactly) {
         EXPECT_GT(luminance(v.flux), 0.0);
     }
     EXPECT_NEAR(sum, total, 1e-5 * total);
-    EXPECT_EQ(sample_random_vpls(vpls, 40, 7).size(), drawn.size());  // deterministic
-    EXPECT_THROW(sample_random_vpls(vpls, 0, 7), Error);
+    EXPECT_EQ(sample_random_vpls(vpls, 40, 7, 1.0f).size(), drawn.size());  // deterministic
+    EXPECT_THROW(sample_random_vpls(vpls, 0, 7, 1.0f), Error);
 }
 
 }  // namespace
