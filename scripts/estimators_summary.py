@@ -4,11 +4,11 @@
     scripts/estimators_summary.py out/studies/estimators/results.csv --out docs/studies/estimators
 
 For every scene and method (point rows, block rows, random), groups the runs by --columns and
-takes the mean and std over their MRCS seeds of the relative RMSE against the full render and
-the mean render seconds (rows + clustering + columns) and shadow rays. Writes OUT/summary.md (the
-table, and the seconds and shadow rays each method needs to reach 2% and 1%, interpolated log-log
-between consecutive column counts) and OUT/error_vs_time_SCENE.png (error against seconds, a line
-per method, +- one std).
+takes the mean and std over their MRCS seeds of the relative RMSE against the full render, the
+median render seconds (rows + clustering + columns: the median is what a busy machine disturbs
+least) and the mean shadow rays. Writes OUT/summary.md (the table, and the seconds and shadow rays
+each method needs to reach 2% and 1%, interpolated log-log between consecutive column counts) and
+OUT/error_vs_time_SCENE.png (error against seconds, a line per method, +- one std).
 """
 import argparse
 import csv
@@ -56,12 +56,12 @@ def main():
         if row["relative_rmse"]:
             groups[(row["id"].split("-")[0], method_label(row), int(row["columns"]))].append(row)
     os.makedirs(args.out, exist_ok=True)
-    lines = ["| scene | method | columns | runs | relative RMSE (mean ± std) | render seconds | shadow rays |",
+    lines = ["| scene | method | columns | runs | relative RMSE (mean ± std) | render seconds (median) | shadow rays |",
              "| --- | --- | ---: | ---: | ---: | ---: | ---: |"]
     curves = defaultdict(list)
     for (scene, method, columns), rows in sorted(groups.items()):
         errors = [float(r["relative_rmse"]) for r in rows]
-        seconds = statistics.mean(float(r["time_render"]) for r in rows)
+        seconds = statistics.median(float(r["time_render"]) for r in rows)
         rays = statistics.mean(float(r["shadow_rays"]) for r in rows)
         std = statistics.stdev(errors) if len(errors) > 1 else 0.0
         curves[(scene, method)].append((columns, seconds, rays, statistics.mean(errors), std))

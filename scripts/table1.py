@@ -6,8 +6,9 @@
 For each of the report's 17 rows: its settings and time (ms, GPU shading, CPU clustering), our
 VPL count, our render seconds (rows + clustering + columns, the shading work the report timed),
 the speed-up of MRCS over the full render of the same VPLs and MRCS's relative RMSE against that
-full render over the pixels that see no emitter; MRCS rows are the mean (+- std of the error)
-over their MRCS seeds (runs ID-s1, ID-s2, ...). Our extra rows with the paper's phase 1
+full render over the pixels that see no emitter. Each row is several runs (ID-s1, ID-s2, ...: MRCS
+seeds, or repeats of the full render): its time is their median, which a busy machine disturbs
+least, its error their mean +- std. Our extra rows with the paper's phase 1
 (`sampling`) follow the report's.
 """
 import csv
@@ -34,8 +35,9 @@ def main():
 
     def line(run_id, total, columns, phase1, method, report_ms):
         seeds = [r for i, r in runs.items() if i == run_id or re.fullmatch(re.escape(run_id) + r"-s\d+", i)]
-        full = runs["%d-full" % total]
-        seconds = statistics.mean(float(r["time_render"]) for r in seeds)
+        seconds = statistics.median(float(r["time_render"]) for r in seeds)
+        full_seconds = statistics.median(float(r["time_render"]) for i, r in runs.items()
+                                         if re.fullmatch(r"%d-full-s\d+" % total, i))
         cells = [str(total), seeds[0]["vpls"], "all" if columns is None else str(columns),
                  "" if phase1 is None else str(phase1), method, report_ms, "%.3f" % seconds]
         if columns is None:
@@ -43,7 +45,7 @@ def main():
         else:
             errors = [100 * float(r["relative_rmse"]) for r in seeds]
             spread = " ± %.2f" % statistics.stdev(errors) if len(errors) > 1 else ""
-            cells += ["%.1f" % (float(full["time_render"]) / seconds),
+            cells += ["%.1f" % (full_seconds / seconds),
                       "%.2f%%%s (%d seeds)" % (statistics.mean(errors), spread, len(errors))]
         print("| " + " | ".join(cells) + " |")
 
