@@ -39,6 +39,7 @@ add_library(mrcs_core
   src/random_lights.cpp
   src/ray_tracer.cpp
   src/report.cpp
+  src/resource_guard.cpp
   src/row_sampling.cpp
   src/scene.cpp
   src/threading.cpp

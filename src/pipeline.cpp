@@ -283,6 +283,7 @@ RenderResult run_render(const RenderSettings& settings, const RenderOutputs& out
     const std::shared_ptr<const LoadedScene> s = cache.scene(settings, timings, reused);
     const PinholeCamera camera = make_camera(*s, settings);
     const int width = camera.width(), height = camera.height();
+    check_render_resources(s->scene, width, height, settings, out);  // before anything big is allocated
     ShadowRayCounts rays;
     std::shared_ptr<const VplSet> vpls = std::make_shared<const VplSet>();
     Image image;

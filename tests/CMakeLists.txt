@@ -8,6 +8,7 @@ add_executable(mrcs_tests
   test_hemicube.cpp
   test_mrcs.cpp
   test_random_lights.cpp
+  test_resource_guard.cpp
   test_vpl.cpp
 )
 target_link_libraries(mrcs_tests PRIVATE mrcs_core GTest::gtest_main)

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 namespace mrcs {
@@ -165,6 +166,70 @@ TEST(Cli, AFailedRunLeavesNoPartialFile) {
     EXPECT_FALSE(fs::exists(dir + "/never.exr"));
     for (const auto& entry : fs::directory_iterator(dir))
         EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos) << entry.path();
+}
+
+// Numeric flags of every command refuse NaN, infinities, zero or negatives where meaningless and
+// values out of range, by name: the message has the flag, the value and what is allowed. Each
+// class of bad value is tried on several whole-number and float flags (each run starts a process).
+TEST(Cli, NumericFlagsRefuseNanInfinityAndOutOfRangeByName) {
+    const std::string dir = out_dir(), scene = test::scene_path("cornell_box");
+    const std::map<std::string, std::string> command = {{"render", "render " + scene + " -o " + dir + "/x.exr"},
+                                                        {"matrix", "matrix " + scene + " --out " + dir + "/A.npy"},
+                                                        {"bench", "bench"}};
+    struct BadValue {
+        const char *command, *flag, *value;
+    };
+    const BadValue bad[] = {
+        // whole numbers
+        {"render", "--width", "nan"}, {"render", "--width", "0"}, {"render", "--height", "inf"},
+        {"render", "--camera", "-1"}, {"render", "--spp", "2.5"}, {"render", "--seed", "-1"},
+        {"render", "--threads", "100000"}, {"render", "--levels", "17"}, {"render", "--area-samples", "0"},
+        {"render", "--hemicube", "8,inf"}, {"render", "--rows", "nan"}, {"render", "--columns", "0"},
+        {"render", "--phase1", "1e30"}, {"render", "--block-samples", "-3"}, {"render", "--mrcs-seed", "inf"},
+        {"render", "--seeds", "0"}, {"render", "--max-bounces", "nan"}, {"render", "--max-vpls", "0"},
+        {"matrix", "--width", "inf"}, {"bench", "--rows", "-1"},
+        // floats
+        {"render", "--max-memory", "inf"}, {"render", "--max-memory", "-1"}, {"render", "--clamp-distance", "nan"},
+        {"render", "--clamp-distance", "-inf"}, {"render", "--clamp-distance", "2"}, {"render", "--exposure", "inf"},
+        {"matrix", "--max-matrix-bytes", "nan"}, {"matrix", "--max-matrix-bytes", "0"}, {"matrix", "--max-memory", "nan"},
+        {"bench", "--tile-fraction", "nan"}, {"bench", "--tile-fraction", "inf"}, {"bench", "--tile-fraction", "0"},
+        {"bench", "--tile-fraction", "2"},
+    };
+    for (const BadValue& b : bad) {
+        const std::string args = command.at(b.command) + " " + b.flag + " " + b.value;
+        const RunResult r = mrcs(args);
+        EXPECT_NE(r.status, 0) << args;
+        const std::string value = b.value, element = value.substr(value.rfind(',') + 1);  // of a list: the bad one
+        EXPECT_NE(r.err.find(std::string(b.flag) + ": '" + element + "' is"), std::string::npos) << args << "\n" << r.err;
+        EXPECT_NE(r.err.find(" in ["), std::string::npos) << args << "\n" << r.err;  // what is allowed
+    }
+    EXPECT_FALSE(fs::exists(dir + "/x.exr"));
+    EXPECT_FALSE(fs::exists(dir + "/A.npy"));
+}
+
+// The guards refuse before anything big is allocated: these runs would need petabytes of memory
+// or 1e125 VPLs, so a refusal with the estimate is the only way they can have ended.
+TEST(Cli, RunsTooBigForTheMachineAreRefusedWithTheEstimate) {
+    const std::string dir = out_dir(), scene = test::scene_path("cornell_box");
+    auto number_after = [](const std::string& text, const std::string& label) {
+        const size_t at = text.find(label);
+        return at == std::string::npos ? 0.0 : std::stod(text.substr(at + label.size()));
+    };
+    const RunResult memory = mrcs("render " + scene + " --width 65536 --height 65536 --spp 1048576 -o " + dir + "/a.exr");
+    EXPECT_NE(memory.status, 0);
+    EXPECT_GT(number_after(memory.err, "the run needs about "), 1e15) << memory.err;  // bytes
+    EXPECT_NE(memory.err.find("lower --width, --height, --spp, or set --max-memory"), std::string::npos) << memory.err;
+
+    const RunResult vpls = mrcs("render " + scene + " --levels 16 --hemicube 4096 -o " + dir + "/b.exr");
+    EXPECT_NE(vpls.status, 0);
+    EXPECT_GT(number_after(vpls.err, "the VPL set could grow to "), 1e100) << vpls.err;
+    EXPECT_NE(vpls.err.find("over --max-vpls 10000000"), std::string::npos) << vpls.err;
+
+    expect_clean_failure("render " + scene + " --method mrcs --rows 20000 --width 512 --max-memory 1e9 -o " + dir + "/c.exr",
+                         "more than --max-memory 1 GB; lower --rows");
+    expect_clean_failure("matrix " + scene + " --max-memory 1000 --out " + dir + "/A.npy", "more than --max-memory 1 kB");
+    expect_clean_failure("bench " + scene + " --max-vpls 10", "over --max-vpls 10;");
+    for (const char* file : {"a.exr", "b.exr", "c.exr", "A.npy"}) EXPECT_FALSE(fs::exists(dir + "/" + file)) << file;
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include "mrcs/full_renderer.h"
 #include "mrcs/mrcs.h"
 #include "mrcs/report.h"
+#include "mrcs/resource_guard.h"
 #include "mrcs/vpl.h"
 
 #include <nlohmann/json.hpp>
@@ -40,6 +41,7 @@ struct RenderSettings {
     int block_samples = 4;   // 0: every pixel of the block
     int64_t mrcs_seed = -1;  // -1: `seed`
     int max_bounces = 1;     // --method path
+    ResourceLimits limits;   // never changes the image: not in to_json()
 
     VplOptions vpl_options() const;
     MrcsOptions mrcs_options() const;

@@ -81,6 +81,7 @@ struct BenchSetup {
         : threads(args.threads),
           s(load_scene(args.settings.scene, &timings.load, &timings.bvh)),
           camera(make_camera(*s, args.settings)) {
+        check_render_resources(s->scene, camera.width(), camera.height(), args.settings, RenderOutputs{});
         Stopwatch vpl_time;
         vpls = generate_vpls(*s->tracer, args.settings.vpl_options());
         timings.vpls = vpl_time.seconds();
@@ -209,9 +210,10 @@ Action add_bench_command(CLI::App& app) {
     app.get_option("scene")->required(false)->capture_default_str();
     add_vpl_flags(app, args->settings);
     add_mrcs_flags(app, args->settings);
+    add_resource_flags(app, args->settings.limits);
     app.add_option("--tile-fraction", args->tile_fraction,
                    "--case mrcs: fraction of tiles on which the full render is timed")
-        ->check(CLI::Range(1e-6, 1.0))->capture_default_str();
+        ->check(finite_range(1e-6, 1.0))->capture_default_str();
     app.add_option("--json", args->json, "also write the numbers as JSON");
     return [args, &app] {
         const bool mrcs_case = args->bench_case == "mrcs";

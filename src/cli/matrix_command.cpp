@@ -23,12 +23,23 @@ struct MatrixArgs {
     double max_bytes = 2.0 * (1ull << 30);
 };
 
+constexpr size_t kChunk = 256;  // pixels of A computed and written at a time
+
 int run_matrix(const MatrixArgs& args) {
     ThreadScope threads(args.threads);
     const std::unique_ptr<LoadedScene> s = load_scene(args.settings.scene, nullptr, nullptr);
     const PinholeCamera camera = make_camera(*s, args.settings);
-    const VplSet vpls = generate_vpls(*s->tracer, args.settings.vpl_options());
-    const size_t pixels = static_cast<size_t>(camera.width()) * camera.height(), n = vpls.vpls.size();
+    const VplOptions vpl_options = args.settings.vpl_options();
+    const size_t pixels = static_cast<size_t>(camera.width()) * camera.height();
+    // A is streamed to the file in chunks; the guard covers what is held in memory.
+    const double vpl_bound = vpl_count_bound(s->scene, vpl_options);
+    MemoryEstimate memory;
+    memory.add("VPLs", vpl_memory(vpl_bound, vpl_options, active_threads()), kVplFlags);
+    memory.add("gather points", gather_memory(camera.width(), camera.height(), args.settings.spp), kGatherFlags);
+    memory.add("rows of A in flight", static_cast<double>(kChunk) * 3 * vpl_bound * sizeof(float), kVplFlags);
+    check_resources(vpl_bound, memory, args.settings.limits);
+    const VplSet vpls = generate_vpls(*s->tracer, vpl_options);
+    const size_t n = vpls.vpls.size();
     const double bytes = static_cast<double>(pixels) * n * 3 * sizeof(float);
     if (bytes > args.max_bytes)
         throw Error("A would be " + std::to_string(pixels) + " pixels x " + std::to_string(n) + " VPLs x 3 = " +
@@ -37,7 +48,6 @@ int run_matrix(const MatrixArgs& args) {
                     "; lower --width/--height or the VPL count, or raise the limit");
     const GatherPoints g = make_gather_points(*s->tracer, camera, args.settings.spp, args.settings.seed);
     const float clamp = args.settings.clamp_distance * s->diagonal;
-    constexpr size_t kChunk = 256;
     Progress progress("matrix", (pixels + kChunk - 1) / kChunk);
     uint64_t rays = 0;
     write_npy(args.out, {pixels, n, 3}, [&](const auto& sink) {
@@ -66,7 +76,9 @@ Action add_matrix_command(CLI::App& app) {
     add_scene_flags(app, args->settings, args->threads);
     app.add_option("--out", args->out, "the .npy file to write: A[pixel, vpl, channel], pixel = y * width + x")->required();
     add_vpl_flags(app, args->settings);
-    app.add_option("--max-matrix-bytes", args->max_bytes, "refuse to write a larger A (bytes)")->capture_default_str();
+    add_resource_flags(app, args->settings.limits);
+    app.add_option("--max-matrix-bytes", args->max_bytes, "refuse to write a larger A (bytes)")
+        ->check(finite_range(1.0, 1e18))->capture_default_str();
     return [args] { return run_matrix(*args); };
 }
 

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
 
 namespace mrcs::cli {
@@ -18,6 +19,18 @@ CLI::Validator finite_range(double lo, double hi) {
         "FLOAT in [" + CLI::detail::to_string(lo) + ", " + CLI::detail::to_string(hi) + "]");
 }
 
+CLI::Validator whole_range(int64_t lo, int64_t hi) {
+    const std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+    return CLI::Validator(
+        [lo, hi, range](std::string& value) -> std::string {
+            int64_t v = 0;
+            if (!CLI::detail::lexical_cast(value, v) || v < lo || v > hi)
+                return "'" + value + "' is not a whole number in " + range;
+            return {};
+        },
+        "INT in " + range);
+}
+
 namespace {
 
 // An enum flag's check and conversion from its names.
@@ -31,29 +44,30 @@ CLI::CheckedTransformer names(const std::map<std::string, E>& map) {
 void add_scene_flags(CLI::App& app, RenderSettings& s, int& threads) {
     app.add_option("scene", s.scene, "glTF 2.0 scene (.gltf or .glb)")->required();
     app.add_option("--width", s.width, "image width in pixels (default: the scene's extras.image_size, else 512)")
-        ->check(CLI::Range(1, 65536));
-    app.add_option("--height", s.height, "image height in pixels (default: as --width)")->check(CLI::Range(1, 65536));
+        ->check(whole_range(1, 65536));
+    app.add_option("--height", s.height, "image height in pixels (default: as --width)")->check(whole_range(1, 65536));
     app.add_option("--camera", s.camera, "glTF camera to render, 0-based in the order of the file's cameras")
-        ->check(CLI::NonNegativeNumber)->capture_default_str();
+        ->check(whole_range(0, 1 << 20))->capture_default_str();
     app.add_option("--spp", s.spp,
                    "samples per pixel: 1 = the pixel centre; more = stratified jittered samples, averaged "
                    "(a box-filtered pixel); for --method path, paths per pixel")
-        ->check(CLI::Range(1, 1 << 20))->capture_default_str();
-    app.add_option("--seed", s.seed, "seed of every random choice (VPLs, pixel samples, paths)")->capture_default_str();
+        ->check(whole_range(1, 1 << 20))->capture_default_str();
+    app.add_option("--seed", s.seed, "seed of every random choice (VPLs, pixel samples, paths)")
+        ->check(whole_range(0, std::numeric_limits<int64_t>::max()))->capture_default_str();
     app.add_option("--threads", threads, "worker threads (0 = all cores); the output does not depend on it")
-        ->check(CLI::NonNegativeNumber)->capture_default_str();
+        ->check(whole_range(0, 1024))->capture_default_str();
 }
 
 void add_vpl_flags(CLI::App& app, RenderSettings& s) {
     VplOptions& v = s.vpl;
     app.add_option("--levels", v.levels, "deepest VPL level kept: 0 = direct light only, 1 = one bounce, ...")
-        ->check(CLI::Range(0, 16))->capture_default_str();
+        ->check(whole_range(0, 16))->capture_default_str();
     app.add_option("--area-samples", v.area_samples, "level-0 VPLs per area light, stratified by area")
-        ->check(CLI::Range(1, 1 << 24))->capture_default_str();
+        ->check(whole_range(1, 1 << 24))->capture_default_str();
     app.add_option("--hemicube", v.hemicube,
                    "hemicube resolution N per level (even; 3N^2 rays per VPL), comma separated: level k+1 uses "
                    "the k-th entry, the last repeats")
-        ->delimiter(',')->check(CLI::Range(2, 4096))->capture_default_str();
+        ->delimiter(',')->check(whole_range(2, 4096))->capture_default_str();
     app.add_flag("--jitter", v.jitter, "jitter each hemicube ray inside its texel");
     app.add_option("--vpl-weights", v.weights,
                    "flux of deposited VPLs: formfactor (energy-correct delta form factors) or seed (the report's formula)")
@@ -70,12 +84,12 @@ void add_vpl_flags(CLI::App& app, RenderSettings& s) {
 
 void add_mrcs_flags(CLI::App& app, RenderSettings& s) {
     app.add_option("--rows", s.rows, "MRCS: rows r, one per near-square pixel block")
-        ->check(CLI::Range(1, 1 << 20))->capture_default_str();
+        ->check(whole_range(1, 1 << 20))->capture_default_str();
     app.add_option("--columns", s.columns,
                    "MRCS: clusters c, one scaled representative VPL each; --method random: VPLs drawn")
-        ->check(CLI::Range(1, 1 << 26))->capture_default_str();
+        ->check(whole_range(1, 1 << 26))->capture_default_str();
     app.add_option("--phase1", s.phase1, "MRCS: clusters made by phase 1 (default round(2c/3)); phase 2 splits up to c")
-        ->check(CLI::NonNegativeNumber);
+        ->check(whole_range(0, 1 << 26));
     app.add_option("--phase1-method", s.phase1_method,
                    "MRCS phase 1: sampling (the paper), farthest (the report) or uniform (the report's simplified one)")
         ->transform(names<Phase1Method>({{"sampling", Phase1Method::Sampling},
@@ -104,7 +118,18 @@ void add_mrcs_flags(CLI::App& app, RenderSettings& s) {
     app.add_option("--mrcs-seed", s.mrcs_seed,
                    "MRCS and random: seed of their own choices (row pixels, centres, projections, representatives, "
                    "drawn VPLs); default --seed")
-        ->check(CLI::NonNegativeNumber);
+        ->check(whole_range(0, std::numeric_limits<int64_t>::max()));
+}
+
+void add_resource_flags(CLI::App& app, ResourceLimits& limits) {
+    app.add_option("--max-memory", limits.max_memory,
+                   "refuse a run whose estimated peak memory is larger (bytes; default: the memory available, "
+                   "MemAvailable or less under a cgroup or ulimit -v)")
+        ->check(finite_range(1.0, 1e18));
+    app.add_option("--max-vpls", limits.max_vpls,
+                   "refuse a run whose VPL set could grow past this many VPLs (the bound from --area-samples, "
+                   "--hemicube and --levels, before shooting)")
+        ->check(whole_range(1, std::numeric_limits<int64_t>::max()))->capture_default_str();
 }
 
 void add_render_flags(CLI::App& app, RenderArgs& args) {
@@ -127,10 +152,11 @@ void add_render_flags(CLI::App& app, RenderArgs& args) {
         ->default_str("full");
     add_vpl_flags(app, s);
     add_mrcs_flags(app, s);
+    add_resource_flags(app, s.limits);
     app.add_option("--seeds", o.seeds,
                    "MRCS: render K estimates (mrcs seeds S..S+K-1) on the same VPLs and report the relative RMSE "
                    "of each against the full render (or --reference), with mean and std")
-        ->check(CLI::Range(1, 100000))->capture_default_str();
+        ->check(whole_range(1, 100000))->capture_default_str();
     app.add_option("--reference", o.reference,
                    "an EXR to measure the render against (DESIGN.md section 5 metrics in the report's `error`); "
                    "with --seeds, the full render to measure every seed against instead of rendering it");
@@ -141,7 +167,7 @@ void add_render_flags(CLI::App& app, RenderArgs& args) {
                    "MRCS: write the cluster of every VPL, the representatives and the row pixels as JSON");
     app.add_option("--max-bounces", s.max_bounces,
                    "--method path: diffuse bounces after the first hit (1 = the transport of --levels 1)")
-        ->check(CLI::Range(0, 64))->capture_default_str();
+        ->check(whole_range(0, 64))->capture_default_str();
     app.add_option("--exposure", o.exposure, "exposure of the PNG previews in stops (2^E scale)")
         ->check(finite_range(-64.0, 64.0))->capture_default_str();
     app.add_flag("--aovs", o.aovs, "add albedo, normal and depth layers to the EXR (not with --method path)");

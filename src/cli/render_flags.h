@@ -17,6 +17,8 @@ struct RenderArgs {
 
 // A float flag's check: finite (no NaN, no infinity) and within [lo, hi].
 CLI::Validator finite_range(double lo, double hi);
+// A whole-number flag's check: an integer within [lo, hi] (no fraction, no NaN, no wrap-around).
+CLI::Validator whole_range(int64_t lo, int64_t hi);
 
 // The scene, image and sampling flags: scene, --width, --height, --camera, --spp, --seed, --threads.
 void add_scene_flags(CLI::App& app, RenderSettings& settings, int& threads);
@@ -24,6 +26,8 @@ void add_scene_flags(CLI::App& app, RenderSettings& settings, int& threads);
 void add_vpl_flags(CLI::App& app, RenderSettings& settings);
 // The MRCS flags (--columns serves --method random too).
 void add_mrcs_flags(CLI::App& app, RenderSettings& settings);
+// The resource guard's flags: --max-memory, --max-vpls.
+void add_resource_flags(CLI::App& app, ResourceLimits& limits);
 // Every flag of `mrcs render`.
 void add_render_flags(CLI::App& app, RenderArgs& args);
 
