@@ -24,6 +24,7 @@ add_library(mrcs_core
   src/camera.cpp
   src/clustering.cpp
   src/compare.cpp
+  src/error_text.cpp
   src/full_renderer.cpp
   src/gather.cpp
   src/gltf_loader.cpp

@@ -1,5 +1,7 @@
 #include "mrcs/gltf_loader.h"
 
+#include "mrcs/error_text.h"
+
 #include <tiny_gltf.h>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -14,13 +16,6 @@
 namespace mrcs {
 
 namespace {
-
-std::string one_line(std::string s) {
-    for (char& c : s)
-        if (c == '\n' || c == '\r') c = ' ';
-    while (!s.empty() && s.back() == ' ') s.pop_back();
-    return s;
-}
 
 float srgb_to_linear(float c) {
     return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
@@ -80,8 +75,22 @@ private:
         const std::string ext = std::filesystem::path(path_).extension().string();
         const bool ok = (ext == ".glb" || ext == ".GLB") ? gltf.LoadBinaryFromFile(&model_, &err, &warn_text, path_)
                                                          : gltf.LoadASCIIFromFile(&model_, &err, &warn_text, path_);
-        if (!warn_text.empty()) warn(one_line(warn_text));
-        if (!ok) fail(err.empty() ? "cannot parse glTF" : one_line(err));
+        if (!warn_text.empty()) warn(bounded_message(warn_text));
+        if (!ok) fail(parser_error(err));
+    }
+
+    // tinygltf's message, cut to a bound (it quotes a failing data URI whole) and naming the buffer
+    // it stopped at: it appends the buffers one by one, so the count read is the bad one's index.
+    std::string parser_error(const std::string& err) const {
+        if (err.empty()) return "cannot parse glTF";
+        const std::string prefix = about_a_buffer(err) ? "buffer " + std::to_string(model_.buffers.size()) + ": " : "";
+        return bounded_message(prefix + err);
+    }
+    // tinygltf's wordings of a bad buffer (not a bufferView): its data URI, .bin file or GLB chunk.
+    static bool about_a_buffer(const std::string& err) {
+        for (size_t at = err.find("in Buffer"); at != std::string::npos; at = err.find("in Buffer", at + 1))
+            if (err.compare(at + 9, 4, "View") != 0) return true;
+        return err.find("File size mismatch") != std::string::npos || err.find("Invalid `byteLength'") != std::string::npos;
     }
 
     void read_image_size(const tinygltf::Value& extras) {

@@ -3,6 +3,7 @@ add_executable(mrcs_tests
   test_cli.cpp
   test_clustering.cpp
   test_compare.cpp
+  test_error_text.cpp
   test_full_renderer.cpp
   test_gltf_loader.cpp
   test_hemicube.cpp

@@ -232,5 +232,18 @@ TEST(Cli, RunsTooBigForTheMachineAreRefusedWithTheEstimate) {
     for (const char* file : {"a.exr", "b.exr", "c.exr", "A.npy"}) EXPECT_FALSE(fs::exists(dir + "/" + file)) << file;
 }
 
+TEST(Cli, AParserMessageQuotingDataIsCutToAFewHundredCharacters) {
+    test::GltfWriter w = test::lit_quad();
+    w.floats(std::vector<float>(30000, 0.5f), "VEC3", 3);
+    const std::string path = w.write("cli_short_buffer");
+    nlohmann::json doc = nlohmann::json::parse(bytes(path));
+    doc["buffers"][0]["byteLength"] = 1 << 20;  // more than the data URI holds
+    std::ofstream(path) << doc.dump();
+    const RunResult r = mrcs("render " + path + " -o " + out_dir() + "/x.exr");
+    EXPECT_NE(r.status, 0);
+    EXPECT_NE(r.err.find(path + ": buffer 0: "), std::string::npos) << r.err;
+    EXPECT_LT(r.err.size(), 300u + std::string("mrcs: error: \n").size()) << r.err;
+}
+
 }  // namespace
 }  // namespace mrcs

@@ -9,6 +9,8 @@
 
 #include <glm/gtc/quaternion.hpp>
 
+#include <fstream>
+
 namespace mrcs {
 namespace {
 
@@ -196,6 +198,20 @@ TEST(GltfLoader, BadNodeReference) {
     test::GltfWriter w = test::lit_quad();
     w.doc["scenes"][0]["nodes"].push_back(99);
     expect_one_line_error(w.write("bad_node"), "node index 99 out of range");
+}
+
+// tinygltf quotes a data URI it cannot decode whole: 134 KB of base64 in one message.
+TEST(GltfLoader, ABufferShorterThanItsByteLengthIsAShortErrorNamingTheBuffer) {
+    test::GltfWriter w = test::lit_quad();
+    w.floats(std::vector<float>(30000, 0.5f), "VEC3", 3);  // 120 kB of buffer, 160 kB of base64
+    const std::string path = w.write("short_buffer");
+    nlohmann::json doc = nlohmann::json::parse(std::ifstream(path));
+    doc["buffers"][0]["byteLength"] = doc["buffers"][0]["byteLength"].get<size_t>() + 4;
+    std::ofstream(path) << doc.dump();
+    const std::string message = load_error(path);
+    EXPECT_EQ(message.rfind(path + ": buffer 0: ", 0), 0u) << message;
+    EXPECT_LT(message.size(), 300u) << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
 }
 
 }  // namespace

@@ -2,9 +2,15 @@
 #include "commands.h"
 
 #include "mrcs/common.h"
+#include "mrcs/error_text.h"
 #include "mrcs/threading.h"
 
 #include <iostream>
+
+namespace {
+// Above the library's own bound (kMessageLimit): messages that name long paths twice stay whole.
+constexpr size_t kLastResortLimit = 500;
+}  // namespace
 
 int main(int argc, char** argv) {
     mrcs::set_flush_denormals();  // before TBB's arena starts and captures the FP mode
@@ -25,16 +31,16 @@ int main(int argc, char** argv) {
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-        return app.exit(e);
+        if (e.get_exit_code() == 0) return app.exit(e);  // --help
+        // The last bound on a message: a flag's value can be any length.
+        std::cerr << mrcs::bounded_message(e.what(), kLastResortLimit) << "\nRun with --help or --help-all for more information.\n";
+        return e.get_exit_code();
     }
     try {
         for (auto& [sub, action] : commands)
             if (sub->parsed()) return action();
-    } catch (const mrcs::Error& e) {
-        std::cerr << "mrcs: error: " << e.what() << "\n";
-        return 1;
     } catch (const std::exception& e) {
-        std::cerr << "mrcs: error: " << e.what() << "\n";
+        std::cerr << "mrcs: error: " << mrcs::bounded_message(e.what(), kLastResortLimit) << "\n";
         return 1;
     }
     return 0;

@@ -1,0 +1,33 @@
+#include "mrcs/error_text.h"
+
+#include <gtest/gtest.h>
+
+namespace mrcs {
+namespace {
+
+TEST(ErrorText, ADataUriIsReplacedByItsLength) {
+    const std::string payload(100000, 'A');
+    const std::string m = bounded_message("Failed to decode 'uri' : data:application/octet-stream;base64," + payload +
+                                          "== in Buffer\n");
+    EXPECT_EQ(m, "Failed to decode 'uri' : data:application/octet-stream;base64,[100002 characters] in Buffer");
+}
+
+TEST(ErrorText, MessagesAreOneLineAndCutToTheLimit) {
+    EXPECT_EQ(bounded_message("a\nb\r\n\tc  \n"), "a b c");
+    const std::string long_text(1000, 'x');
+    const std::string m = bounded_message(long_text, 50);
+    EXPECT_EQ(m.size(), 50u);
+    EXPECT_EQ(m.substr(47), "...");
+    EXPECT_EQ(bounded_message("short", 50), "short");
+}
+
+TEST(ErrorText, TheCutNeverSplitsAUtf8Character) {
+    std::string text;
+    for (int i = 0; i < 100; ++i) text += "\xc3\xa9";  // é, two bytes each
+    const std::string m = bounded_message(text, 20);
+    ASSERT_LE(m.size(), 20u);
+    EXPECT_EQ((m.size() - 3) % 2, 0u) << m;  // whole characters before the "..."
+}
+
+}  // namespace
+}  // namespace mrcs
