@@ -31,6 +31,7 @@ add_library(mrcs_core
   src/hemicube.cpp
   src/image.cpp
   src/image_io.cpp
+  src/interrupt.cpp
   src/mrcs.cpp
   src/npy.cpp
   src/overlay.cpp

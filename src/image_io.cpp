@@ -1,5 +1,7 @@
 #include "mrcs/image_io.h"
 
+#include "mrcs/interrupt.h"
+
 #include <OpenImageIO/imageio.h>
 
 #include <unistd.h>
@@ -19,6 +21,7 @@ void write_atomically(const std::string& path, const std::function<void(const st
     // Keep the extension last: OpenImageIO picks the format from it.
     const fs::path tmp = target.parent_path() /
                          ("." + target.stem().string() + ".tmp" + std::to_string(getpid()) + target.extension().string());
+    const InFlightFile in_flight(tmp.string());  // removed if the run is interrupted while writing
     try {
         write(tmp.string());
         fs::rename(tmp, target);

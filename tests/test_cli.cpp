@@ -7,11 +7,19 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <thread>
 
 namespace mrcs {
 namespace {
@@ -243,6 +251,42 @@ TEST(Cli, AParserMessageQuotingDataIsCutToAFewHundredCharacters) {
     EXPECT_NE(r.status, 0);
     EXPECT_NE(r.err.find(path + ": buffer 0: "), std::string::npos) << r.err;
     EXPECT_LT(r.err.size(), 300u + std::string("mrcs: error: \n").size()) << r.err;
+}
+
+// Whether process `pid` has its SIGTERM handler installed (the SigCgt mask of /proc/PID/status).
+bool catches_sigterm(pid_t pid) {
+    std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+    for (std::string line; std::getline(status, line);)
+        if (line.rfind("SigCgt:", 0) == 0) return (std::stoull(line.substr(7), nullptr, 16) >> (SIGTERM - 1)) & 1;
+    return false;
+}
+
+TEST(Cli, SigtermDuringARenderLeavesNoFileAndExits143) {
+    const std::string dir = out_dir() + "/outputs";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    const std::string exr = dir + "/render.exr", scene = test::scene_path("cornell_box");
+    // About a minute of full render at 256 x 256: it is still running when the signal comes.
+    std::vector<std::string> args = {MRCS_BINARY, "render", scene, "--width", "256", "-o", exr};
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t quiet;
+    posix_spawn_file_actions_init(&quiet);
+    posix_spawn_file_actions_addopen(&quiet, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
+    pid_t pid = 0;
+    ASSERT_EQ(posix_spawn(&pid, MRCS_BINARY, &quiet, nullptr, argv.data(), environ), 0);
+    posix_spawn_file_actions_destroy(&quiet);
+    const auto start = std::chrono::steady_clock::now();
+    while (!catches_sigterm(pid) && std::chrono::steady_clock::now() - start < std::chrono::seconds(30))
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));  // into the render
+    kill(pid, SIGTERM);
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
+    EXPECT_EQ(WEXITSTATUS(status), 143);
+    for (const auto& entry : fs::directory_iterator(dir)) ADD_FAILURE() << "left behind: " << entry.path();
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 
 #include "mrcs/common.h"
 #include "mrcs/error_text.h"
+#include "mrcs/interrupt.h"
 #include "mrcs/threading.h"
 
 #include <iostream>
@@ -14,6 +15,7 @@ constexpr size_t kLastResortLimit = 500;
 
 int main(int argc, char** argv) {
     mrcs::set_flush_denormals();  // before TBB's arena starts and captures the FP mode
+    mrcs::install_interrupt_handlers();
     CLI::App app{"mrcs: ground-truth many-light rendering (every VPL, exactly) and Matrix Row-Column Sampling"};
     app.require_subcommand(1);
     app.set_help_all_flag("--help-all", "help for every command");
