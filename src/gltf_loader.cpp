@@ -21,6 +21,13 @@ float srgb_to_linear(float c) {
     return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
 }
 
+// tinygltf opens whatever a URI names. Only regular files exist for it, so that a FIFO or a
+// device (/dev/zero, /dev/stdin) is "not found" instead of a hang or an endless read.
+bool regular_file_exists(const std::string& path, void*) {
+    std::error_code ec;
+    return std::filesystem::is_regular_file(path, ec);
+}
+
 Texture::Wrap to_wrap(int mode) {
     switch (mode) {
     case TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE: return Texture::Wrap::Clamp;
@@ -71,6 +78,8 @@ private:
     void read_model() {
         if (!std::filesystem::is_regular_file(path_)) fail("cannot open file (no such file)");
         tinygltf::TinyGLTF gltf;
+        gltf.SetFsCallbacks({&regular_file_exists, &tinygltf::ExpandFilePath, &tinygltf::ReadWholeFile,
+                             &tinygltf::WriteWholeFile, nullptr});
         std::string err, warn_text;
         const std::string ext = std::filesystem::path(path_).extension().string();
         const bool ok = (ext == ".glb" || ext == ".GLB") ? gltf.LoadBinaryFromFile(&model_, &err, &warn_text, path_)
@@ -86,11 +95,15 @@ private:
         const std::string prefix = about_a_buffer(err) ? "buffer " + std::to_string(model_.buffers.size()) + ": " : "";
         return bounded_message(prefix + err);
     }
-    // tinygltf's wordings of a bad buffer (not a bufferView): its data URI, .bin file or GLB chunk.
+    // tinygltf's wordings of a bad buffer (not a bufferView): its data URI, its GLB chunk or its
+    // file (the "File ..." errors: a missing image file is only a warning).
     static bool about_a_buffer(const std::string& err) {
         for (size_t at = err.find("in Buffer"); at != std::string::npos; at = err.find("in Buffer", at + 1))
             if (err.compare(at + 9, 4, "View") != 0) return true;
-        return err.find("File size mismatch") != std::string::npos || err.find("Invalid `byteLength'") != std::string::npos;
+        for (const char* wording : {"File not found", "File read error", "File is empty", "File size mismatch",
+                                    "Invalid `byteLength'"})
+            if (err.find(wording) != std::string::npos) return true;
+        return false;
     }
 
     void read_image_size(const tinygltf::Value& extras) {

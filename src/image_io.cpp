@@ -1,6 +1,7 @@
 #include "mrcs/image_io.h"
 
 #include "mrcs/interrupt.h"
+#include "mrcs/resource_guard.h"
 
 #include <OpenImageIO/imageio.h>
 
@@ -99,6 +100,13 @@ Channels read_channels(const std::string& path) {
     Channels c{in->spec(), {}};
     if (c.spec.nchannels < 3)
         throw Error(path + ": expected an RGB image, found " + std::to_string(c.spec.nchannels) + " channel(s)");
+    // A corrupt header can claim any size: refuse what memory cannot hold before allocating it.
+    const std::string size = std::to_string(c.spec.width) + "x" + std::to_string(c.spec.height);
+    if (c.spec.width <= 0 || c.spec.height <= 0) throw Error(path + ": the image has no pixels (" + size + ")");
+    const double bytes = static_cast<double>(c.spec.width) * c.spec.height * (c.spec.nchannels * sizeof(float) + sizeof(Color));
+    if (const double available = available_memory(); available > 0.0 && bytes > available)
+        throw Error(path + ": reading this " + size + " image of " + std::to_string(c.spec.nchannels) + " channels needs " +
+                    format_bytes(bytes) + ", more than the " + format_bytes(available) + " of memory available");
     c.data.resize(static_cast<size_t>(c.spec.width) * c.spec.height * c.spec.nchannels);
     if (!in->read_image(0, 0, 0, c.spec.nchannels, OIIO::TypeDesc::FLOAT, c.data.data()))
         throw Error(path + ": cannot read image: " + in->geterror());

@@ -8,6 +8,7 @@
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <cstdio>
 #include <fstream>
 #include <set>
@@ -121,6 +122,8 @@ double available_memory() {
     const double cgroup_max = read_bytes_file("/sys/fs/cgroup/memory.max");
     const double cgroup_used = read_bytes_file("/sys/fs/cgroup/memory.current");
     if (cgroup_max > 0.0 && cgroup_used >= 0.0) lower_to(std::max(0.0, cgroup_max - cgroup_used));
+    // MRCS_MAX_MEMORY (bytes) caps it: a share of a machine others use too, or a fuzzer's budget.
+    if (const char* cap = std::getenv("MRCS_MAX_MEMORY")) lower_to(std::strtod(cap, nullptr));
     // ulimit -v counts address space, which this process already uses some of.
     rlimit limit{};
     if (getrlimit(RLIMIT_AS, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY) {

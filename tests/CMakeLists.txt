@@ -7,6 +7,7 @@ add_executable(mrcs_tests
   test_full_renderer.cpp
   test_gltf_loader.cpp
   test_hemicube.cpp
+  test_image_io.cpp
   test_interrupt.cpp
   test_mrcs.cpp
   test_random_lights.cpp

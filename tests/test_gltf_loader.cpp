@@ -9,6 +9,9 @@
 
 #include <glm/gtc/quaternion.hpp>
 
+#include <sys/stat.h>
+
+#include <filesystem>
 #include <fstream>
 
 namespace mrcs {
@@ -212,6 +215,24 @@ TEST(GltfLoader, ABufferShorterThanItsByteLengthIsAShortErrorNamingTheBuffer) {
     EXPECT_EQ(message.rfind(path + ": buffer 0: ", 0), 0u) << message;
     EXPECT_LT(message.size(), 300u) << message;
     EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+}
+
+// A URI naming a FIFO blocked tinygltf (its fopen waits for a writer); a device is no file either.
+TEST(GltfLoader, BuffersAreReadOnlyFromRegularFiles) {
+    const std::filesystem::path dir = std::filesystem::temp_directory_path() / "mrcs_tests";
+    const std::string fifo = (dir / "buffer_fifo.bin").string();
+    std::filesystem::remove(fifo);
+    ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+    for (const std::string& uri : {fifo, std::string("/dev/zero")}) {
+        test::GltfWriter w = test::lit_quad();
+        const std::string path = w.write("device_buffer");
+        nlohmann::json doc = nlohmann::json::parse(std::ifstream(path));
+        doc["buffers"][0]["uri"] = uri;
+        std::ofstream(path) << doc.dump();
+        expect_one_line_error(path, "buffer 0: ");
+        EXPECT_NE(load_error(path).find("not found"), std::string::npos) << load_error(path);
+    }
+    std::filesystem::remove(fifo);
 }
 
 }  // namespace

@@ -56,7 +56,8 @@ double vpl_memory(double vpls, const VplOptions& options, int threads);
 double gather_memory(int width, int height, int spp);
 
 // The memory this process can still take: MemAvailable from /proc/meminfo, or less where a
-// cgroup memory limit or an address-space limit (ulimit -v) leaves less. 0 if unknown.
+// cgroup memory limit, an address-space limit (ulimit -v) or the environment variable
+// MRCS_MAX_MEMORY (bytes) leaves less. 0 if unknown.
 double available_memory();
 
 // Refuses (Error naming the estimate, the limit and the flags to change) a run whose VPL bound
