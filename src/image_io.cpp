@@ -1,5 +1,6 @@
 #include "mrcs/image_io.h"
 
+#include "mrcs/error_text.h"
 #include "mrcs/interrupt.h"
 #include "mrcs/resource_guard.h"
 
@@ -37,9 +38,9 @@ namespace {
 
 void write_oiio(const std::string& path, const OIIO::ImageSpec& spec, const void* data) {
     auto out = OIIO::ImageOutput::create(path);
-    if (!out) throw Error(path + ": cannot write this image format (" + OIIO::geterror() + ")");
+    if (!out) throw Error(bounded_message(path + ": cannot write this image format (" + OIIO::geterror() + ")"));
     if (!out->open(path, spec) || !out->write_image(spec.format, data) || !out->close())
-        throw Error(path + ": cannot write image: " + out->geterror());
+        throw Error(bounded_message(path + ": cannot write image: " + out->geterror()));
 }
 
 }  // namespace
@@ -95,8 +96,12 @@ struct Channels {
 
 Channels read_channels(const std::string& path) {
     if (!fs::is_regular_file(path)) throw Error(path + ": cannot open file (no such file)");
+    // OpenEXR's C++ reader allocates whatever a corrupt header claims (2 GB for a 207-byte file,
+    // found by fuzzing); its core C library checks the header against the file first.
+    static const bool exr_core = OIIO::attribute("openexr:core", 1);
+    (void)exr_core;
     auto in = OIIO::ImageInput::open(path);
-    if (!in) throw Error(path + ": cannot read image: " + OIIO::geterror());
+    if (!in) throw Error(bounded_message(path + ": cannot read image: " + OIIO::geterror()));
     Channels c{in->spec(), {}};
     if (c.spec.nchannels < 3)
         throw Error(path + ": expected an RGB image, found " + std::to_string(c.spec.nchannels) + " channel(s)");
@@ -109,7 +114,7 @@ Channels read_channels(const std::string& path) {
                     format_bytes(bytes) + ", more than the " + format_bytes(available) + " of memory available");
     c.data.resize(static_cast<size_t>(c.spec.width) * c.spec.height * c.spec.nchannels);
     if (!in->read_image(0, 0, 0, c.spec.nchannels, OIIO::TypeDesc::FLOAT, c.data.data()))
-        throw Error(path + ": cannot read image: " + in->geterror());
+        throw Error(bounded_message(path + ": cannot read image: " + in->geterror()));
     return c;
 }
 

@@ -5,6 +5,7 @@ add_executable(mrcs_tests
   test_compare.cpp
   test_error_text.cpp
   test_full_renderer.cpp
+  test_fuzz_regressions.cpp
   test_gltf_loader.cpp
   test_hemicube.cpp
   test_image_io.cpp
@@ -17,6 +18,7 @@ add_executable(mrcs_tests
 target_link_libraries(mrcs_tests PRIVATE mrcs_core GTest::gtest_main)
 target_compile_definitions(mrcs_tests PRIVATE
   MRCS_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
+  MRCS_FUZZ_REGRESSIONS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz_regressions"
   MRCS_BINARY="$<TARGET_FILE:mrcs>")
 add_dependencies(mrcs_tests mrcs)
 include(GoogleTest)
