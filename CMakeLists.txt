@@ -9,6 +9,19 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 option(MRCS_NATIVE "Optimise for the building machine's CPU (-march=native)" ON)
 option(MRCS_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(MRCS_SANITIZE "Instrument everything with AddressSanitizer and UndefinedBehaviorSanitizer (scripts/test.sh --sanitize)" OFF)
+
+option(MRCS_FUZZ "Build the libFuzzer targets in fuzz/ (clang; scripts/fuzz.sh)" OFF)
+
+if(MRCS_FUZZ)
+  # Coverage for libFuzzer in every mrcs source; the fuzz targets link libFuzzer's main.
+  add_compile_options(-O1 -g -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+elseif(MRCS_SANITIZE)
+  # -O1 keeps the run fast enough for the whole suite; every UB report fails the run.
+  add_compile_options(-O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(embree 3.13 REQUIRED)
 find_package(TBB REQUIRED)
@@ -70,6 +83,9 @@ target_compile_options(mrcs PRIVATE -Wall -Wextra)
 if(MRCS_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(MRCS_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 # GCC 12 reports Eigen's AVX-512 kernels as maybe-uninitialized (a known false positive).

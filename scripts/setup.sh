@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Installs every dependency of mrcs from Debian 12 packages and builds it (Release) into build/.
-# Run as root on a fresh machine; safe to run again (apt-get and cmake skip what is done).
+# Installs every dependency of mrcs from Debian 12 packages and builds it (Release) into build/;
+# --no-build installs only. Run as root on a fresh machine; safe to run again (apt-get and cmake
+# skip what is done).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -9,6 +10,7 @@ packages=(
   libembree-dev libtbb-dev libopenimageio-dev openimageio-tools libopenexr-dev
   libtinygltf-dev libglm-dev libgtest-dev libcli11-dev nlohmann-json3-dev libeigen3-dev
   python3 python3-numpy python3-matplotlib
+  clang-14 libclang-rt-14-dev libfuzzer-14-dev  # scripts/fuzz.sh: clang, its sanitizer runtimes, libFuzzer
 )
 missing=()
 for p in "${packages[@]}"; do
@@ -21,5 +23,6 @@ if [ ${#missing[@]} -gt 0 ]; then
   apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
 
+[ "${1:-}" = "--no-build" ] && exit 0
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build

@@ -1,6 +1,17 @@
 #!/usr/bin/env bash
 # Installs the dependencies, builds mrcs and runs the whole test suite.
+# --sanitize: the same suite built in build-asan/ with AddressSanitizer and
+# UndefinedBehaviorSanitizer (GCC, -O1; Embree and TBB are not instrumented).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/setup.sh
-ctest --test-dir build --output-on-failure -j 2
+if [ "${1:-}" = "--sanitize" ]; then
+  bash scripts/setup.sh --no-build
+  cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DMRCS_SANITIZE=ON >/dev/null
+  cmake --build build-asan
+  export ASAN_OPTIONS="detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1"
+  export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+  ctest --test-dir build-asan --output-on-failure -j 2
+else
+  bash scripts/setup.sh
+  ctest --test-dir build --output-on-failure -j 2
+fi
