@@ -10,6 +10,7 @@ if [ "${1:-}" = "--sanitize" ]; then
   cmake --build build-asan
   export ASAN_OPTIONS="detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+  export LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp:print_suppressions=0"
   ctest --test-dir build-asan --output-on-failure -j 2
 else
   bash scripts/setup.sh

@@ -6,6 +6,8 @@ namespace mrcs {
 
 namespace {
 
+constexpr size_t kShortPayload = 32;
+
 bool is_payload_char(char c) {
     return std::isalnum(static_cast<unsigned char>(c)) || c == '+' || c == '/' || c == '=' || c == '%' || c == '-' ||
            c == '_';
@@ -21,7 +23,9 @@ std::string cut_data_uris(const std::string& text) {
         size_t end = comma + 1;
         while (end < text.size() && is_payload_char(text[end])) ++end;
         out.append(text, at, comma + 1 - at);
-        out += "[" + std::to_string(end - comma - 1) + " characters]";
+        // Short payloads stay, and so does an already cut one: bounding twice changes nothing.
+        if (end - comma - 1 > kShortPayload) out += "[" + std::to_string(end - comma - 1) + " characters]";
+        else out.append(text, comma + 1, end - comma - 1);
         at = end;
     }
     return out + text.substr(at);

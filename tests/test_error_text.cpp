@@ -12,6 +12,12 @@ TEST(ErrorText, ADataUriIsReplacedByItsLength) {
     EXPECT_EQ(m, "Failed to decode 'uri' : data:application/octet-stream;base64,[100002 characters] in Buffer");
 }
 
+TEST(ErrorText, BoundingTwiceChangesNothingAndShortPayloadsStay) {
+    const std::string once = bounded_message("at data:;base64," + std::string(5000, 'x') + " and data:text/plain,hi");
+    EXPECT_EQ(once, "at data:;base64,[5000 characters] and data:text/plain,hi");
+    EXPECT_EQ(bounded_message(once), once);  // main bounds the library's messages again
+}
+
 TEST(ErrorText, MessagesAreOneLineAndCutToTheLimit) {
     EXPECT_EQ(bounded_message("a\nb\r\n\tc  \n"), "a b c");
     const std::string long_text(1000, 'x');

@@ -124,7 +124,7 @@ void add_mrcs_flags(CLI::App& app, RenderSettings& s) {
 void add_resource_flags(CLI::App& app, ResourceLimits& limits) {
     app.add_option("--max-memory", limits.max_memory,
                    "refuse a run whose estimated peak memory is larger (bytes; default: the memory available, "
-                   "MemAvailable or less under a cgroup or ulimit -v)")
+                   "MemAvailable or less under a cgroup, ulimit -v or the environment's MRCS_MAX_MEMORY)")
         ->check(finite_range(1.0, 1e18));
     app.add_option("--max-vpls", limits.max_vpls,
                    "refuse a run whose VPL set could grow past this many VPLs (the bound from --area-samples, "
