@@ -34,7 +34,6 @@ for target in gltf glb image; do
   # the sanitized test suite.
   leaks=1
   [ "$target" = image ] && leaks=0
-  "$out/fuzz/fuzz_$target" -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=10 -print_final_stats=1 \
-    -detect_leaks=$leaks \
-    -artifact_prefix="$out/findings/$target-" "${inputs[@]}"
+  ASAN_OPTIONS="detect_leaks=$leaks" "$out/fuzz/fuzz_$target" -max_total_time="$seconds" -rss_limit_mb=2048 \
+    -timeout=10 -print_final_stats=1 -artifact_prefix="$out/findings/$target-" "${inputs[@]}"
 done
