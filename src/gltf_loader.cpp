@@ -1,6 +1,7 @@
 #include "mrcs/gltf_loader.h"
 
 #include "mrcs/camera.h"
+#include "mrcs/error_text.h"
 
 #include <tiny_gltf.h>
 
@@ -18,15 +19,15 @@ namespace mrcs {
 
 namespace {
 
-std::string one_line(std::string s) {
-    for (char& c : s)
-        if (c == '\n' || c == '\r') c = ' ';
-    while (!s.empty() && s.back() == ' ') s.pop_back();
-    return s;
-}
-
 float srgb_to_linear(float c) {
     return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+}
+
+// tinygltf opens whatever a URI names. Only regular files exist for it, so that a FIFO or a
+// device (/dev/zero, /dev/stdin) is "not found" instead of a hang or an endless read.
+bool regular_file_exists(const std::string& path, void*) {
+    std::error_code ec;
+    return std::filesystem::is_regular_file(path, ec);
 }
 
 Texture::Wrap to_wrap(int mode) {
@@ -130,12 +131,32 @@ private:
     void read_model() {
         if (!std::filesystem::is_regular_file(path_)) fail("cannot open file (no such file)");
         tinygltf::TinyGLTF gltf;
+        gltf.SetFsCallbacks({&regular_file_exists, &tinygltf::ExpandFilePath, &tinygltf::ReadWholeFile,
+                             &tinygltf::WriteWholeFile, nullptr});
         std::string err, warn_text;
         const std::string ext = std::filesystem::path(path_).extension().string();
         const bool ok = (ext == ".glb" || ext == ".GLB") ? gltf.LoadBinaryFromFile(&model_, &err, &warn_text, path_)
                                                          : gltf.LoadASCIIFromFile(&model_, &err, &warn_text, path_);
-        if (!warn_text.empty()) warn(one_line(warn_text));
-        if (!ok) fail(err.empty() ? "cannot parse glTF" : one_line(err));
+        if (!warn_text.empty()) warn(bounded_message(warn_text));
+        if (!ok) fail(parser_error(err));
+    }
+
+    // tinygltf's message, cut to a bound (it quotes a failing data URI whole) and naming the buffer
+    // it stopped at: it appends the buffers one by one, so the count read is the bad one's index.
+    std::string parser_error(const std::string& err) const {
+        if (err.empty()) return "cannot parse glTF";
+        const std::string prefix = about_a_buffer(err) ? "buffer " + std::to_string(model_.buffers.size()) + ": " : "";
+        return bounded_message(prefix + err);
+    }
+    // tinygltf's wordings of a bad buffer (not a bufferView): its data URI, its GLB chunk or its
+    // file (the "File ..." errors: a missing image file is only a warning).
+    static bool about_a_buffer(const std::string& err) {
+        for (size_t at = err.find("in Buffer"); at != std::string::npos; at = err.find("in Buffer", at + 1))
+            if (err.compare(at + 9, 4, "View") != 0) return true;
+        for (const char* wording : {"File not found", "File read error", "File is empty", "File size mismatch",
+                                    "Invalid `byteLength'"})
+            if (err.find(wording) != std::string::npos) return true;
+        return false;
     }
 
     void check_extensions() {

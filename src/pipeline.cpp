@@ -325,6 +325,7 @@ RenderResult run_render(const RenderSettings& settings, const RenderOutputs& out
     require_light(s->scene, sky.get(), settings.scene);
     const ImageCamera camera = make_camera(*s, settings);
     const int width = camera.width(), height = camera.height();
+    check_render_resources(s->scene, width, height, settings, out);  // before anything big is allocated
     ShadowRayCounts rays;
     std::shared_ptr<const VplSet> vpls = std::make_shared<const VplSet>();
     Image image;

@@ -7,10 +7,19 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
+#include <thread>
 
 #include <unistd.h>
 
@@ -397,6 +406,119 @@ TEST(Cli, AnInterruptedStudyResumesWhereItStopped) {
     EXPECT_NE(mrcs("batch " + path).err.find("0 to render"), std::string::npos);
     EXPECT_EQ(bytes(dir + "/out/results.csv"), before);
     EXPECT_NE(mrcs("batch " + path + " --force").err.find("4 to render"), std::string::npos);
+}
+
+// Numeric flags of every command refuse NaN, infinities, zero or negatives where meaningless and
+// values out of range, by name: the message has the flag, the value and what is allowed. Each
+// class of bad value is tried on several whole-number and float flags (each run starts a process).
+TEST(Cli, NumericFlagsRefuseNanInfinityAndOutOfRangeByName) {
+    const std::string dir = out_dir(), scene = test::scene_path("cornell_box");
+    const std::map<std::string, std::string> command = {{"render", "render " + scene + " -o " + dir + "/x.exr"},
+                                                        {"matrix", "matrix " + scene + " --out " + dir + "/A.npy"},
+                                                        {"bench", "bench"}};
+    struct BadValue {
+        const char *command, *flag, *value;
+    };
+    const BadValue bad[] = {
+        // whole numbers
+        {"render", "--width", "nan"}, {"render", "--width", "0"}, {"render", "--height", "inf"},
+        {"render", "--env-lights", "-1"}, {"render", "--spp", "2.5"}, {"render", "--seed", "-1"},
+        {"render", "--threads", "100000"}, {"render", "--levels", "17"}, {"render", "--area-samples", "0"},
+        {"render", "--hemicube", "8,inf"}, {"render", "--rows", "nan"}, {"render", "--columns", "0"},
+        {"render", "--phase1", "1e30"}, {"render", "--block-samples", "-3"}, {"render", "--mrcs-seed", "inf"},
+        {"render", "--seeds", "0"}, {"render", "--max-bounces", "nan"}, {"render", "--max-vpls", "0"},
+        {"matrix", "--width", "inf"}, {"bench", "--rows", "-1"},
+        // floats
+        {"render", "--max-memory", "inf"}, {"render", "--max-memory", "-1"}, {"render", "--clamp-distance", "nan"},
+        {"render", "--clamp-distance", "-inf"}, {"render", "--clamp-distance", "2"}, {"render", "--exposure", "inf"},
+        {"matrix", "--max-matrix-bytes", "nan"}, {"matrix", "--max-matrix-bytes", "0"}, {"matrix", "--max-memory", "nan"},
+        {"bench", "--tile-fraction", "nan"}, {"bench", "--tile-fraction", "inf"}, {"bench", "--tile-fraction", "0"},
+        {"bench", "--tile-fraction", "2"},
+    };
+    for (const BadValue& b : bad) {
+        const std::string args = command.at(b.command) + " " + b.flag + " " + b.value;
+        const RunResult r = mrcs(args);
+        EXPECT_NE(r.status, 0) << args;
+        const std::string value = b.value, element = value.substr(value.rfind(',') + 1);  // of a list: the bad one
+        EXPECT_NE(r.err.find(std::string(b.flag) + ": '" + element + "' is"), std::string::npos) << args << "\n" << r.err;
+        EXPECT_NE(r.err.find(" in ["), std::string::npos) << args << "\n" << r.err;  // what is allowed
+    }
+    EXPECT_FALSE(fs::exists(dir + "/x.exr"));
+    EXPECT_FALSE(fs::exists(dir + "/A.npy"));
+}
+
+// The guards refuse before anything big is allocated: these runs would need petabytes of memory
+// or 1e125 VPLs, so a refusal with the estimate is the only way they can have ended.
+TEST(Cli, RunsTooBigForTheMachineAreRefusedWithTheEstimate) {
+    const std::string dir = out_dir(), scene = test::scene_path("cornell_box");
+    auto number_after = [](const std::string& text, const std::string& label) {
+        const size_t at = text.find(label);
+        return at == std::string::npos ? 0.0 : std::stod(text.substr(at + label.size()));
+    };
+    const RunResult memory = mrcs("render " + scene + " --width 65536 --height 65536 --spp 1048576 -o " + dir + "/a.exr");
+    EXPECT_NE(memory.status, 0);
+    EXPECT_GT(number_after(memory.err, "the run needs about "), 1e15) << memory.err;  // bytes
+    EXPECT_NE(memory.err.find("lower --width, --height, --spp, or set --max-memory"), std::string::npos) << memory.err;
+
+    const RunResult vpls = mrcs("render " + scene + " --levels 16 --hemicube 4096 -o " + dir + "/b.exr");
+    EXPECT_NE(vpls.status, 0);
+    EXPECT_GT(number_after(vpls.err, "the VPL set could grow to "), 1e100) << vpls.err;
+    EXPECT_NE(vpls.err.find("over --max-vpls 10000000"), std::string::npos) << vpls.err;
+
+    expect_clean_failure("render " + scene + " --method mrcs --rows 20000 --width 512 --max-memory 1e9 -o " + dir + "/c.exr",
+                         "more than --max-memory 1 GB; lower --rows");
+    expect_clean_failure("matrix " + scene + " --max-memory 1000 --out " + dir + "/A.npy", "more than --max-memory 1 kB");
+    expect_clean_failure("bench " + scene + " --max-vpls 10", "over --max-vpls 10;");
+    for (const char* file : {"a.exr", "b.exr", "c.exr", "A.npy"}) EXPECT_FALSE(fs::exists(dir + "/" + file)) << file;
+}
+
+TEST(Cli, AParserMessageQuotingDataIsCutToAFewHundredCharacters) {
+    test::GltfWriter w = test::lit_quad();
+    w.floats(std::vector<float>(30000, 0.5f), "VEC3", 3);
+    const std::string path = w.write("cli_short_buffer");
+    nlohmann::json doc = nlohmann::json::parse(bytes(path));
+    doc["buffers"][0]["byteLength"] = 1 << 20;  // more than the data URI holds
+    std::ofstream(path) << doc.dump();
+    const RunResult r = mrcs("render " + path + " -o " + out_dir() + "/x.exr");
+    EXPECT_NE(r.status, 0);
+    EXPECT_NE(r.err.find(path + ": buffer 0: "), std::string::npos) << r.err;
+    EXPECT_LT(r.err.size(), 300u + std::string("mrcs: error: \n").size()) << r.err;
+}
+
+// Whether process `pid` has its SIGTERM handler installed (the SigCgt mask of /proc/PID/status).
+bool catches_sigterm(pid_t pid) {
+    std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+    for (std::string line; std::getline(status, line);)
+        if (line.rfind("SigCgt:", 0) == 0) return (std::stoull(line.substr(7), nullptr, 16) >> (SIGTERM - 1)) & 1;
+    return false;
+}
+
+TEST(Cli, SigtermDuringARenderLeavesNoFileAndExits143) {
+    const std::string dir = out_dir() + "/outputs";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    const std::string exr = dir + "/render.exr", scene = test::scene_path("cornell_box");
+    // About a minute of full render at 256 x 256: it is still running when the signal comes.
+    std::vector<std::string> args = {MRCS_BINARY, "render", scene, "--width", "256", "-o", exr};
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t quiet;
+    posix_spawn_file_actions_init(&quiet);
+    posix_spawn_file_actions_addopen(&quiet, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
+    pid_t pid = 0;
+    ASSERT_EQ(posix_spawn(&pid, MRCS_BINARY, &quiet, nullptr, argv.data(), environ), 0);
+    posix_spawn_file_actions_destroy(&quiet);
+    const auto start = std::chrono::steady_clock::now();
+    while (!catches_sigterm(pid) && std::chrono::steady_clock::now() - start < std::chrono::seconds(30))
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));  // into the render
+    kill(pid, SIGTERM);
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
+    EXPECT_EQ(WEXITSTATUS(status), 143);
+    for (const auto& entry : fs::directory_iterator(dir)) ADD_FAILURE() << "left behind: " << entry.path();
 }
 
 }  // namespace

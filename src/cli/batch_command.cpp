@@ -186,7 +186,7 @@ Action add_batch_command(CLI::App& app) {
     app.add_flag("--force", args->force, "render every run again, even those whose report exists with the same flags");
     app.add_flag("--list", args->list, "check the study and print its expanded runs, without rendering");
     app.add_option("--threads", args->threads, "worker threads (0 = all cores); the output does not depend on it")
-        ->check(CLI::NonNegativeNumber)->capture_default_str();
+        ->check(whole_range(0, 1024))->capture_default_str();
     return [args] { return run_batch(*args); };
 }
 
