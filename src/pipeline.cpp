@@ -314,7 +314,7 @@ nlohmann::json seed_study(const RenderOutputs& out, const LoadedScene& s, const 
 
 }  // namespace
 
-RenderResult run_render(const RenderSettings& settings, const RenderOutputs& out, RenderCache& cache) {
+nlohmann::json run_render(const RenderSettings& settings, const RenderOutputs& out, RenderCache& cache) {
     if (out.seeds > 1 && settings.method != Method::Mrcs) throw Error("--seeds needs --method mrcs");
     if (out.aovs && settings.method == Method::Path) throw Error("--aovs is not available with --method path");
     Stopwatch total;
@@ -422,7 +422,7 @@ RenderResult run_render(const RenderSettings& settings, const RenderOutputs& out
     report["outputs"]["report"] = report_path;
     report.update(out.extra_report);
     write_json(report_path, report);  // last: a report on disk means every other output is complete
-    return {std::move(image), std::move(report)};
+    return report;
 }
 
 }  // namespace mrcs

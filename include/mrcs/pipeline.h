@@ -113,12 +113,8 @@ struct RenderOutputs {
     nlohmann::json extra_report = nlohmann::json::object();  // merged into the report (a study's run)
 };
 
-struct RenderResult {
-    Image image;
-    nlohmann::json report;  // as written (DESIGN.md section 7)
-};
-
-// Renders, writes every output atomically and returns the report. Throws Error on bad input.
-RenderResult run_render(const RenderSettings& settings, const RenderOutputs& outputs, RenderCache& cache);
+// Renders, writes every output atomically and returns the report as written (DESIGN.md section 7).
+// Throws Error on bad input.
+nlohmann::json run_render(const RenderSettings& settings, const RenderOutputs& outputs, RenderCache& cache);
 
 }  // namespace mrcs

@@ -154,7 +154,7 @@ int run_batch(const BatchArgs& args) {
             std::fprintf(stderr, "[%zu/%zu] %s: started\n", i + 1, n, run.id.c_str());
             RenderOutputs outputs = parsed[i].args.outputs;
             outputs.extra_report["study_run"] = run.identity();
-            reports[i] = run_render(parsed[i].args.settings, outputs, cache).report;
+            reports[i] = run_render(parsed[i].args.settings, outputs, cache);
             ++done;
             const double eta = elapsed.seconds() / done * (to_run - done);
             std::string error;

@@ -13,8 +13,7 @@ Action add_render_command(CLI::App& app) {
     return [args] {
         ThreadScope threads(args->threads);
         RenderCache cache;
-        const RenderResult r = run_render(args->settings, args->outputs, cache);
-        print_render_summary(r.report);
+        print_render_summary(run_render(args->settings, args->outputs, cache));
         return 0;
     };
 }
