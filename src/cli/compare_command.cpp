@@ -19,10 +19,12 @@ struct CompareArgs {
 int run_compare(const CompareArgs& args) {
     bool masked = false;
     const ErrorMetrics m = compare_files(args.test, args.reference, args.include_emitters, &masked);
-    const Image error = abs_error_image(read_image(args.test), read_image(args.reference));
     double top = 0.0;
-    if (!args.error_map.empty()) write_png(args.error_map, error.width, error.height, false_colour(error, &top));
-    if (!args.error_exr.empty()) write_exr(args.error_exr, error);
+    if (!args.error_map.empty() || !args.error_exr.empty()) {  // only then are the images read again
+        const Image error = abs_error_image(read_image(args.test), read_image(args.reference));
+        if (!args.error_map.empty()) write_png(args.error_map, error.width, error.height, false_colour(error, &top));
+        if (!args.error_exr.empty()) write_exr(args.error_exr, error);
+    }
     const char* which = args.include_emitters ? "every pixel (--include-emitters)"
                         : masked              ? "pixels that see no emitter (the reference's emission layer)"
                                               : "every pixel: the reference has no emission layer";
