@@ -188,11 +188,14 @@ std::shared_ptr<const VplSet> RenderCache::vpls(const LoadedScene& scene, const 
 }
 
 std::shared_ptr<const GatherPoints> RenderCache::gather(const LoadedScene& scene, const Environment* sky,
-                                                        const ImageCamera& camera, const RenderSettings& s,
+                                                        const ImageCamera& camera, const RenderSettings& s, Timings& t,
                                                         std::vector<std::string>& reused) {
     const nlohmann::json key = {scene_key(s), s.camera, camera.width(), camera.height(), s.spp, s.seed, sky_key(s)};
     return find_or_make(gathers_, key.dump(), "gather_points", reused, [&] {
-        return std::make_shared<const GatherPoints>(make_gather_points(*scene.tracer, camera, s.spp, s.seed, sky));
+        Stopwatch time;
+        auto g = std::make_shared<const GatherPoints>(make_gather_points(*scene.tracer, camera, s.spp, s.seed, sky));
+        t.gather = time.seconds();
+        return g;
     });
 }
 
@@ -345,7 +348,7 @@ nlohmann::json run_render(const RenderSettings& settings, const RenderOutputs& o
         emission = std::move(r.emission);
     } else {
         vpls = cache.vpls(*s, sky.get(), settings, timings, reused);
-        const std::shared_ptr<const GatherPoints> gp = cache.gather(*s, sky.get(), camera, settings, reused);
+        const std::shared_ptr<const GatherPoints> gp = cache.gather(*s, sky.get(), camera, settings, timings, reused);
         const GatherPoints& g = *gp;
         const float clamp = static_cast<float>(settings.clamp_distance * s->diagonal);
         emission = g.emission;

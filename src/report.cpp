@@ -8,7 +8,7 @@
 namespace mrcs {
 
 nlohmann::json Timings::to_json() const {
-    return {{"load", load}, {"bvh", bvh}, {"vpls", vpls}, {"rows", rows},
+    return {{"load", load}, {"bvh", bvh}, {"vpls", vpls}, {"gather", gather}, {"rows", rows},
             {"clustering", clustering}, {"columns", columns}, {"total", total}};
 }
 

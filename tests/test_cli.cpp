@@ -94,7 +94,7 @@ TEST(Cli, RenderWritesFiniteExrPngAndAReportWithTheContractKeys) {
                                 "vpls_per_level", "shadow_rays", "timings", "mrays_per_s"})
             EXPECT_TRUE(r.contains(key)) << key;
         for (const char* key : {"rows", "columns", "total"}) EXPECT_TRUE(r["shadow_rays"].contains(key)) << key;
-        for (const char* key : {"load", "bvh", "vpls", "rows", "clustering", "columns", "total"})
+        for (const char* key : {"load", "bvh", "vpls", "gather", "rows", "clustering", "columns", "total"})
             EXPECT_TRUE(r["timings"].contains(key)) << key;
         EXPECT_EQ(r["vpls_per_level"].size(), 3u);
         EXPECT_GT(r["shadow_rays"]["total"].get<double>(), 0.0);
@@ -313,6 +313,8 @@ TEST(Cli, BatchRendersEveryRunAsRenderWouldAndTabulatesThem) {
     const nlohmann::json second = nlohmann::json::parse(bytes(dir + "/out/mrcs-40.json"));
     EXPECT_EQ(second["reused"], nlohmann::json::parse(R"(["scene", "vpls", "gather_points"])"));
     EXPECT_EQ(second["timings"]["vpls"], 0.0);
+    EXPECT_EQ(second["timings"]["gather"], 0.0);
+    EXPECT_GT(nlohmann::json::parse(bytes(dir + "/out/full.json"))["timings"]["gather"].get<double>(), 0.0);
     // results.json: a row per run with its parameters, counts, timings and errors.
     const nlohmann::json rows = nlohmann::json::parse(bytes(dir + "/out/results.json"));
     ASSERT_EQ(rows.size(), 4u);
@@ -323,7 +325,7 @@ TEST(Cli, BatchRendersEveryRunAsRenderWouldAndTabulatesThem) {
         EXPECT_EQ(rows[i]["reference"], "full");
         EXPECT_EQ(rows[i]["vpls"], rows[0]["vpls"]);
         EXPECT_GT(rows[i]["pixels_excluded"].get<int>(), 0);  // the light is in view
-        for (const char* key : {"time_load", "time_bvh", "time_vpls", "time_rows", "time_clustering", "time_columns",
+        for (const char* key : {"time_load", "time_bvh", "time_vpls", "time_gather", "time_rows", "time_clustering", "time_columns",
                                 "time_total", "time_render", "shadow_rays", "columns", "mrcs-seed", "area-samples"})
             EXPECT_TRUE(rows[i].contains(key)) << key;
     }

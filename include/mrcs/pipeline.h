@@ -85,7 +85,7 @@ public:
     std::shared_ptr<const VplSet> vpls(const LoadedScene& scene, const Environment* sky, const RenderSettings& s,
                                        Timings& t, std::vector<std::string>& reused);
     std::shared_ptr<const GatherPoints> gather(const LoadedScene& scene, const Environment* sky, const ImageCamera& camera,
-                                               const RenderSettings& s, std::vector<std::string>& reused);
+                                               const RenderSettings& s, Timings& t, std::vector<std::string>& reused);
 
 private:
     template <class T>

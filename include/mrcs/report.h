@@ -10,7 +10,8 @@ namespace mrcs {
 
 // Seconds of each phase of a run; absent phases stay 0.
 struct Timings {
-    double load = 0, bvh = 0, vpls = 0, rows = 0, clustering = 0, columns = 0, total = 0;
+    // gather: the camera rays of the VPL methods' gather points (the path tracer's are in columns).
+    double load = 0, bvh = 0, vpls = 0, gather = 0, rows = 0, clustering = 0, columns = 0, total = 0;
     nlohmann::json to_json() const;
 };
 

@@ -204,8 +204,10 @@ void print_render_summary(const nlohmann::json& r) {
                 r["scene"].get<std::string>().c_str(), r["method"].get<std::string>().c_str(), r["width"].get<int>(),
                 r["height"].get<int>(), r["vpls"].get<size_t>(), rays["total"].get<double>(), rays["rows"].get<double>(),
                 rays["columns"].get<double>(), r["mrays_per_s"].get<double>());
-    std::printf("seconds: load %.2f, bvh %.2f, vpls %.2f, rows %.2f, clustering %.2f, columns %.2f, total %.2f\n",
-                t["load"].get<double>(), t["bvh"].get<double>(), t["vpls"].get<double>(), t["rows"].get<double>(),
+    std::printf("seconds: load %.2f, bvh %.2f, vpls %.2f, gather %.2f, rows %.2f, clustering %.2f, columns %.2f, "
+                "total %.2f\n",
+                t["load"].get<double>(), t["bvh"].get<double>(), t["vpls"].get<double>(), t["gather"].get<double>(),
+                t["rows"].get<double>(),
                 t["clustering"].get<double>(), t["columns"].get<double>(), t["total"].get<double>());
     if (r.contains("error"))
         std::printf("against %s: relative RMSE %.4f%% over %zu pixels (%zu seeing an emitter left out)\n",
