@@ -11,6 +11,7 @@ option(MRCS_NATIVE "Optimise for the building machine's CPU (-march=native)" ON)
 option(MRCS_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MRCS_SANITIZE "Instrument everything with AddressSanitizer and UndefinedBehaviorSanitizer (scripts/test.sh --sanitize)" OFF)
 
+option(MRCS_MPI "Run as MPI ranks under mpirun/srun when MPI is found (DESIGN.md section 10)" ON)
 option(MRCS_FUZZ "Build the libFuzzer targets in fuzz/ (clang; scripts/fuzz.sh)" OFF)
 
 if(MRCS_FUZZ)
@@ -53,6 +54,7 @@ add_library(mrcs_core
   src/pipeline.cpp
   src/progress.cpp
   src/random_lights.cpp
+  src/ranks.cpp
   src/ray_tracer.cpp
   src/report.cpp
   src/resource_guard.cpp
@@ -67,6 +69,16 @@ target_link_libraries(mrcs_core
   PUBLIC nlohmann_json::nlohmann_json Eigen3::Eigen TBB::tbb
   PRIVATE embree PkgConfig::OIIO PkgConfig::TINYGLTF)
 target_compile_options(mrcs_core PRIVATE -Wall -Wextra)
+if(MRCS_MPI)
+  find_package(MPI COMPONENTS CXX)
+endif()
+if(MPI_CXX_FOUND)
+  target_compile_definitions(mrcs_core PRIVATE MRCS_WITH_MPI)
+  target_link_libraries(mrcs_core PRIVATE MPI::MPI_CXX)
+  message(STATUS "mrcs: with MPI ${MPI_CXX_VERSION}")
+else()
+  message(STATUS "mrcs: without MPI (one process)")
+endif()
 if(MRCS_NATIVE)
   target_compile_options(mrcs_core PUBLIC -march=native)
 endif()

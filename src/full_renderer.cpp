@@ -4,7 +4,6 @@
 
 #include <tbb/parallel_for.h>
 
-#include <atomic>
 
 namespace mrcs {
 
@@ -25,16 +24,15 @@ int build_shadow_packet(const RayTracer& tracer, const GatherPoints& g, uint32_t
 }
 
 FullRenderResult render_full(const RayTracer& tracer, const GatherPoints& g, const std::vector<Vpl>& vpls,
-                             const ShadingOptions& options, bool show_progress) {
-    FullRenderResult result;
-    result.radiance.assign(static_cast<size_t>(g.width) * g.height, dvec3(0.0));
+                             const ShadingOptions& options, bool show_progress, const Ranks& ranks) {
     const float clamp2 = options.clamp_distance * options.clamp_distance;
-    std::vector<uint64_t> tile_rays(g.tiles(), 0);
-    Progress progress("full render", show_progress ? g.tiles() : 0);
+    const std::vector<size_t> tiles = ranks.owned(g.tiles());
+    std::vector<dvec3> point_sum(g.size(), dvec3(0.0));  // per gather point, in tile order
+    std::vector<uint64_t> tile_rays(tiles.size(), 0);
+    Progress progress("full render", show_progress ? tiles.size() : 0);
 
-    tbb::parallel_for(size_t(0), g.tiles(), [&](size_t t) {
-        const uint32_t begin = g.tile_begin[t], end = g.tile_begin[t + 1];
-        std::vector<dvec3> sum(end - begin, dvec3(0.0));
+    tbb::parallel_for(size_t(0), tiles.size(), [&](size_t k) {
+        const uint32_t begin = g.tile_begin[tiles[k]], end = g.tile_begin[tiles[k] + 1];
         ShadowPacket16 packet;
         Color contribution[16];
         uint64_t rays = 0;
@@ -46,15 +44,24 @@ FullRenderResult render_full(const RayTracer& tracer, const GatherPoints& g, con
                 rays += active;
                 tracer.occluded16(packet);
                 for (uint32_t l = 0; l < lanes; ++l)
-                    if (packet.valid[l] && packet.tfar[l] >= 0.0f) sum[p0 + l - begin] += dvec3(contribution[l]);
+                    if (packet.valid[l] && packet.tfar[l] >= 0.0f) point_sum[p0 + l] += dvec3(contribution[l]);
             }
         }
-        for (uint32_t i = begin; i < end; ++i) result.radiance[g.pixel[i]] += sum[i - begin];
-        tile_rays[t] = rays;
+        tile_rays[k] = rays;
         if (show_progress) progress.advance();
     });
+    FullRenderResult result;
     for (uint64_t r : tile_rays) result.shadow_rays += r;
+    result.shadow_rays = ranks.sum(result.shadow_rays);
+    ranks.gather_ranges(point_sum, g.tile_begin);
+    if (ranks.root()) result.radiance = sum_per_pixel(g, point_sum);
     return result;
+}
+
+std::vector<dvec3> sum_per_pixel(const GatherPoints& g, const std::vector<dvec3>& point_values) {
+    std::vector<dvec3> radiance(static_cast<size_t>(g.width) * g.height, dvec3(0.0));
+    for (size_t i = 0; i < g.size(); ++i) radiance[g.pixel[i]] += point_values[i];
+    return radiance;
 }
 
 }  // namespace mrcs

@@ -9,6 +9,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <cstring>
 
 namespace mrcs {
 
@@ -153,7 +154,7 @@ private:
 }  // namespace
 
 PathTracerResult render_path_traced(const RayTracer& tracer, const ImageCamera& camera,
-                                    const PathTracerOptions& options, bool show_progress) {
+                                    const PathTracerOptions& options, bool show_progress, const Ranks& ranks) {
     if (options.spp < 1) throw Error("--spp must be at least 1");
     if (options.max_bounces < 0) throw Error("--max-bounces must be 0 or more");
     const PathTracer pt(tracer, options);
@@ -161,16 +162,18 @@ PathTracerResult render_path_traced(const RayTracer& tracer, const ImageCamera& 
     PathTracerResult result;
     result.radiance.assign(static_cast<size_t>(w) * h, dvec3(0.0));
     result.emission.assign(static_cast<size_t>(w) * h, Color(0.0f));
-    std::vector<uint64_t> row_rays(h, 0);
-    Progress progress("path tracing", show_progress ? h : 0);
-    tbb::parallel_for(0, h, [&](int y) {
+    const std::vector<size_t> rows = ranks.owned(static_cast<size_t>(h));
+    std::vector<uint64_t> row_rays(rows.size(), 0);
+    Progress progress("path tracing", show_progress ? rows.size() : 0);
+    tbb::parallel_for(size_t(0), rows.size(), [&](size_t k) {
+        const int y = static_cast<int>(rows[k]);
         for (int x = 0; x < w; ++x) {
             const uint32_t pixel = static_cast<uint32_t>(y) * w + x;
             Rng rng(hash_key(options.seed, 0x7a7e, pixel));
             dvec3 sum(0.0);
             for (const vec2& s : pixel_samples(options.spp, options.seed, pixel)) {
                 Color seen;
-                sum += pt.trace(camera.origin(x + s.x, y + s.y), camera.direction(x + s.x, y + s.y), rng, row_rays[y],
+                sum += pt.trace(camera.origin(x + s.x, y + s.y), camera.direction(x + s.x, y + s.y), rng, row_rays[k],
                                 seen);
                 result.emission[pixel] += seen / static_cast<float>(options.spp);
             }
@@ -179,6 +182,18 @@ PathTracerResult render_path_traced(const RayTracer& tracer, const ImageCamera& 
         if (show_progress) progress.advance();
     });
     for (uint64_t r : row_rays) result.rays += r;
+    result.rays = ranks.sum(result.rays);
+    const size_t width = static_cast<size_t>(w);
+    ranks.gather_items(
+        static_cast<size_t>(h), [&](size_t) { return width * (sizeof(dvec3) + sizeof(Color)); },
+        [&](size_t y, char* out) {
+            std::memcpy(out, &result.radiance[y * width], width * sizeof(dvec3));
+            std::memcpy(out + width * sizeof(dvec3), &result.emission[y * width], width * sizeof(Color));
+        },
+        [&](size_t y, const char* in) {
+            std::memcpy(&result.radiance[y * width], in, width * sizeof(dvec3));
+            std::memcpy(&result.emission[y * width], in + width * sizeof(dvec3), width * sizeof(Color));
+        });
     return result;
 }
 

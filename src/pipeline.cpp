@@ -95,7 +95,8 @@ std::unique_ptr<LoadedScene> load_scene(const std::string& path, double* load_se
     Stopwatch load;
     std::vector<std::string> warnings;
     s->scene = load_gltf(path, &warnings);
-    for (const std::string& w : warnings) std::cerr << "warning: " << w << "\n";
+    if (Ranks::world().root())  // every rank loads the scene; one says what is odd about it
+        for (const std::string& w : warnings) std::cerr << "warning: " << w << "\n";
     if (load_seconds) *load_seconds = load.seconds();
     Stopwatch bvh;
     s->tracer = std::make_unique<RayTracer>(s->scene);
@@ -279,31 +280,36 @@ Reference read_reference(const RenderOutputs& out, int width, int height) {
 
 // K independent MRCS estimates on the same VPLs (mrcs seeds S..S+K-1, the first already rendered
 // as `first`), each against the reference.
+// The image is the root's; the other ranks only help render.
 nlohmann::json seed_study(const RenderOutputs& out, const LoadedScene& s, const std::vector<Vpl>& vpls,
-                          const GatherPoints& g, float clamp, const MrcsOptions& options, const Image& first) {
+                          const GatherPoints& g, float clamp, const MrcsOptions& options, const Image& first,
+                          const Ranks& ranks) {
     Stopwatch time;
     Reference reference;
     if (out.reference.empty()) {
-        reference.image = to_image(g.width, g.height, render_full(*s.tracer, g, vpls, ShadingOptions{clamp}).radiance,
-                                   &g.emission);
+        const FullRenderResult full = render_full(*s.tracer, g, vpls, ShadingOptions{clamp}, true, ranks);
+        if (ranks.root()) reference.image = to_image(g.width, g.height, full.radiance, &g.emission);
         if (!out.include_emitters) {
             reference.emission = Image(g.width, g.height);
             reference.emission->pixels = g.emission;
         }
-    } else {
+    } else if (ranks.root()) {
         reference = read_reference(out, g.width, g.height);
     }
-    std::vector<double> errors{compare_images(first, reference.image, reference.mask()).relative_rmse};
+    std::vector<double> errors;
+    if (ranks.root()) errors.push_back(compare_images(first, reference.image, reference.mask()).relative_rmse);
     std::vector<uint64_t> seeds{options.seed};
     for (int k = 1; k < out.seeds; ++k) {
         MrcsOptions o = options;
         o.seed = options.seed + static_cast<uint64_t>(k);
-        const MrcsResult m = render_mrcs(*s.tracer, g, vpls, o, clamp, false);
-        errors.push_back(compare_images(to_image(g.width, g.height, m.render.radiance, &g.emission), reference.image,
-                                        reference.mask())
-                             .relative_rmse);
+        const MrcsResult m = render_mrcs(*s.tracer, g, vpls, o, clamp, false, ranks);
+        if (ranks.root())
+            errors.push_back(compare_images(to_image(g.width, g.height, m.render.radiance, &g.emission),
+                                            reference.image, reference.mask())
+                                 .relative_rmse);
         seeds.push_back(o.seed);
     }
+    if (!ranks.root()) return nullptr;
     double mean = 0.0, var = 0.0;
     for (double e : errors) mean += e / errors.size();
     for (double e : errors) var += (e - mean) * (e - mean) / std::max<size_t>(1, errors.size() - 1);
@@ -314,10 +320,12 @@ nlohmann::json seed_study(const RenderOutputs& out, const LoadedScene& s, const 
 
 }  // namespace
 
-nlohmann::json run_render(const RenderSettings& settings, const RenderOutputs& out, RenderCache& cache) {
+nlohmann::json run_render(const RenderSettings& settings, const RenderOutputs& out, RenderCache& cache,
+                          const Ranks& ranks) {
     if (out.seeds > 1 && settings.method != Method::Mrcs) throw Error("--seeds needs --method mrcs");
     if (out.aovs && settings.method == Method::Path) throw Error("--aovs is not available with --method path");
     Stopwatch total;
+    const Ranks::Traffic traffic_before = ranks.traffic();
     Timings timings;
     std::vector<std::string> reused;
     const std::shared_ptr<const LoadedScene> s = cache.scene(settings, timings, reused);
@@ -326,6 +334,7 @@ nlohmann::json run_render(const RenderSettings& settings, const RenderOutputs& o
     const ImageCamera camera = make_camera(*s, settings);
     const int width = camera.width(), height = camera.height();
     check_render_resources(s->scene, width, height, settings, out);  // before anything big is allocated
+    ranks.agree();  // every rank has read the scene and the sky, or all stop here
     ShadowRayCounts rays;
     std::shared_ptr<const VplSet> vpls = std::make_shared<const VplSet>();
     Image image;
@@ -338,10 +347,10 @@ nlohmann::json run_render(const RenderSettings& settings, const RenderOutputs& o
     if (settings.method == Method::Path) {
         PathTracerOptions pt{settings.spp, settings.max_bounces, settings.seed, sky.get()};
         Stopwatch render;
-        PathTracerResult r = render_path_traced(*s->tracer, camera, pt);
+        PathTracerResult r = render_path_traced(*s->tracer, camera, pt, true, ranks);
         timings.columns = render.seconds();
         rays.columns = r.rays;
-        image = to_image(width, height, r.radiance);
+        if (ranks.root()) image = to_image(width, height, r.radiance);
         emission = std::move(r.emission);
     } else {
         vpls = cache.vpls(*s, sky.get(), settings, timings, reused);
@@ -362,19 +371,19 @@ nlohmann::json run_render(const RenderSettings& settings, const RenderOutputs& o
             }
             const std::vector<Vpl>& columns = settings.method == Method::Random ? drawn : vpls->vpls;
             Stopwatch render;
-            const FullRenderResult r = render_full(*s->tracer, g, columns, ShadingOptions{clamp});
+            const FullRenderResult r = render_full(*s->tracer, g, columns, ShadingOptions{clamp}, true, ranks);
             timings.columns = render.seconds();
             rays.columns = r.shadow_rays;
-            image = to_image(width, height, r.radiance, &g.emission);
+            if (ranks.root()) image = to_image(width, height, r.radiance, &g.emission);
         } else {
             const MrcsOptions options = settings.mrcs_options();
-            const MrcsResult m = render_mrcs(*s->tracer, g, vpls->vpls, options, clamp);
+            const MrcsResult m = render_mrcs(*s->tracer, g, vpls->vpls, options, clamp, true, ranks);
             timings.rows = m.rows_seconds;
             timings.clustering = m.clustering_seconds;
             timings.columns = m.columns_seconds;
             rays.rows = m.matrix.shadow_rays;
             rays.columns = m.render.shadow_rays;
-            image = to_image(width, height, m.render.radiance, &g.emission);
+            if (ranks.root()) image = to_image(width, height, m.render.radiance, &g.emission);
             for (const Representative& r : m.representatives) marked.push_back(r.column);
             report["mrcs"] = {{"rows", m.matrix.pixels.size()},
                               {"columns", m.representatives.size()},
@@ -384,11 +393,17 @@ nlohmann::json run_render(const RenderSettings& settings, const RenderOutputs& o
                               {"dropped_columns", m.clustering.dropped_columns},
                               {"row_pixels_per_block", m.matrix.pixels.empty() ? 0 : m.matrix.pixels[0].size()},
                               {"representatives", representative_summary(s->scene, vpls->vpls, m)}};
-            write_mrcs_data(out, m);
+            if (ranks.root()) write_mrcs_data(out, m);
             if (out.seeds > 1)
-                report["seeds"] = seed_study(out, *s, vpls->vpls, g, clamp, options, image);
+                report["seeds"] = seed_study(out, *s, vpls->vpls, g, clamp, options, image, ranks);
         }
     }
+    // What the ranks spent passing work and results (the last collective of the run).
+    const Ranks::Traffic traffic = ranks.traffic();
+    report["ranks"] = ranks.size();
+    report["communication"] = {{"seconds", ranks.max(traffic.seconds - traffic_before.seconds)},
+                               {"bytes_sent", ranks.sum(traffic.bytes_sent - traffic_before.bytes_sent)}};
+    if (!ranks.root()) return report;  // the root writes every output
     if (!image.all_finite()) throw Error("internal: the image has NaN or infinite pixels; nothing written");
     if (!out.reference.empty() && out.seeds < 2) {
         const Reference reference = read_reference(out, width, height);

@@ -8,7 +8,10 @@ namespace mrcs {
 
 namespace {
 constexpr double kQuietSeconds = 2.0;
-}
+std::atomic<bool> silenced{false};
+}  // namespace
+
+void Progress::silence() { silenced = true; }
 
 Progress::Progress(std::string label, uint64_t total)
     : label_(std::move(label)), total_(total), start_(Clock::now()), tty_(isatty(STDERR_FILENO)) {}
@@ -22,6 +25,7 @@ Progress::~Progress() {
 
 void Progress::advance(uint64_t amount) {
     const uint64_t done = done_.fetch_add(amount) + amount;
+    if (silenced) return;
     const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
     if (elapsed < kQuietSeconds || done >= total_) return;
     std::unique_lock<std::mutex> lock(mutex_, std::try_to_lock);

@@ -103,7 +103,7 @@ uint64_t pixel_row(const RayTracer& tracer, const GatherPoints& g, uint32_t pixe
 }
 
 ReducedMatrix sample_rows(const RayTracer& tracer, const GatherPoints& g, const std::vector<Vpl>& vpls,
-                          const RowOptions& options, bool show_progress) {
+                          const RowOptions& options, bool show_progress, const Ranks& ranks) {
     const std::vector<PixelBlock> blocks = make_row_grid(g.width, g.height, options.rows);
     ReducedMatrix m;
     m.pixels = choose_row_pixels(blocks, g.width, options);
@@ -112,13 +112,15 @@ ReducedMatrix sample_rows(const RayTracer& tracer, const GatherPoints& g, const 
     const float clamp2 = options.clamp_distance * options.clamp_distance;
 
     // Blocks in parallel; the pixels of a block are summed in a fixed order.
-    std::vector<uint64_t> rays(blocks.size(), 0);
-    Progress progress("rows", show_progress ? blocks.size() : 0);
-    tbb::parallel_for(size_t(0), blocks.size(), [&](size_t b) {
+    const std::vector<size_t> mine = ranks.owned(blocks.size());
+    std::vector<uint64_t> rays(mine.size(), 0);
+    Progress progress("rows", show_progress ? mine.size() : 0);
+    tbb::parallel_for(size_t(0), mine.size(), [&](size_t k) {
+        const size_t b = mine[k];
         std::vector<float> row(3 * n), sum(3 * n, 0.0f);
         for (uint32_t pixel : m.pixels[b]) {
-            rays[b] += pixel_row(tracer, g, pixel, vpls, clamp2, row.data());
-            for (size_t k = 0; k < sum.size(); ++k) sum[k] += row[k];
+            rays[k] += pixel_row(tracer, g, pixel, vpls, clamp2, row.data());
+            for (size_t i = 0; i < sum.size(); ++i) sum[i] += row[i];
         }
         const float inv = 1.0f / static_cast<float>(m.pixels[b].size());
         for (size_t j = 0; j < n; ++j)
@@ -126,6 +128,21 @@ ReducedMatrix sample_rows(const RayTracer& tracer, const GatherPoints& g, const 
         if (show_progress) progress.advance();
     });
     for (uint64_t r : rays) m.shadow_rays += r;
+    m.shadow_rays = ranks.sum(m.shadow_rays);
+    // A block's row is three rows of R, strided in its column-major storage.
+    const auto row_bytes = [&](size_t) { return 3 * n * sizeof(float); };
+    ranks.gather_items(
+        blocks.size(), row_bytes,
+        [&](size_t b, char* out) {
+            float* v = reinterpret_cast<float*>(out);
+            for (size_t j = 0; j < n; ++j)
+                for (int c = 0; c < 3; ++c) v[3 * j + c] = m.R(3 * static_cast<Eigen::Index>(b) + c, static_cast<Eigen::Index>(j));
+        },
+        [&](size_t b, const char* in) {
+            const float* v = reinterpret_cast<const float*>(in);
+            for (size_t j = 0; j < n; ++j)
+                for (int c = 0; c < 3; ++c) m.R(3 * static_cast<Eigen::Index>(b) + c, static_cast<Eigen::Index>(j)) = v[3 * j + c];
+        });
     return m;
 }
 

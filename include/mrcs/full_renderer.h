@@ -2,6 +2,7 @@
 #pragma once
 
 #include "mrcs/gather.h"
+#include "mrcs/ranks.h"
 #include "mrcs/vpl.h"
 
 #include <vector>
@@ -46,8 +47,14 @@ struct FullRenderResult {
 };
 
 // Every gather point against every VPL, tiles in parallel, VPLs in order: the result is the same
-// for any thread count.
+// for any thread count and any number of ranks. The ranks split the tiles; the radiance is
+// complete on the root only, the ray count on every rank.
 FullRenderResult render_full(const RayTracer& tracer, const GatherPoints& gather, const std::vector<Vpl>& vpls,
-                             const ShadingOptions& options, bool show_progress = true);
+                             const ShadingOptions& options, bool show_progress = true,
+                             const Ranks& ranks = Ranks::self());
+
+// Each pixel's sum of its gather points' values, added in gather point order (so that the image
+// does not depend on how the points were shared out).
+std::vector<dvec3> sum_per_pixel(const GatherPoints& gather, const std::vector<dvec3>& point_values);
 
 }  // namespace mrcs

@@ -23,7 +23,11 @@ struct MrcsResult {
     double rows_seconds = 0, clustering_seconds = 0, columns_seconds = 0;
 };
 
+// Under several ranks: they split the row blocks and the column tiles; the root clusters and
+// sends every rank the representatives. The matrix, norms, clustering and image are complete on
+// the root only; representatives, scaled VPLs and ray counts on every rank.
 MrcsResult render_mrcs(const RayTracer& tracer, const GatherPoints& gather, const std::vector<Vpl>& vpls,
-                       const MrcsOptions& options, float clamp_distance, bool show_progress = true);
+                       const MrcsOptions& options, float clamp_distance, bool show_progress = true,
+                       const Ranks& ranks = Ranks::self());
 
 }  // namespace mrcs

@@ -6,6 +6,7 @@
 
 #include "mrcs/camera.h"
 #include "mrcs/environment.h"
+#include "mrcs/ranks.h"
 #include "mrcs/ray_tracer.h"
 
 #include <vector>
@@ -25,7 +26,10 @@ struct PathTracerResult {
     uint64_t rays = 0;            // primary, bounce and shadow rays
 };
 
+// The ranks split the image rows; the image is complete on the root only, the ray count on every
+// rank. Each pixel's samples are keyed by (seed, pixel): the same image for any thread or rank count.
 PathTracerResult render_path_traced(const RayTracer& tracer, const ImageCamera& camera,
-                                    const PathTracerOptions& options, bool show_progress = true);
+                                    const PathTracerOptions& options, bool show_progress = true,
+                                    const Ranks& ranks = Ranks::self());
 
 }  // namespace mrcs

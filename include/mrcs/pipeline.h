@@ -114,7 +114,9 @@ struct RenderOutputs {
 };
 
 // Renders, writes every output atomically and returns the report as written (DESIGN.md section 7).
-// Throws Error on bad input.
-nlohmann::json run_render(const RenderSettings& settings, const RenderOutputs& outputs, RenderCache& cache);
+// Throws Error on bad input. Every rank calls it alike: they share the work, the root writes the
+// files and returns the whole report (the others return theirs, unwritten and partial).
+nlohmann::json run_render(const RenderSettings& settings, const RenderOutputs& outputs, RenderCache& cache,
+                          const Ranks& ranks = Ranks::world());
 
 }  // namespace mrcs

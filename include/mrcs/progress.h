@@ -14,6 +14,8 @@ public:
     Progress(std::string label, uint64_t total);
     ~Progress();
     void advance(uint64_t amount = 1);
+    // No progress lines from this process from now on (MPI ranks other than the root).
+    static void silence();
 
 private:
     using Clock = std::chrono::steady_clock;

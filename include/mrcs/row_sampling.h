@@ -44,7 +44,8 @@ struct ReducedMatrix {
 uint64_t pixel_row(const RayTracer& tracer, const GatherPoints& gather, uint32_t pixel, const std::vector<Vpl>& vpls,
                    float clamp2, float* out);
 
+// The ranks split the blocks; R is complete on the root only, the ray count on every rank.
 ReducedMatrix sample_rows(const RayTracer& tracer, const GatherPoints& gather, const std::vector<Vpl>& vpls,
-                          const RowOptions& options, bool show_progress = true);
+                          const RowOptions& options, bool show_progress = true, const Ranks& ranks = Ranks::self());
 
 }  // namespace mrcs

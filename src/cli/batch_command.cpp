@@ -1,6 +1,7 @@
 #include "commands.h"
 #include "render_flags.h"
 
+#include "mrcs/ranks.h"
 #include "mrcs/report.h"
 #include "mrcs/study.h"
 #include "mrcs/threading.h"
@@ -18,10 +19,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// Under MPI: every run on all ranks, or whole runs dealt to ranks.
+enum class Distribute { Render, Runs };
+
 struct BatchArgs {
     std::string study;
     bool force = false, list = false;
     int threads = 0;
+    Distribute distribute = Distribute::Render;
 };
 
 // Keys that the study sets itself, and keys that name files relative to the study.
@@ -117,7 +122,30 @@ std::string duration(double seconds) {
     return text;
 }
 
+// One line per finished run, with the study's ETA.
+void print_done(size_t i, size_t n, const StudyRun& run, const nlohmann::json& report, const std::string& who,
+                double eta) {
+    std::string error;
+    if (report.contains("error"))
+        error = ", relative RMSE " + std::to_string(100.0 * report["error"]["relative_rmse"].get<double>()) + "%";
+    std::fprintf(stderr, "[%zu/%zu] %s%s: done in %s%s; study ETA %s\n", i + 1, n, who.c_str(), run.id.c_str(),
+                 duration(report["timings"]["total"].get<double>()).c_str(), error.c_str(), duration(eta).c_str());
+}
+
+// How many references lie between a run and the study's first runs: runs of one wave depend only on
+// earlier waves, so a wave's runs can go to different ranks at once.
+std::vector<int> waves(const Study& study) {
+    std::map<std::string, int> wave_of;
+    std::vector<int> wave;
+    for (const StudyRun& run : study.runs) {
+        wave.push_back(run.reference.empty() ? 0 : wave_of.at(run.reference) + 1);
+        wave_of[run.id] = wave.back();
+    }
+    return wave;
+}
+
 int run_batch(const BatchArgs& args) {
+    const Ranks& world = Ranks::world();
     const Study study = read_study(args.study);
     // Every run is checked before anything runs.
     std::vector<ParsedRun> parsed;
@@ -126,50 +154,92 @@ int run_batch(const BatchArgs& args) {
         for (const StudyRun& run : study.runs) std::printf("%s %s\n", run.id.c_str(), run.identity().dump().c_str());
         return 0;
     }
-    fs::create_directories(study.output);
+    if (world.root()) fs::create_directories(study.output);
 
-    // A run is redone when forced, when it has no report of the same run, or when its reference is redone.
+    // A run is redone when forced, when it has no report of the same run, or when its reference is
+    // redone. The root decides, from the files it sees, for every rank.
     const size_t n = study.runs.size();
     std::vector<nlohmann::json> reports(n), rows(n);
-    std::vector<bool> redo(n);
+    std::vector<char> redo(n, 0);
     std::map<std::string, bool> redone;
-    size_t to_run = 0;
-    for (size_t i = 0; i < n; ++i) {
-        const StudyRun& run = study.runs[i];
-        if (!args.force) reports[i] = finished_report(run, parsed[i]);
-        redo[i] = reports[i].is_null() || (!run.reference.empty() && redone[run.reference]);
-        redone[run.id] = redo[i];
-        to_run += redo[i];
-    }
-    std::fprintf(stderr, "batch: %s: %zu runs, %zu to render, %zu done before\n", study.file.c_str(), n, to_run,
-                 n - to_run);
+    if (world.root())
+        for (size_t i = 0; i < n; ++i) {
+            const StudyRun& run = study.runs[i];
+            if (!args.force) reports[i] = finished_report(run, parsed[i]);
+            redo[i] = reports[i].is_null() || (!run.reference.empty() && redone[run.reference]);
+            redone[run.id] = redo[i];
+        }
+    world.broadcast(redo);
+    const size_t to_run = static_cast<size_t>(std::count(redo.begin(), redo.end(), 1));
+    if (world.root())
+        std::fprintf(stderr, "batch: %s: %zu runs, %zu to render, %zu done before%s\n", study.file.c_str(), n, to_run,
+                 n - to_run,
+                 world.size() == 1 ? ""
+                 : args.distribute == Distribute::Runs
+                     ? (", dealt to " + std::to_string(world.size()) + " ranks").c_str()
+                     : (", each on all " + std::to_string(world.size()) + " ranks").c_str());
 
     ThreadScope threads(args.threads);
     RenderCache cache;
     Stopwatch elapsed;
     size_t done = 0;
-    for (size_t i = 0; i < n; ++i) {
-        const StudyRun& run = study.runs[i];
-        if (redo[i]) {
-            std::fprintf(stderr, "[%zu/%zu] %s: started\n", i + 1, n, run.id.c_str());
-            RenderOutputs outputs = parsed[i].args.outputs;
-            outputs.extra_report["study_run"] = run.identity();
-            reports[i] = run_render(parsed[i].args.settings, outputs, cache);
-            ++done;
-            const double eta = elapsed.seconds() / done * (to_run - done);
-            std::string error;
-            if (reports[i].contains("error"))
-                error = ", relative RMSE " + std::to_string(100.0 * reports[i]["error"]["relative_rmse"].get<double>()) + "%";
-            std::fprintf(stderr, "[%zu/%zu] %s: done in %s%s; study ETA %s\n", i + 1, n, run.id.c_str(),
-                         duration(reports[i]["timings"]["total"].get<double>()).c_str(), error.c_str(),
-                         duration(eta).c_str());
-        } else {
-            std::fprintf(stderr, "[%zu/%zu] %s: done before, skipped\n", i + 1, n, run.id.c_str());
+    const auto render = [&](size_t i, const Ranks& ranks) {
+        RenderOutputs outputs = parsed[i].args.outputs;
+        outputs.extra_report["study_run"] = study.runs[i].identity();
+        return run_render(parsed[i].args.settings, outputs, cache, ranks);
+    };
+    // Runs this rank renders: all of them, or about its share when they are dealt.
+    const bool dealt = world.size() > 1 && args.distribute == Distribute::Runs;
+    const size_t share = dealt ? (to_run + world.size() - 1) / world.size() : to_run;
+    const auto eta = [&] {
+        return elapsed.seconds() / static_cast<double>(std::max<size_t>(1, done)) *
+               static_cast<double>(share > done ? share - done : 0);
+    };
+    if (!dealt) {
+        // Every run on every rank, one after the other.
+        for (size_t i = 0; i < n; ++i) {
+            const StudyRun& run = study.runs[i];
+            if (redo[i]) {
+                if (world.root()) std::fprintf(stderr, "[%zu/%zu] %s: started\n", i + 1, n, run.id.c_str());
+                reports[i] = render(i, world);
+                ++done;
+                if (world.root()) print_done(i, n, run, reports[i], "", eta());
+            } else if (world.root()) {
+                std::fprintf(stderr, "[%zu/%zu] %s: done before, skipped\n", i + 1, n, run.id.c_str());
+            }
+            if (!world.root()) continue;
+            rows[i] = result_row(run, reports[i]);
+            write_results(study.output, rows);
         }
-        rows[i] = result_row(run, reports[i]);
-        write_results(study.output, rows);
+    } else {
+        // Whole runs dealt to ranks, wave by wave; each rank writes the files of its own runs (a
+        // shared file system), the root the results.
+        const std::vector<int> wave = waves(study);
+        const std::string who = "rank " + std::to_string(world.rank()) + ": ";
+        for (int w = 0; w <= *std::max_element(wave.begin(), wave.end()); ++w) {
+            std::vector<size_t> todo;
+            for (size_t i = 0; i < n; ++i)
+                if (wave[i] == w && redo[i]) todo.push_back(i);
+            nlohmann::json mine = nlohmann::json::object();
+            for (size_t k = 0; k < todo.size(); ++k) {
+                if (!world.owns(k)) continue;
+                const size_t i = todo[k];
+                std::fprintf(stderr, "[%zu/%zu] %s%s: started\n", i + 1, n, who.c_str(), study.runs[i].id.c_str());
+                mine[std::to_string(i)] = render(i, Ranks::self());
+                ++done;
+                print_done(i, n, study.runs[i], mine[std::to_string(i)], who, eta());
+            }
+            for (const std::string& text : world.gather_strings(mine.dump())) {
+                const nlohmann::json theirs = nlohmann::json::parse(text);
+                for (const auto& [i, report] : theirs.items()) reports[std::stoul(i)] = report;
+            }
+            if (!world.root()) continue;
+            for (size_t i = 0; i < n; ++i)
+                if (wave[i] <= w) rows[i] = result_row(study.runs[i], reports[i]);
+            write_results(study.output, rows);
+        }
     }
-    std::printf("batch: %zu runs (%zu rendered) in %s; results in %s/results.csv and results.json\n", n, done,
+    std::printf("batch: %zu runs (%zu rendered) in %s; results in %s/results.csv and results.json\n", n, to_run,
                 duration(elapsed.seconds()).c_str(), study.output.c_str());
     return 0;
 }
@@ -185,8 +255,16 @@ Action add_batch_command(CLI::App& app) {
         ->required();
     app.add_flag("--force", args->force, "render every run again, even those whose report exists with the same flags");
     app.add_flag("--list", args->list, "check the study and print its expanded runs, without rendering");
-    app.add_option("--threads", args->threads, "worker threads (0 = all cores); the output does not depend on it")
+    app.add_option("--threads", args->threads,
+                   "worker threads (0 = all cores; under MPI, per rank); the output does not depend on it")
         ->check(whole_range(0, 1024))->capture_default_str();
+    app.add_option("--distribute", args->distribute,
+                   "under MPI: 'render' runs each run on all ranks, one run after another (rank 0 writes every "
+                   "file); 'runs' deals whole runs to ranks, wave by wave of references (each rank writes its own "
+                   "runs' files: the output folder must be shared); the files are the same either way")
+        ->transform(CLI::CheckedTransformer(std::map<std::string, Distribute>{{"render", Distribute::Render},
+                                                                              {"runs", Distribute::Runs}}))
+        ->default_str("render");
     return [args] { return run_batch(*args); };
 }
 

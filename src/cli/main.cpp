@@ -4,6 +4,7 @@
 #include "mrcs/common.h"
 #include "mrcs/error_text.h"
 #include "mrcs/interrupt.h"
+#include "mrcs/ranks.h"
 #include "mrcs/threading.h"
 
 #include <iostream>
@@ -13,12 +14,23 @@ namespace {
 constexpr size_t kLastResortLimit = 500;
 }  // namespace
 
-int main(int argc, char** argv) {
-    mrcs::set_flush_denormals();  // before TBB's arena starts and captures the FP mode
-    mrcs::install_interrupt_handlers();
+namespace {
+
+// Under MPI every rank runs the command; a failure on any of them ends all of them with its
+// message, printed once by the root.
+int fail(const char* prefix, const std::string& message, const char* suffix, int code) {
+    const std::string agreed = mrcs::Ranks::world().fail(mrcs::bounded_message(message, kLastResortLimit));
+    if (mrcs::Ranks::world().root()) std::cerr << prefix << agreed << suffix << "\n";
+    return code;
+}
+
+int run(int argc, char** argv) {
     CLI::App app{"mrcs: ground-truth many-light rendering (every VPL, exactly) and Matrix Row-Column Sampling"};
     app.require_subcommand(1);
     app.set_help_all_flag("--help-all", "help for every command");
+    app.footer(std::string("Under MPI (mpirun -np P mrcs render|batch|bench ...): ranks share the work, rank 0 writes "
+                           "every file; compare and matrix run on rank 0 alone. This build ") +
+               (mrcs::Ranks::built_with_mpi() ? "has MPI." : "has no MPI: it runs as one process."));
     std::vector<std::pair<CLI::App*, mrcs::cli::Action>> commands;
     auto add = [&](const char* name, const char* about, mrcs::cli::Action (*make)(CLI::App&)) {
         CLI::App* sub = app.add_subcommand(name, about);
@@ -32,20 +44,42 @@ int main(int argc, char** argv) {
     add("matrix", "write the full matrix A (pixels x VPLs x RGB) as .npy, for analysis", mrcs::cli::add_matrix_command);
     add("bench", "shadow-ray throughput of the full render against a raw Embree loop over the same rays",
         mrcs::cli::add_bench_command);
+    const mrcs::Ranks& world = mrcs::Ranks::world();
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
         if (e.get_exit_code() == 0) return app.exit(e);  // --help
         // The last bound on a message: a flag's value can be any length.
-        std::cerr << mrcs::bounded_message(e.what(), kLastResortLimit) << "\nRun with --help or --help-all for more information.\n";
-        return e.get_exit_code();
+        return fail("", e.what(), "\nRun with --help or --help-all for more information.", e.get_exit_code());
     }
     try {
+        int code = 0;
         for (auto& [sub, action] : commands)
-            if (sub->parsed()) return action();
+            if (sub->parsed() && (world.root() || sub->get_name() == "render" || sub->get_name() == "batch" ||
+                                  sub->get_name() == "bench"))
+                code = action();
+        world.agree();  // a rank that failed after the last collective fails the job too
+        return code;
+    } catch (const mrcs::RankFailure& e) {
+        if (world.root()) std::cerr << "mrcs: error: " << mrcs::bounded_message(e.what(), kLastResortLimit) << "\n";
+        return 1;
     } catch (const std::exception& e) {
-        std::cerr << "mrcs: error: " << mrcs::bounded_message(e.what(), kLastResortLimit) << "\n";
+        return fail("mrcs: error: ", e.what(), "", 1);
+    }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    mrcs::set_flush_denormals();  // before TBB's arena starts and captures the FP mode
+    mrcs::install_interrupt_handlers();
+    try {
+        mrcs::Ranks::init(&argc, &argv);
+    } catch (const std::exception& e) {
+        std::cerr << "mrcs: error: " << e.what() << "\n";
         return 1;
     }
-    return 0;
+    const int code = run(argc, argv);
+    mrcs::Ranks::shutdown();
+    return code;
 }

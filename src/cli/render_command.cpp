@@ -13,7 +13,8 @@ Action add_render_command(CLI::App& app) {
     return [args] {
         ThreadScope threads(args->threads);
         RenderCache cache;
-        print_render_summary(run_render(args->settings, args->outputs, cache));
+        const nlohmann::json report = run_render(args->settings, args->outputs, cache);
+        if (Ranks::world().root()) print_render_summary(report);
         return 0;
     };
 }

@@ -207,6 +207,9 @@ void print_render_summary(const nlohmann::json& r) {
     std::printf("seconds: load %.2f, bvh %.2f, vpls %.2f, rows %.2f, clustering %.2f, columns %.2f, total %.2f\n",
                 t["load"].get<double>(), t["bvh"].get<double>(), t["vpls"].get<double>(), t["rows"].get<double>(),
                 t["clustering"].get<double>(), t["columns"].get<double>(), t["total"].get<double>());
+    if (r.value("ranks", 1) > 1)
+        std::printf("ranks: %d, %.2f s communicating, %.3g MB sent\n", r["ranks"].get<int>(),
+                    r["communication"]["seconds"].get<double>(), r["communication"]["bytes_sent"].get<double>() * 1e-6);
     if (r.contains("error"))
         std::printf("against %s: relative RMSE %.4f%% over %zu pixels (%zu seeing an emitter left out)\n",
                     r["error"]["reference"].get<std::string>().c_str(), 100.0 * r["error"]["relative_rmse"].get<double>(),
