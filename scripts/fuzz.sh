@@ -8,7 +8,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${1:-60}"
 bash scripts/setup.sh --no-build
-CC=clang-14 CXX=clang++-14 cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=Debug -DMRCS_FUZZ=ON \
+CC=clang-14 CXX=clang++-14 cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=Debug -DMRCS_FUZZ=ON -DMRCS_MPI=OFF \
   -DMRCS_BUILD_TESTS=OFF >/dev/null
 cmake --build build-fuzz --target fuzz_gltf fuzz_glb fuzz_image fuzz_seeds
 

@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
 # Installs the dependencies, builds mrcs and runs the whole test suite.
 # --sanitize: the same suite built in build-asan/ with AddressSanitizer and
-# UndefinedBehaviorSanitizer (GCC, -O1; Embree and TBB are not instrumented).
+# UndefinedBehaviorSanitizer (GCC, -O1; Embree and TBB are not instrumented), and without MPI
+# (-DMRCS_MPI=OFF): the one-process build passes every test but the MPI ones, which it replaces
+# with a check that it refuses to run as ranks.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ "${1:-}" = "--sanitize" ]; then
   bash scripts/setup.sh --no-build
-  cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DMRCS_SANITIZE=ON >/dev/null
+  cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DMRCS_SANITIZE=ON -DMRCS_MPI=OFF >/dev/null
   cmake --build build-asan
   export ASAN_OPTIONS="detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"

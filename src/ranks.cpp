@@ -141,9 +141,10 @@ std::string Ranks::fail(const std::string& message) const {
 #endif
 }
 
-void Ranks::gather_items(size_t items, const std::function<size_t(size_t)>& bytes,
-                         const std::function<void(size_t, char*)>& pack,
-                         const std::function<void(size_t, const char*)>& unpack) const {
+// Without MPI there is one rank and the collectives return at once.
+void Ranks::gather_items([[maybe_unused]] size_t items, [[maybe_unused]] const std::function<size_t(size_t)>& bytes,
+                         [[maybe_unused]] const std::function<void(size_t, char*)>& pack,
+                         [[maybe_unused]] const std::function<void(size_t, const char*)>& unpack) const {
     check();
     if (size_ == 1) return;
 #ifdef MRCS_WITH_MPI
@@ -180,7 +181,7 @@ void Ranks::gather_items(size_t items, const std::function<size_t(size_t)>& byte
 #endif
 }
 
-void Ranks::broadcast(std::vector<char>& bytes) const {
+void Ranks::broadcast([[maybe_unused]] std::vector<char>& bytes) const {
     check();
     if (size_ == 1) return;
 #ifdef MRCS_WITH_MPI

@@ -29,3 +29,15 @@ include(GoogleTest)
 gtest_discover_tests(mrcs_tests DISCOVERY_TIMEOUT 60)
 # Debian's interpreter, the one scripts/setup.sh installs numpy and matplotlib for.
 add_test(NAME plot_study COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_plot_study.py)
+
+# Under mpirun -np 2 when built with MPI; without it, the binary must refuse to run as ranks.
+if(MPI_CXX_FOUND)
+  foreach(case renders study failing-rank dead-rank)
+    add_test(NAME mpi_${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_mpi.sh $<TARGET_FILE:mrcs>
+             ${PROJECT_SOURCE_DIR}/scenes ${case})
+  endforeach()
+else()
+  add_test(NAME without_mpi_refuses_ranks COMMAND bash -c
+           "out=$(OMPI_COMM_WORLD_SIZE=2 \"$0\" render \"$1\" --width 8 -o \"$2\" 2>&1) && exit 1; echo \"$out\" | grep -q 'built without MPI' && [ ! -e \"$2\" ]"
+           $<TARGET_FILE:mrcs> ${PROJECT_SOURCE_DIR}/scenes/cornell_box.gltf ${CMAKE_CURRENT_BINARY_DIR}/without_mpi.exr)
+endif()

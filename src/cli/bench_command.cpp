@@ -2,6 +2,7 @@
 #include "render_flags.h"
 
 #include "mrcs/gather.h"
+#include "mrcs/image_io.h"
 #include "mrcs/rng.h"
 #include "mrcs/threading.h"
 
@@ -21,7 +22,7 @@ struct BenchArgs {
     RenderSettings settings;
     int threads = 0;
     double tile_fraction = 0.005;
-    std::string json;
+    std::string json, reference;
 };
 
 std::string cpu_model() {
@@ -67,6 +68,24 @@ RawLoopResult raw_packet_loop(const RayTracer& tracer, const GatherPoints& g, co
     return result;
 }
 
+// MRCS's error where the full render is known: the sampled tiles' pixels that see no emitter
+// (DESIGN.md section 5), on the VPL light alone.
+ErrorMetrics error_on_tiles(const GatherPoints& g, const GatherPoints& sample, const std::vector<dvec3>& test,
+                            const std::vector<dvec3>& full) {
+    std::vector<Color> test_pixels, full_pixels;
+    std::vector<bool> seen(test.size(), false);
+    for (uint32_t p : sample.pixel)
+        if (!seen[p] && is_black(g.emission[p])) {
+            seen[p] = true;
+            test_pixels.push_back(Color(test[p]));
+            full_pixels.push_back(Color(full[p]));
+        }
+    Image test_image(static_cast<int>(test_pixels.size()), 1), full_image(static_cast<int>(full_pixels.size()), 1);
+    test_image.pixels = std::move(test_pixels);
+    full_image.pixels = std::move(full_pixels);
+    return compare_images(test_image, full_image, nullptr);
+}
+
 // What both cases start from: the scene, its VPLs and gather points.
 struct BenchSetup {
     ThreadScope threads;
@@ -98,9 +117,11 @@ struct BenchSetup {
 int run_mrcs_bench(const BenchArgs& args) {
     BenchSetup setup(args);
     const auto& [threads, timings, s, sky, camera, vpls, g, shading] = setup;
-    std::fprintf(stderr, "bench: MRCS over %zu gather points and %zu VPLs...\n", g.size(), vpls.vpls.size());
+    const Ranks& ranks = Ranks::world();
+    if (ranks.root())
+        std::fprintf(stderr, "bench: MRCS over %zu gather points and %zu VPLs...\n", g.size(), vpls.vpls.size());
     const MrcsOptions options = args.settings.mrcs_options();
-    const MrcsResult m = render_mrcs(*s->tracer, g, vpls.vpls, options, shading.clamp_distance);
+    const MrcsResult m = render_mrcs(*s->tracer, g, vpls.vpls, options, shading.clamp_distance, true, ranks);
     const double mrcs_seconds = m.rows_seconds + m.clustering_seconds + m.columns_seconds;
 
     Rng rng(hash_key(args.settings.seed, 0xbe7c));
@@ -108,13 +129,28 @@ int run_mrcs_bench(const BenchArgs& args) {
     for (size_t t = 0; t < g.tiles(); ++t)
         if (rng.uniform_double() < args.tile_fraction) tiles.push_back(t);
     const GatherPoints sample = select_tiles(g, tiles);
-    std::fprintf(stderr, "bench: full render of %zu sampled tiles (%zu gather points)...\n", tiles.size(), sample.size());
+    if (ranks.root())
+        std::fprintf(stderr, "bench: full render of %zu sampled tiles (%zu gather points)...\n", tiles.size(),
+                     sample.size());
     Stopwatch full_time;
-    const FullRenderResult full = render_full(*s->tracer, sample, vpls.vpls, shading);
+    const FullRenderResult full = render_full(*s->tracer, sample, vpls.vpls, shading, true, ranks);
     const double scale = static_cast<double>(g.size()) / static_cast<double>(sample.size());
     const double full_seconds = full_time.seconds() * scale, full_rays = full.shadow_rays * scale;
+    if (!ranks.root()) return 0;
+    const ErrorMetrics sampled = error_on_tiles(g, sample, m.render.radiance, full.radiance);
+    nlohmann::json whole;  // against a ground truth of the whole image, when one is given
+    if (!args.reference.empty()) {
+        const Image reference = read_image(args.reference);
+        if (reference.width != camera.width() || reference.height != camera.height())
+            throw Error(args.reference + ": the reference is not " + std::to_string(camera.width()) + "x" +
+                        std::to_string(camera.height()));
+        const std::optional<Image> emission = read_image_layer(args.reference, "emission");
+        whole = to_json(compare_images(to_image(g.width, g.height, m.render.radiance, &g.emission), reference,
+                                       emission ? &*emission : nullptr));
+        whole["reference"] = args.reference;
+    }
 
-    const nlohmann::json j = {
+    nlohmann::json j = {
         {"case", "mrcs"},
         {"scene", args.settings.scene},
         {"triangles", s->scene.triangles.size()},
@@ -122,6 +158,7 @@ int run_mrcs_bench(const BenchArgs& args) {
         {"height", camera.height()},
         {"gather_points", g.size()},
         {"vpls", vpls.vpls.size()},
+        {"ranks", ranks.size()},
         {"threads", threads.threads()},
         {"cpu", cpu_model()},
         {"parameters", args.settings.to_json()},
@@ -138,10 +175,12 @@ int run_mrcs_bench(const BenchArgs& args) {
                          {"extrapolated_seconds", full_seconds},
                          {"extrapolated_rays", full_rays}}},
         {"speedup", full_seconds / mrcs_seconds},
+        {"error_on_sampled_tiles", to_json(sampled)},
     };
-    std::printf("scene          %s (%zu triangles), %dx%d = %zu gather points, %zu VPLs, %d threads\n",
+    if (!whole.is_null()) j["error"] = whole;
+    std::printf("scene          %s (%zu triangles), %dx%d = %zu gather points, %zu VPLs, %d ranks x %d threads\n",
                 args.settings.scene.c_str(), s->scene.triangles.size(), camera.width(), camera.height(), g.size(),
-                vpls.vpls.size(), threads.threads());
+                vpls.vpls.size(), ranks.size(), threads.threads());
     std::printf("cpu            %s\n", cpu_model().c_str());
     std::printf("MRCS           %d rows (%s), %d columns: rows %.2f s (%.4g rays), clustering %.2f s, columns %.2f s "
                 "(%.4g rays), total %.2f s\n", args.settings.rows,
@@ -152,6 +191,11 @@ int run_mrcs_bench(const BenchArgs& args) {
     std::printf("full render    %.0f s extrapolated from %zu of %zu tiles (%.2f s, %.4g rays in all)\n", full_seconds,
                 tiles.size(), g.tiles(), full_time.seconds(), full_rays);
     std::printf("speed-up       %.1fx\n", full_seconds / mrcs_seconds);
+    std::printf("error          relative RMSE %.3f%% on the %zu sampled tiles' pixels that see no emitter\n",
+                100.0 * sampled.relative_rmse, sampled.pixels_compared);
+    if (!whole.is_null())
+        std::printf("               %.3f%% over the whole image against %s\n",
+                    100.0 * whole["relative_rmse"].get<double>(), args.reference.c_str());
     if (!args.json.empty()) write_json(args.json, j);
     return 0;
 }
@@ -160,12 +204,18 @@ int run_full_bench(const BenchArgs& args) {
     BenchSetup setup(args);
     const auto& [threads, timings, s, sky, camera, vpls, g, shading] = setup;
 
-    std::fprintf(stderr, "bench: full render of %zu gather points x %zu VPLs...\n", g.size(), vpls.vpls.size());
+    const Ranks& ranks = Ranks::world();
+    if (ranks.root())
+        std::fprintf(stderr, "bench: full render of %zu gather points x %zu VPLs...\n", g.size(), vpls.vpls.size());
     Stopwatch render;
-    const FullRenderResult full = render_full(*s->tracer, g, vpls.vpls, shading);
+    const FullRenderResult full = render_full(*s->tracer, g, vpls.vpls, shading, true, ranks);
     const double full_seconds = render.seconds();
-    std::fprintf(stderr, "bench: raw Embree rtcOccluded16 loop over the same packets...\n");
-    const RawLoopResult raw = raw_packet_loop(*s->tracer, g, vpls.vpls, shading.clamp_distance * shading.clamp_distance);
+    if (ranks.root()) std::fprintf(stderr, "bench: raw Embree rtcOccluded16 loop over the same packets...\n");
+    // Each rank over its own tiles, timed until the slowest is done.
+    RawLoopResult raw = raw_packet_loop(*s->tracer, select_tiles(g, ranks.owned(g.tiles())), vpls.vpls,
+                                        shading.clamp_distance * shading.clamp_distance);
+    raw.seconds = ranks.max(raw.seconds);
+    raw.rays = ranks.sum(raw.rays);
     if (raw.rays != full.shadow_rays) throw Error("internal: the raw loop traced other rays than the render");
 
     const double full_mrays = full.shadow_rays / full_seconds * 1e-6, raw_mrays = raw.rays / raw.seconds * 1e-6;
@@ -178,6 +228,7 @@ int run_full_bench(const BenchArgs& args) {
         {"spp", args.settings.spp},
         {"parameters", args.settings.to_json()},
         {"vpls", vpls.vpls.size()},
+        {"ranks", ranks.size()},
         {"threads", threads.threads()},
         {"cpu", cpu_model()},
         {"shadow_rays", full.shadow_rays},
@@ -186,15 +237,15 @@ int run_full_bench(const BenchArgs& args) {
         {"fraction_of_raw", full_mrays / raw_mrays},
         {"timings", timings.to_json()},
     };
-    std::printf("scene          %s (%zu triangles), %dx%d, spp %d, %zu VPLs, %d threads\n", args.settings.scene.c_str(),
-                s->scene.triangles.size(), camera.width(), camera.height(), args.settings.spp, vpls.vpls.size(),
-                threads.threads());
+    std::printf("scene          %s (%zu triangles), %dx%d, spp %d, %zu VPLs, %d ranks x %d threads\n",
+                args.settings.scene.c_str(), s->scene.triangles.size(), camera.width(), camera.height(),
+                args.settings.spp, vpls.vpls.size(), ranks.size(), threads.threads());
     std::printf("cpu            %s\n", cpu_model().c_str());
     std::printf("shadow rays    %.4g\n", static_cast<double>(full.shadow_rays));
     std::printf("full render    %8.3f s  %7.2f Mrays/s\n", full_seconds, full_mrays);
     std::printf("raw Embree     %8.3f s  %7.2f Mrays/s  (rtcOccluded16, coherent, same packets)\n", raw.seconds, raw_mrays);
     std::printf("full / raw     %7.1f%%\n", 100.0 * full_mrays / raw_mrays);
-    if (!args.json.empty()) write_json(args.json, j);
+    if (!args.json.empty() && ranks.root()) write_json(args.json, j);
     return 0;
 }
 
@@ -218,6 +269,10 @@ Action add_bench_command(CLI::App& app) {
                    "--case mrcs: fraction of tiles on which the full render is timed")
         ->check(finite_range(1e-6, 1.0))->capture_default_str();
     app.add_option("--json", args->json, "also write the numbers as JSON");
+    app.add_option("--reference", args->reference,
+                   "--case mrcs: the full render of the same settings (e.g. from mpirun ... mrcs render --method "
+                   "full), to measure MRCS's error over the whole image besides the sampled tiles")
+        ->check(CLI::ExistingFile);
     return [args, &app] {
         const bool mrcs_case = args->bench_case == "mrcs";
         args->settings.method = mrcs_case ? Method::Mrcs : Method::Full;
