@@ -14,6 +14,9 @@ atrium       a Sponza-like courtyard: two storeys of arcades (tessellated column
              rendered with --env scenes/sky.hdr (a sky gradient with a glow around the sun, also written here)
 office       an open-plan office lit only by 208 small emissive ceiling panels and four spots, with desks,
              partitions and cabinets: the many-light problem with real lights
+sunroom      a closed room lit only by a low sun through one large window in its left wall; the camera
+             looks up at the ceiling, the far walls and a cabinet, none of which the sun reaches: every
+             pixel's light is the bounce off the sunlit floor (docs/EQUAL_TIME.md)
 """
 import argparse
 import base64
@@ -541,6 +544,40 @@ def office(folder):
     g.write(folder, "office", (640, 400))
 
 
+def sunroom(folder):
+    """6 x 3 x 6 m, closed but for a 5 x 2.6 m window in the wall x = -3. The sun, 35 degrees up, lights a
+    3.7 x 5 m patch of the floor and nothing the camera sees: a path tracer's one bounce must find the
+    patch (about a third of a ceiling point's view), the sun's orthographic grid puts VPLs right on it."""
+    g = Gltf()
+    white = g.material("white", (0.75, 0.75, 0.75))
+    floor = g.material("floor", (0.6, 0.55, 0.5))
+    ceiling = g.material("ceiling", (0.85, 0.85, 0.85))
+    blue = g.material("blue", (0.35, 0.45, 0.6))
+    X, Y, Z = 3.0, 3.0, 3.0
+    wy0, wy1, wz0, wz1 = 0.3, 2.9, -2.5, 2.5  # the window in the left wall (x = -X)
+    for name, corner, eu, ev, mat in (("floor", [-X, 0, -Z], [0, 0, 2 * Z], [2 * X, 0, 0], floor),
+                                      ("ceiling", [-X, Y, -Z], [2 * X, 0, 0], [0, 0, 2 * Z], ceiling),
+                                      ("back", [-X, 0, -Z], [2 * X, 0, 0], [0, Y, 0], white),
+                                      ("front", [-X, 0, Z], [0, Y, 0], [2 * X, 0, 0], white),
+                                      ("right", [X, 0, -Z], [0, 0, 2 * Z], [0, Y, 0], white)):
+        m = Mesh()
+        m.quad(corner, eu, ev)
+        g.mesh(name, m, mat, smooth=False)
+    m = Mesh()  # the left wall around the window
+    m.quad([-X, 0, -Z], [0, wy0, 0], [0, 0, 2 * Z])
+    m.quad([-X, wy1, -Z], [0, Y - wy1, 0], [0, 0, 2 * Z])
+    m.quad([-X, wy0, -Z], [0, wy1 - wy0, 0], [0, 0, wz0 + Z])
+    m.quad([-X, wy0, wz1], [0, wy1 - wy0, 0], [0, 0, Z - wz1])
+    g.mesh("left wall", m, white, smooth=False)
+    b = Mesh()
+    b.box([1.6, 0, -2.6], [2.8, 1.0, -1.6])
+    g.mesh("cabinet", b, blue, smooth=False)
+    elevation = math.radians(35.0)
+    g.directional_light("sun", [math.cos(elevation), -math.sin(elevation), 0.0], (1.0, 0.93, 0.8), 6.0)
+    g.camera("into the shade", [-2.6, 1.3, 2.6], [1.5, 2.9, -2.0], 0.9)
+    g.write(folder, "sunroom", (320, 240))
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", default=os.path.join(os.path.dirname(__file__), "..", "scenes"))
@@ -552,6 +589,7 @@ def main():
     atrium(args.out)
     sky(args.out)
     office(args.out)
+    sunroom(args.out)
 
 
 if __name__ == "__main__":
