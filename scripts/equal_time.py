@@ -1,0 +1,768 @@
+#!/usr/bin/python3
+"""Equal time: how close to the converged image each method gets in a given time (issue 10).
+
+    scripts/equal_time.py batch [SCENE ...]     run studies/equal_time_SCENE.json (mrcs batch), timed
+    scripts/equal_time.py analyse [SCENE ...]   the extra compares, the plots, the tables, the doc
+    scripts/equal_time.py all [SCENE ...]       both (what scripts/equal_time.sh runs)
+
+SCENE is one of cornell_box holed_wall office atrium sunroom (default: all of them). Options:
+--mrcs PATH (default build/mrcs), --force (passed to mrcs batch: render everything again).
+
+Every study (DESIGN.md section 9) renders, at one bounce (`levels 1` against `max-bounces 1`):
+  ref, ref-twin     the converged reference: --method path, the same spp, two seeds. The twin is
+                    compared with ref: the reference's own noise is relative_rmse(twin, ref) / sqrt(2).
+  path-*            the path tracer, a sweep of --spp (seed 3: independent of both references).
+  full-*            the full VPL render, a sweep of the VPL count, at --spp 1 (pixel centres) and 4.
+  mrcs-point-*, mrcs-block-*, random-*
+                    MRCS's two row estimators and the random baseline on the same VPL sets and
+                    gather points, a sweep of --columns (rows at the default 300).
+Every run has `reference: ref` (its relative RMSE against the converged image is in the study's
+results); for MRCS and random this script adds a second error, against the full render of the same
+VPLs and gather points (`mrcs compare --json`, cached in the study's output as vs_full.json): the
+gap between the two is the VPL approximation's own bias, the dashed curve MRCS's own error.
+
+Seconds plotted (`render seconds`): for the path tracer its `columns` (all of its rays, camera rays
+included); for the VPL methods `vpls` + `gather` + `rows` + `clustering` + `columns` (+ `compensation`
+with --bias-compensation): shooting the
+VPLs and tracing the gather points are charged in full to every run that uses them, although the
+batch makes each VPL set and gather-point set once and reuses it (the reused runs report 0 for it:
+this script takes the seconds from the run that made it). Left out: `load` and `bvh` (the same for
+every method of a scene) and writing the outputs and comparing (not rendering).
+
+Writes docs/equal_time/: SCENE_error_vs_time.png, SCENE_crops.png, SCENE_points.csv (every run),
+summary.csv (per scene and method: best error, time to 5% and 2%), crossings.csv, summary.json,
+summary.md, and the generated parts of docs/EQUAL_TIME.md (between `<!-- generated:NAME -->` and
+`<!-- end:NAME -->`). Each stage prints its wall-clock and CPU seconds; out/equal_time/stages.json
+keeps them for the doc.
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import resource
+import subprocess
+import sys
+import time
+
+import matplotlib
+import numpy as np
+
+matplotlib.use("Agg")
+import matplotlib.image as mpimg  # noqa: E402
+import matplotlib.pyplot as plt  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+DOCS = os.path.join(ROOT, "docs", "equal_time")
+STAGES = os.path.join(ROOT, "out", "equal_time", "stages.json")
+DOC = os.path.join(ROOT, "docs", "EQUAL_TIME.md")
+
+# The scenes, in the doc's order; crop = (x0, y0, width, height) as fractions of the image.
+SCENES = {
+    "cornell_box": {"title": "Cornell box", "crop": (0.15, 0.45, 0.7, 0.5)},
+    "holed_wall": {"title": "Holed wall, camera 1 (through the holes)", "crop": (0.0, 0.1, 0.6, 0.8)},
+    "office": {"title": "Office, 208 panels and 4 spots", "crop": (0.0, 0.3, 0.6, 0.7)},
+    "atrium": {"title": "Atrium, camera 0, sun and sky", "crop": (0.35, 0.1, 0.65, 0.9)},
+    "sunroom": {"title": "Sunroom: shade lit by a sunlit floor", "crop": (0.0, 0.0, 1.0, 1.0)},
+}
+TARGETS = (0.05, 0.02)
+# Flags that only MRCS and random read: without them, a run's flags are its full render's.
+MRCS_ONLY = {"rows", "columns", "phase1", "phase1-method", "row-estimator", "block-samples", "mrcs-seed", "seeds"}
+# What makes a VPL set and a set of gather points (src/pipeline.cpp's cache keys).
+VPL_KEYS = ("levels", "area-samples", "hemicube", "jitter", "vpl-weights", "vpl-sampling", "seed", "sun-grid",
+            "env", "env-color", "env-scale", "env-lights", "env-grid")
+GATHER_KEYS = ("camera", "width", "height", "spp", "seed", "env", "env-color", "env-scale")
+METHODS = ["path tracer", "full VPL render", "MRCS, point rows", "MRCS, block rows", "random VPLs"]
+COLOURS = {"path tracer": "black", "full VPL render": "tab:green", "MRCS, point rows": "tab:blue",
+           "MRCS, block rows": "tab:purple", "random VPLs": "tab:orange"}
+VARIANT_COLOURS = {"full VPL render": "yellowgreen", "MRCS, point rows": "deepskyblue",
+                   "MRCS, block rows": "orchid", "random VPLs": "gold"}
+
+
+class Stopwatch:
+    """Wall-clock and CPU seconds (this process and its children) since construction."""
+
+    def __init__(self):
+        self.wall = time.monotonic()
+        self.cpu = self._cpu()
+
+    @staticmethod
+    def _cpu():
+        s, c = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+        return s.ru_utime + s.ru_stime + c.ru_utime + c.ru_stime
+
+    def seconds(self):
+        return time.monotonic() - self.wall, self._cpu() - self.cpu
+
+
+def record_stage(scene, stage, wall, cpu):
+    stages = json.load(open(STAGES)) if os.path.exists(STAGES) else {}
+    stages.setdefault(scene, {})[stage] = {"wall": round(wall, 2), "cpu": round(cpu, 2),
+                                           "load_average": round(os.getloadavg()[0], 2)}
+    os.makedirs(os.path.dirname(STAGES), exist_ok=True)
+    write_text(STAGES, json.dumps(stages, indent=1, sort_keys=True) + "\n")
+    print("stage %s %s: %.1f s wall, %.1f s CPU (%.2f cores busy on average)"
+          % (scene, stage, wall, cpu, cpu / wall if wall > 0 else 0.0), flush=True)
+
+
+def write_text(path, text):
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        f.write(text)
+    os.replace(tmp, path)
+
+
+def study_path(scene):
+    return os.path.join(ROOT, "studies", "equal_time_%s.json" % scene)
+
+
+def study_output(scene):
+    study = json.load(open(study_path(scene)))
+    return os.path.normpath(os.path.join(os.path.dirname(study_path(scene)), study["output"]))
+
+
+# ---------------------------------------------------------------------------------------------
+# Runs
+
+
+class Run:
+    def __init__(self, row, report, folder):
+        self.id = row["id"]
+        self.report = report
+        self.params = report["parameters"]
+        self.method = report["method"]
+        self.timings = report["timings"]
+        self.reused = report.get("reused", [])
+        self.vpls = report["vpls"]
+        self.spp = self.params.get("spp", 1)
+        self.columns = self.params.get("columns")
+        self.rows = self.params.get("rows")
+        self.estimator = self.params.get("row-estimator")
+        self.error = row.get("relative_rmse")
+        self.pixels = row.get("pixels_compared")
+        self.exr = os.path.join(folder, self.id + ".exr")
+        self.png = os.path.join(folder, self.id + ".png")
+        self.error_full = None  # against the full render of the same VPLs (MRCS and random)
+        self.full_id = None
+        self.seconds = None
+        self.charged_vpls = self.charged_gather = 0.0  # the seconds of its VPL set and gather points
+        self.frontier = False
+
+    @property
+    def vpl_method(self):
+        return self.method in ("full", "mrcs", "random")
+
+    def key(self, keys):
+        return json.dumps([self.params.get(k) for k in keys] + [self.report["scene"]])
+
+    def full_key(self):
+        return json.dumps({k: v for k, v in sorted(self.params.items()) if k not in MRCS_ONLY and k != "method"})
+
+    def label(self):
+        base = {"path": "path tracer", "full": "full VPL render", "random": "random VPLs"}.get(self.method)
+        if self.method == "mrcs":
+            base = "MRCS, %s rows" % self.estimator
+        if self.params.get("bias-compensation"):
+            base += " + bias comp."
+        if self.vpl_method and self.params.get("clamp-distance") == 0:
+            base += ", unclamped"
+        return base
+
+    def settings(self):
+        """The settings that tell the runs of one method apart, as short text."""
+        if self.method == "path":
+            return "%d spp" % self.spp
+        parts = ["%s VPLs" % f"{self.vpls:,}", "spp %d" % self.spp]
+        if self.method in ("mrcs", "random"):
+            parts.append("%d columns" % self.columns)
+        return ", ".join(parts)
+
+
+def load_runs(scene):
+    if not os.path.exists(study_path(scene)):
+        return None, None
+    folder = study_output(scene)
+    results = os.path.join(folder, "results.json")
+    if not os.path.exists(results):
+        return None, folder
+    runs = []
+    for row in json.load(open(results)):
+        report_path = os.path.join(folder, row["id"] + ".json")
+        if os.path.exists(report_path):
+            runs.append(Run(row, json.load(open(report_path)), folder))
+    # Seconds: a VPL set's and a gather-point set's making is charged to every run that uses them.
+    made = {}
+    for r in runs:
+        for what, keys, timing in (("vpls", VPL_KEYS, "vpls"), ("gather_points", GATHER_KEYS, "gather")):
+            if r.vpl_method and what not in r.reused:
+                made.setdefault((what, r.key(keys)), r.timings.get(timing, 0.0))
+    for r in runs:
+        t = r.timings
+        if r.method == "path":
+            r.seconds = t["columns"]
+        else:
+            r.charged_vpls = made.get(("vpls", r.key(VPL_KEYS)), t["vpls"])
+            r.charged_gather = made.get(("gather_points", r.key(GATHER_KEYS)), t.get("gather", 0.0))
+            r.seconds = (r.charged_vpls + r.charged_gather + t["rows"] + t["clustering"] + t["columns"] +
+                         t.get("compensation", 0.0))
+    return runs, folder
+
+
+def compare_with_full(runs, folder, mrcs):
+    """Each MRCS and random run against the full render of its VPLs and gather points."""
+    cache_path = os.path.join(folder, "vs_full.json")
+    cache = json.load(open(cache_path)) if os.path.exists(cache_path) else {}
+    fulls = {r.full_key(): r for r in runs if r.method == "full"}
+    done = 0
+    for r in runs:
+        if r.method not in ("mrcs", "random"):
+            continue
+        full = fulls.get(r.full_key())
+        if full is None:
+            continue
+        stamp = [os.path.getmtime(r.exr), os.path.getmtime(full.exr)]
+        entry = cache.get(r.id)
+        if not entry or entry["full"] != full.id or entry["stamp"] != stamp:
+            out = subprocess.run([mrcs, "compare", r.exr, full.exr, "--json"], check=True, capture_output=True,
+                                 text=True).stdout
+            result = json.loads(out)
+            entry = {"full": full.id, "stamp": stamp, "relative_rmse": result["relative_rmse"],
+                     "pixels_compared": result["pixels_compared"]}
+            cache[r.id] = entry
+            done += 1
+        r.full_id, r.error_full = entry["full"], entry["relative_rmse"]
+    write_text(cache_path, json.dumps(cache, indent=1, sort_keys=True) + "\n")
+    return done
+
+
+# ---------------------------------------------------------------------------------------------
+# Where the error lies: edges (oiiotool, installed by scripts/setup.sh, reads the EXRs for numpy)
+
+
+def read_exr(path, channels="R,G,B"):
+    """An EXR's channels (names as oiiotool lists them) as a float array (rows, columns, channels),
+    through `oiiotool --dumpdata` (9 decimals: enough for these metrics)."""
+    info = subprocess.run(["oiiotool", "--info", "-v", path], check=True, capture_output=True, text=True).stdout
+    names = [c.strip() for c in info.split("channel list:")[1].splitlines()[0].split(",")]
+    width, height = [int(v) for v in info.split(":", 1)[1].split(",")[0].split("x")]
+    dump = subprocess.run(["oiiotool", "--dumpdata", path], check=True, capture_output=True, text=True).stdout
+    values = np.array([line.split(":", 1)[1].split() for line in dump.splitlines() if line.strip().startswith("Pixel")],
+                      dtype=np.float64)
+    picked = [names.index(c) for c in channels.split(",")]
+    return values[:, picked].reshape(height, width, len(picked))
+
+
+def edge_analysis(runs, folder, ref_run):
+    """For each full render and the path tracer's slowest run: the share of its squared error on the
+    pixels at an edge of the reference (a 4-neighbour more than 30% brighter or darker, or next to a
+    pixel left out as emission), and its relative RMSE without them. None without oiiotool."""
+    if subprocess.run(["which", "oiiotool"], capture_output=True).returncode != 0:
+        return None
+    cache_path = os.path.join(folder, "edges.json")
+    cache = json.load(open(cache_path)) if os.path.exists(cache_path) else {}
+    ref = read_exr(ref_run.exr)
+    emission = read_exr(ref_run.exr, "emission.R,emission.G,emission.B")
+    compared = emission.sum(axis=2) == 0
+    lum = ref.sum(axis=2)
+    edge = np.zeros_like(compared)
+    for axis in (0, 1):
+        for shift in (1, -1):
+            neighbour = np.roll(lum, shift, axis=axis)
+            left_out = np.roll(~compared, shift, axis=axis)
+            valid = np.ones_like(compared)
+            if axis == 0:
+                valid[0 if shift == 1 else -1, :] = False
+            else:
+                valid[:, 0 if shift == 1 else -1] = False
+            edge |= valid & ((np.abs(neighbour - lum) > 0.3 * np.maximum(lum, 1e-9)) | left_out)
+    edge &= compared
+    paths = sorted((r for r in runs if r.method == "path" and r.id not in ("ref", "ref-twin")), key=lambda r: r.spp)
+    chosen = [r for r in runs if r.method == "full"] + paths[-1:]
+    y2 = (ref ** 2).sum(axis=2)
+    out = {"edge_pixels": int(edge.sum()), "pixels_compared": int(compared.sum()), "runs": {}}
+    for r in chosen:
+        stamp = [os.path.getmtime(r.exr), os.path.getmtime(ref_run.exr)]
+        entry = cache.get(r.id)
+        if not entry or entry["stamp"] != stamp:
+            d2 = ((read_exr(r.exr) - ref) ** 2).sum(axis=2)
+            inner = compared & ~edge
+            entry = {"stamp": stamp, "relative_rmse": math.sqrt(d2[compared].sum() / y2[compared].sum()),
+                     "edge_share": d2[edge].sum() / d2[compared].sum(),
+                     "relative_rmse_without_edges": math.sqrt(d2[inner].sum() / y2[inner].sum())}
+            cache[r.id] = entry
+        out["runs"][r.id] = dict({k: v for k, v in entry.items() if k != "stamp"}, label=r.label(),
+                                 settings=r.settings())
+    write_text(cache_path, json.dumps(cache, indent=1, sort_keys=True) + "\n")
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# Curves: a method's frontier (the lowest error reached in at most t seconds), log-log
+
+
+def frontier(runs):
+    """Runs with an error, by time, each better than every faster one."""
+    best, out = math.inf, []
+    for r in sorted((r for r in runs if r.error is not None), key=lambda r: (r.seconds, r.error)):
+        if r.error < best:
+            best = r.error
+            out.append(r)
+    return out
+
+
+def time_to(front, target):
+    """(seconds, run, how) where the frontier first reaches target, log-log between its points:
+    how = "" interpolated, "<=" already at the fastest point, None never."""
+    if not front:
+        return None, None, None
+    if front[0].error <= target:
+        return front[0].seconds, front[0], "<="
+    for a, b in zip(front, front[1:]):
+        if b.error <= target:
+            f = (math.log(target) - math.log(a.error)) / (math.log(b.error) - math.log(a.error))
+            return math.exp(math.log(a.seconds) + f * (math.log(b.seconds) - math.log(a.seconds))), b, ""
+    return None, None, None
+
+
+def log_curve(front):
+    return [math.log(r.seconds) for r in front], [math.log(r.error) for r in front]
+
+
+def crossings(front_a, front_b):
+    """Where the two frontiers cross, log-log linear between points, over the times both cover:
+    [(seconds, error, which is lower after)]."""
+    if len(front_a) < 1 or len(front_b) < 1:
+        return []
+    ta, ea = log_curve(front_a)
+    tb, eb = log_curve(front_b)
+    lo, hi = max(ta[0], tb[0]), min(ta[-1], tb[-1])
+    if lo >= hi:
+        return []
+    ts = sorted({lo, hi, *[t for t in ta + tb if lo < t < hi]})
+    d = [np.interp(t, ta, ea) - np.interp(t, tb, eb) for t in ts]
+    out = []
+    for i in range(len(ts) - 1):
+        if d[i] == 0.0 or d[i] * d[i + 1] < 0.0:
+            f = 0.0 if d[i] == 0.0 else d[i] / (d[i] - d[i + 1])
+            t = ts[i] + f * (ts[i + 1] - ts[i])
+            out.append((math.exp(t), math.exp(np.interp(t, ta, ea)), "a" if d[i + 1] < 0 else "b"))
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# Figures
+
+
+def colour(label):
+    for m in METHODS:
+        if label == m:
+            return COLOURS[m]
+    for m in METHODS:
+        if label.startswith(m):
+            return VARIANT_COLOURS.get(m, "grey")
+    return "grey"
+
+
+def plot(scene, labels, fronts, by_label, ref, path_png):
+    fig, ax = plt.subplots(figsize=(7.0, 4.8))
+    # The dashed errors against the full render below a third of the smallest error against the reference
+    # (down to 0 where MRCS keeps every VPL that lights anything) are drawn on the axis' floor.
+    floor = min(r.error for l in labels for r in by_label[l] if r.error) / 3
+    for label in labels:
+        c = colour(label)
+        runs = [r for r in by_label[label] if r.error is not None]
+        ax.scatter([r.seconds for r in runs], [100 * r.error for r in runs], s=9, color=c, alpha=0.3, lw=0)
+        f = fronts[label]
+        ax.plot([r.seconds for r in f], [100 * r.error for r in f], "-o", ms=3.5, lw=1.6, color=c, label=label)
+        companion = [r for r in f if r.error_full is not None]
+        if companion:
+            ax.plot([r.seconds for r in companion], [100 * max(r.error_full, floor) for r in companion], "--", lw=1.1,
+                    color=c, label=label + " vs full VPL render")
+    for target in TARGETS:
+        ax.axhline(100 * target, color="0.6", lw=0.7, ls=":")
+    if ref.get("noise"):
+        ax.axhline(1000 * ref["noise"], color="red", lw=0.8, ls=":", label="10 x the reference's noise")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_ylim(bottom=100 * floor * 0.8)
+    ax.set_xlabel("render seconds (VPL methods: VPLs + gather points + rows + clustering + columns)")
+    ax.set_ylabel("relative RMSE (%)")
+    ax.set_title("%s: %dx%d, one bounce; reference %s spp path tracer" %
+                 (SCENES[scene]["title"], ref["width"], ref["height"], f"{ref['spp']:,}"), fontsize=9)
+    ax.grid(True, which="both", lw=0.3, alpha=0.5)
+    ax.legend(fontsize=6.5, loc="best")
+    fig.tight_layout()
+    fig.savefig(path_png, dpi=110)
+    plt.close(fig)
+
+
+def crop_figure(scene, picks, ref_run, path_png):
+    """Each method's image nearest the chosen time, cropped beside the reference's crop."""
+    x0, y0, w, h = SCENES[scene]["crop"]
+    panels = [("converged reference", "%s spp path" % f"{ref_run.spp:,}", ref_run.png)]
+    for label, r in picks:
+        panels.append((label, "%.2g s, %.1f%%\n%s" % (r.seconds, 100 * r.error, r.settings()), r.png))
+    images = []
+    for _, _, png in panels:
+        im = mpimg.imread(png)
+        H, W = im.shape[:2]
+        images.append(im[int(y0 * H):int((y0 + h) * H), int(x0 * W):int((x0 + w) * W)])
+    aspect = images[0].shape[0] / images[0].shape[1]
+    fig, axes = plt.subplots(1, len(panels), figsize=(2.5 * len(panels), 2.5 * aspect + 0.8))
+    for ax, (title, sub, _), im in zip(np.atleast_1d(axes), panels, images):
+        ax.imshow(im, interpolation="nearest")
+        ax.set_title(title, fontsize=7)
+        ax.set_xlabel(sub, fontsize=6)
+        ax.set_xticks([])
+        ax.set_yticks([])
+    fig.tight_layout()
+    fig.savefig(path_png, dpi=100)
+    plt.close(fig)
+
+
+# ---------------------------------------------------------------------------------------------
+# Analysis of one scene
+
+
+def fmt_s(seconds):
+    return "" if seconds is None else ("%.3g" % seconds)
+
+
+def analyse_scene(scene, mrcs):
+    runs, folder = load_runs(scene)
+    if not runs:
+        print("%s: no results yet (run the batch first)" % scene)
+        return None
+    by_id = {r.id: r for r in runs}
+    ref_run, twin = by_id.get("ref"), by_id.get("ref-twin")
+    watch = Stopwatch()
+    compared = compare_with_full(runs, folder, mrcs)
+    wall, cpu = watch.seconds()
+    record_stage(scene, "compares", wall, cpu)
+    ref = {"id": "ref", "spp": ref_run.spp, "width": ref_run.report["width"], "height": ref_run.report["height"],
+           "seconds": ref_run.timings["total"], "twin_seconds": twin.timings["total"] if twin else None,
+           "noise": twin.error / math.sqrt(2) if twin and twin.error is not None else None,
+           "pixels_compared": twin.pixels if twin else None, "compares_run": compared}
+    swept = [r for r in runs if r.id not in ("ref", "ref-twin")]
+    if ref_run is None or not swept:
+        print("%s: only the references so far (run the batch to the end)" % scene)
+        return None
+    by_label = {}
+    for r in swept:
+        by_label.setdefault(r.label(), []).append(r)
+    labels = [m for m in METHODS if m in by_label] + sorted(l for l in by_label if l not in METHODS)
+    fronts = {l: frontier(by_label[l]) for l in labels}
+    for f in fronts.values():
+        for r in f:
+            r.frontier = True
+    errors = [r.error for r in swept if r.error is not None]
+    ref["smallest_error_plotted"] = min(errors) if errors else None
+    ref["noise_over_smallest"] = (ref["noise"] / ref["smallest_error_plotted"]
+                                  if ref["noise"] and ref["smallest_error_plotted"] else None)
+    ref["runs_below_10x_noise"] = sorted(r.id for r in swept if r.error is not None and ref["noise"]
+                                         and r.error < 10 * ref["noise"])
+
+    # Per method: best error, the time to each target.
+    methods = []
+    for label in labels:
+        f = fronts[label]
+        entry = {"scene": scene, "method": label, "runs": len(by_label[label]),
+                 "best_error": f[-1].error if f else None, "best_seconds": f[-1].seconds if f else None,
+                 "best_settings": f[-1].settings() if f else "",
+                 "fastest_seconds": f[0].seconds if f else None, "fastest_error": f[0].error if f else None}
+        for target in TARGETS:
+            t, r, how = time_to(f, target)
+            key = "t_%dpct" % round(100 * target)
+            entry[key] = t
+            entry[key + "_how"] = "not reached" if t is None else ("at the fastest run" if how == "<=" else "")
+            entry[key + "_settings"] = r.settings() if r else ""
+            if t is None and label == "path tracer" and f:
+                # Unbiased: its error falls as 1/sqrt(seconds).
+                entry[key + "_extrapolated"] = f[-1].seconds * (f[-1].error / target) ** 2
+        companion = [r.error_full for r in f if r.error_full is not None]
+        entry["best_error_vs_full"] = min(companion) if companion else None
+        methods.append(entry)
+
+    # spp 1 against 4 for the VPL methods: each method's frontier per spp.
+    spp_rows = []
+    for label in labels:
+        if by_label[label][0].method == "path":
+            continue
+        for spp in sorted({r.spp for r in by_label[label]}):
+            f = frontier([r for r in by_label[label] if r.spp == spp])
+            row = {"scene": scene, "method": label, "spp": spp, "best_error": f[-1].error if f else None,
+                   "best_settings": f[-1].settings() if f else ""}
+            for target in TARGETS:
+                row["t_%dpct" % round(100 * target)] = time_to(f, target)[0]
+            spp_rows.append(row)
+
+    # Crossings: where one method's frontier overtakes another's.
+    cross = []
+    for i, a in enumerate(labels):
+        for b in labels[i + 1:]:
+            for t, e, lower in crossings(fronts[a], fronts[b]):
+                winner, loser = (a, b) if lower == "a" else (b, a)
+                cross.append({"scene": scene, "faster_after": winner, "slower_after": loser, "seconds": t,
+                              "error": e})
+    cross.sort(key=lambda c: c["seconds"])
+
+    # The crops: each method's frontier run nearest (log) a time every method covers.
+    main_labels = [l for l in labels if fronts[l]]
+    lo = max(math.log(fronts[l][0].seconds) for l in main_labels)
+    hi = min(math.log(fronts[l][-1].seconds) for l in main_labels)
+    if lo > hi:  # no common time: the middle of the path tracer's range
+        p = fronts.get("path tracer") or fronts[main_labels[0]]
+        lo, hi = math.log(p[0].seconds), math.log(p[-1].seconds)
+    crop_time = math.exp((lo + hi) / 2)
+    picks = [(l, min(fronts[l], key=lambda r: abs(math.log(r.seconds) - math.log(crop_time)))) for l in main_labels
+             if l in METHODS]
+
+    os.makedirs(DOCS, exist_ok=True)
+    plot(scene, labels, fronts, by_label, ref, os.path.join(DOCS, "%s_error_vs_time.png" % scene))
+    crop_figure(scene, picks, ref_run, os.path.join(DOCS, "%s_crops.png" % scene))
+    points_csv(scene, swept, os.path.join(DOCS, "%s_points.csv" % scene))
+
+    edges = edge_analysis(runs, folder, ref_run)
+
+    timing = {"references": sum(r.timings["total"] for r in runs if r.id in ("ref", "ref-twin"))}
+    for r in swept:
+        group = "sweep: " + {"path": "path tracer", "full": "full VPL render", "mrcs": "MRCS",
+                             "random": "random VPLs"}[r.method]
+        timing[group] = timing.get(group, 0.0) + r.timings["total"]
+    return {"scene": scene, "reference": ref, "methods": methods, "spp": spp_rows, "crossings": cross, "edges": edges,
+            "crop_time": crop_time, "crops": [{"method": l, "run": r.id, "seconds": r.seconds, "error": r.error}
+                                              for l, r in picks], "render_seconds_by_group": timing}
+
+
+def points_csv(scene, runs, path):
+    keys = ["id", "method", "row-estimator", "spp", "vpls", "columns", "rows", "clamp-distance",
+            "bias-compensation", "seconds", "seconds_vpl_set", "seconds_gather_points", "time_rows", "time_clustering",
+            "time_columns", "time_compensation", "relative_rmse", "relative_rmse_vs_full", "full_render", "frontier"]
+    lines = [",".join(keys)]
+    for r in sorted(runs, key=lambda r: (r.label(), r.seconds)):
+        t = r.timings
+        cells = [r.id, r.label(), r.estimator or "", r.spp, r.vpls, r.columns or "", r.rows or "",
+                 r.params.get("clamp-distance", ""), r.params.get("bias-compensation", ""), "%.4f" % r.seconds,
+                 "%.4f" % r.charged_vpls, "%.4f" % r.charged_gather, t["rows"], t["clustering"], t["columns"],
+                 t.get("compensation", ""), "" if r.error is None else "%.6f" % r.error,
+                 "" if r.error_full is None else "%.6f" % r.error_full, r.full_id or "", int(r.frontier)]
+        lines.append(",".join('"%s"' % c if "," in str(c) else str(c) for c in cells))
+    write_text(path, "\n".join(lines) + "\n")
+
+
+# ---------------------------------------------------------------------------------------------
+# Tables
+
+
+def pct(x, digits=2):
+    return "" if x is None else ("%.*f%%" % (digits, 100 * x))
+
+
+def markdown(result, stages):
+    s, ref = result["scene"], result["reference"]
+    out = []
+    ratio = ref["noise_over_smallest"]
+    out.append("Reference: `--method path --max-bounces 1 --spp %s`, %dx%d, %s s (its twin, another seed, %s s); "
+               "its noise, relative RMSE(twin, ref)/√2 over %s pixels: **%s**; the smallest error plotted against it "
+               "%s, so the noise is %s of it%s." %
+               (f"{ref['spp']:,}", ref["width"], ref["height"], "%.0f" % ref["seconds"],
+                "%.0f" % ref["twin_seconds"] if ref["twin_seconds"] else "?", f"{ref['pixels_compared']:,}",
+                pct(ref["noise"], 3), pct(ref["smallest_error_plotted"], 2),
+                "1/%.1f" % (1 / ratio) if ratio else "?",
+                "" if not ref["runs_below_10x_noise"] else
+                " (under 10× the noise: %s)" % ", ".join("`%s`" % i for i in ref["runs_below_10x_noise"])))
+    out.append("")
+    out.append("| method | runs | best error (settings, seconds) | time to 5% | time to 2% | best error vs full render |")
+    out.append("| --- | ---: | --- | ---: | ---: | ---: |")
+    for m in result["methods"]:
+        cells = []
+        for target in TARGETS:
+            key = "t_%dpct" % round(100 * target)
+            if m[key] is None:
+                extra = m.get(key + "_extrapolated")
+                cells.append("not reached" + (" (≈ %s s at 1/√t)" % fmt_s(extra) if extra else ""))
+            else:
+                cells.append("%s%s s (%s)" % ("≤ " if m[key + "_how"] else "", fmt_s(m[key]), m[key + "_settings"]))
+        out.append("| %s | %d | %s (%s, %s s) | %s | %s | %s |" %
+                   (m["method"], m["runs"], pct(m["best_error"]), m["best_settings"], fmt_s(m["best_seconds"]),
+                    cells[0], cells[1], pct(m["best_error_vs_full"])))
+    out.append("")
+    shown = [c for c in result["crossings"] if "path tracer" in (c["faster_after"], c["slower_after"])]
+    if shown:
+        out.append("Where the path tracer's curve and another's cross (log-log between the frontiers' points; "
+                   "every crossing of every pair is in crossings.csv):")
+        out.append("")
+        out.append("| seconds | error | from there on faster | overtaken |")
+        out.append("| ---: | ---: | --- | --- |")
+        for c in shown:
+            out.append("| %s | %s | %s | %s |" % (fmt_s(c["seconds"]), pct(c["error"]), c["faster_after"],
+                                                 c["slower_after"]))
+    else:
+        out.append("The path tracer's curve crosses no other (crossings.csv has every pair's).")
+    out.append("")
+    out.append("Pixel centres (spp 1) against 4 jittered gather points a pixel (each method's frontier over the "
+               "runs of one spp):")
+    out.append("")
+    out.append("| method | spp | best error (settings) | time to 5% | time to 2% |")
+    out.append("| --- | ---: | --- | ---: | ---: |")
+    for r in result["spp"]:
+        out.append("| %s | %d | %s (%s) | %s | %s |" % (r["method"], r["spp"], pct(r["best_error"]), r["best_settings"],
+                                                     fmt_s(r["t_5pct"]) or "not reached",
+                                                     fmt_s(r["t_2pct"]) or "not reached"))
+    out.append("")
+    edges = result.get("edges")
+    if edges:
+        out.append("Where the error lies: %s of the %s pixels compared are at an edge of the reference (a "
+                   "4-neighbour more than 30%% brighter or darker, or next to a pixel left out):" %
+                   (f"{edges['edge_pixels']:,}", f"{edges['pixels_compared']:,}"))
+        out.append("")
+        out.append("| run | settings | relative RMSE | share of the squared error at edges | without the edge pixels |")
+        out.append("| --- | --- | ---: | ---: | ---: |")
+        for run_id, e in edges["runs"].items():
+            out.append("| `%s` | %s | %s | %.0f%% | %s |" % (run_id, e["settings"], pct(e["relative_rmse"]),
+                                                           100 * e["edge_share"], pct(e["relative_rmse_without_edges"])))
+        out.append("")
+    out.append("Crops at about %s s (each method's frontier run nearest it): %s." %
+               (fmt_s(result["crop_time"]), "; ".join("%s `%s` %s s, %s" % (c["method"], c["run"], fmt_s(c["seconds"]),
+                                                                           pct(c["error"], 1)) for c in result["crops"])))
+    out.append("")
+    st = stages.get(s, {})
+    parts = ["%s %.0f s wall (%.0f s CPU, load average %.1f at its end)" % (k, v["wall"], v["cpu"], v["load_average"])
+             for k, v in sorted(st.items())]
+    groups = ", ".join("%s %.0f s" % (k, v) for k, v in result["render_seconds_by_group"].items())
+    out.append("Time: %s. Inside the batch (the runs' `total` seconds): %s." % ("; ".join(parts) or "?", groups))
+    return "\n".join(out)
+
+
+def verdict(result):
+    """One sentence that follows from the numbers: who reaches 2% (then 5%) first."""
+    m = {e["method"]: e for e in result["methods"]}
+    path = m.get("path tracer")
+    vpl = [e for e in result["methods"] if e["method"] != "path tracer"]
+    words = []
+    for target in TARGETS:
+        key = "t_%dpct" % round(100 * target)
+        reached = sorted((e for e in vpl if e[key] is not None), key=lambda e: e[key])
+        p = path[key] if path else None
+        if not reached:
+            best = min(vpl, key=lambda e: e["best_error"] or math.inf)
+            words.append("%d%%: no VPL method reaches it (best %s, %s); the path tracer %s" %
+                         (round(100 * target), pct(best["best_error"]), best["method"],
+                          "in %s s" % fmt_s(p) if p is not None else "neither within its sweep"))
+        else:
+            first = reached[0]
+            if p is None:
+                words.append("%d%%: %s in %s s, the path tracer not within its sweep" %
+                             (round(100 * target), first["method"], fmt_s(first[key])))
+            else:
+                words.append("%d%%: %s in %s s, the path tracer in %s s (%s)" %
+                             (round(100 * target), first["method"], fmt_s(first[key]), fmt_s(p),
+                              "%.1f× faster" % (p / first[key]) if first[key] < p else "the path tracer %.1f× faster"
+                              % (first[key] / p)))
+    return "; ".join(words) + "."
+
+
+def write_summaries(results, stages):
+    rows = [m for r in results for m in r["methods"]]
+    keys = ["scene", "method", "runs", "best_error", "best_seconds", "best_settings", "fastest_seconds",
+            "fastest_error", "t_5pct", "t_5pct_how", "t_5pct_settings", "t_5pct_extrapolated", "t_2pct", "t_2pct_how",
+            "t_2pct_settings", "t_2pct_extrapolated", "best_error_vs_full"]
+    write_csv(os.path.join(DOCS, "summary.csv"), keys, rows)
+    write_csv(os.path.join(DOCS, "crossings.csv"), ["scene", "seconds", "error", "faster_after", "slower_after"],
+              [c for r in results for c in r["crossings"]])
+    write_csv(os.path.join(DOCS, "spp.csv"), ["scene", "method", "spp", "best_error", "best_settings", "t_5pct",
+                                              "t_2pct"], [s for r in results for s in r["spp"]])
+    for r in results:
+        r["verdict"] = verdict(r)
+    write_text(os.path.join(DOCS, "summary.json"), json.dumps({"scenes": results, "stages": stages}, indent=1) + "\n")
+    md = []
+    for r in results:
+        md.append("## %s\n\n%s\n\n%s\n" % (SCENES[r["scene"]]["title"], markdown(r, stages), "Verdict from the "
+                                          "numbers: " + r["verdict"]))
+    md.append(stage_table(stages))
+    write_text(os.path.join(DOCS, "summary.md"), "\n".join(md))
+    if os.path.exists(DOC):
+        doc = open(DOC).read()
+        for r in results:
+            doc = replace_block(doc, r["scene"], markdown(r, stages) + "\n\nVerdict from the numbers: " + r["verdict"])
+        doc = replace_block(doc, "stages", stage_table(stages))
+        write_text(DOC, doc)
+
+
+def stage_table(stages):
+    out = ["| scene | stage | wall seconds | CPU seconds | cores busy | load average at its end |",
+           "| --- | --- | ---: | ---: | ---: | ---: |"]
+    total_wall = total_cpu = 0.0
+    for scene in SCENES:
+        for stage, v in sorted(stages.get(scene, {}).items()):
+            out.append("| %s | %s | %.0f | %.0f | %.2f | %.1f |" % (scene, stage, v["wall"], v["cpu"],
+                                                                   v["cpu"] / v["wall"] if v["wall"] else 0.0,
+                                                                   v["load_average"]))
+            total_wall += v["wall"]
+            total_cpu += v["cpu"]
+    for stage, v in sorted(stages.get("all", {}).items()):
+        out.append("| all | %s | %.0f | %.0f | %.2f | %.1f |" % (stage, v["wall"], v["cpu"],
+                                                                v["cpu"] / v["wall"] if v["wall"] else 0.0,
+                                                                v["load_average"]))
+        total_wall += v["wall"]
+        total_cpu += v["cpu"]
+    out.append("| **total** | | **%.0f** | **%.0f** | | |" % (total_wall, total_cpu))
+    return "\n".join(out)
+
+
+def replace_block(doc, name, text):
+    begin, end = "<!-- generated:%s -->" % name, "<!-- end:%s -->" % name
+    if begin not in doc or end not in doc:
+        return doc
+    head, rest = doc.split(begin, 1)
+    _, tail = rest.split(end, 1)
+    return head + begin + "\n" + text + "\n" + end + tail
+
+
+def write_csv(path, keys, rows):
+    with open(path + ".tmp", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys, extrasaction="ignore")
+        w.writeheader()
+        for row in rows:
+            w.writerow({k: ("%.6g" % v if isinstance(v, float) else v) for k, v in row.items()})
+    os.replace(path + ".tmp", path)
+
+
+# ---------------------------------------------------------------------------------------------
+
+
+def run_batch(scene, mrcs, force):
+    watch = Stopwatch()
+    cmd = [mrcs, "batch", study_path(scene)] + (["--force"] if force else [])
+    print("+ " + " ".join(cmd), flush=True)
+    subprocess.run(cmd, check=True)
+    wall, cpu = watch.seconds()
+    record_stage(scene, "batch", wall, cpu)
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("command", choices=["batch", "analyse", "all"])
+    p.add_argument("scenes", nargs="*", metavar="SCENE")
+    p.add_argument("--mrcs", default=os.path.join(ROOT, "build", "mrcs"))
+    p.add_argument("--force", action="store_true", help="mrcs batch --force: render everything again")
+    args = p.parse_args()
+    scenes = args.scenes or list(SCENES)
+    for s in scenes:
+        if s not in SCENES:
+            p.error("unknown scene %s (one of %s)" % (s, " ".join(SCENES)))
+    if args.command in ("batch", "all"):
+        for s in scenes:
+            run_batch(s, args.mrcs, args.force)
+    if args.command in ("analyse", "all"):
+        watch = Stopwatch()
+        results = [r for r in (analyse_scene(s, args.mrcs) for s in SCENES if s in scenes) if r]
+        stages = json.load(open(STAGES)) if os.path.exists(STAGES) else {}
+        write_summaries(results, stages)
+        wall, cpu = watch.seconds()
+        record_stage("all", "analysis", wall, cpu)
+        print("wrote %s (plots, crops, CSV, summary.md)%s" % (DOCS, ", and %s" % DOC if os.path.exists(DOC) else ""))
+
+
+if __name__ == "__main__":
+    main()
