@@ -34,6 +34,7 @@ pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 pkg_check_modules(TINYGLTF REQUIRED IMPORTED_TARGET tinygltf)
 
 add_library(mrcs_core
+  src/bias_compensation.cpp
   src/camera.cpp
   src/clustering.cpp
   src/compare.cpp

@@ -1,6 +1,7 @@
 find_package(GTest REQUIRED)
 add_executable(mrcs_tests
   test_alpha_mask.cpp
+  test_bias_compensation.cpp
   test_camera.cpp
   test_cli.cpp
   test_clustering.cpp
