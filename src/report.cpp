@@ -9,16 +9,16 @@ namespace mrcs {
 
 nlohmann::json Timings::to_json() const {
     return {{"load", load}, {"bvh", bvh}, {"vpls", vpls}, {"rows", rows},
-            {"clustering", clustering}, {"columns", columns}, {"total", total}};
+            {"clustering", clustering}, {"columns", columns}, {"compensation", compensation}, {"total", total}};
 }
 
 nlohmann::json ShadowRayCounts::to_json() const {
-    return {{"rows", rows}, {"columns", columns}, {"total", rows + columns}};
+    return {{"rows", rows}, {"columns", columns}, {"compensation", compensation}, {"total", rows + columns + compensation}};
 }
 
 double mrays_per_second(const ShadowRayCounts& rays, const Timings& t) {
-    const double seconds = t.rows + t.columns;
-    return seconds > 0.0 ? static_cast<double>(rays.rows + rays.columns) / seconds * 1e-6 : 0.0;
+    const double seconds = t.rows + t.columns + t.compensation;
+    return seconds > 0.0 ? static_cast<double>(rays.rows + rays.columns + rays.compensation) / seconds * 1e-6 : 0.0;
 }
 
 void write_json(const std::string& path, const nlohmann::json& json) {

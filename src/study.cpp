@@ -163,6 +163,7 @@ nlohmann::json result_row(const StudyRun& run, const nlohmann::json& report) {
     const nlohmann::json& t = report["timings"];
     for (const char* phase : {"load", "bvh", "vpls", "rows", "clustering", "columns", "total"})
         row[std::string("time_") + phase] = t[phase];
+    row["time_compensation"] = t.value("compensation", 0.0);  // reports from before --bias-compensation have none
     row["time_render"] = t["rows"].get<double>() + t["clustering"].get<double>() + t["columns"].get<double>();
     if (report.contains("error"))
         for (const char* key : {"relative_rmse", "relmse", "mean_relative_error", "max_abs_error", "pixels_compared",

@@ -10,12 +10,12 @@ namespace mrcs {
 
 // Seconds of each phase of a run; absent phases stay 0.
 struct Timings {
-    double load = 0, bvh = 0, vpls = 0, rows = 0, clustering = 0, columns = 0, total = 0;
+    double load = 0, bvh = 0, vpls = 0, rows = 0, clustering = 0, columns = 0, compensation = 0, total = 0;
     nlohmann::json to_json() const;
 };
 
 struct ShadowRayCounts {
-    uint64_t rows = 0, columns = 0;
+    uint64_t rows = 0, columns = 0, compensation = 0;  // compensation: --bias-compensation's gather and shadow rays
     nlohmann::json to_json() const;
 };
 
