@@ -1,5 +1,6 @@
 #include "mrcs/pipeline.h"
 
+#include "mrcs/bias_compensation.h"
 #include "mrcs/gather.h"
 #include "mrcs/gltf_loader.h"
 #include "mrcs/image_io.h"
@@ -77,7 +78,8 @@ nlohmann::json RenderSettings::to_json() const {
               {"jitter", vpl.jitter},
               {"vpl-weights", vpl.weights == VplWeights::Seed ? "seed" : "formfactor"},
               {"vpl-sampling", vpl.sampling == VplSampling::Random ? "random" : "hemicube"},
-              {"clamp-distance", clamp_distance}});
+              {"clamp-distance", clamp_distance},
+              {"bias-compensation", bias_compensation}});
     if (method == Method::Full) return j;
     const MrcsOptions o = mrcs_options();
     j.update({{"columns", columns}, {"mrcs-seed", o.seed}});
@@ -277,6 +279,19 @@ Reference read_reference(const RenderOutputs& out, int width, int height) {
     return r;
 }
 
+// --bias-compensation (DESIGN.md section 3): adds to each pixel, in gather point order as render_full
+// does, what the clamp removed from the light of `lights`, the VPLs the image was rendered with.
+void add_bias_compensation(const LoadedScene& s, const GatherPoints& g, const std::vector<Vpl>& lights,
+                           const RenderSettings& settings, float clamp, std::vector<dvec3>& radiance, Timings& timings,
+                           ShadowRayCounts& rays) {
+    Stopwatch time;
+    const CompensationResult c =
+        compensate_bias(*s.tracer, s.scene, g, lights, CompensationOptions{clamp, settings.vpl.levels, settings.seed});
+    for (size_t i = 0; i < g.size(); ++i) radiance[g.pixel[i]] += c.value[i];
+    timings.compensation = time.seconds();
+    rays.compensation = c.rays;
+}
+
 // K independent MRCS estimates on the same VPLs (mrcs seeds S..S+K-1, the first already rendered
 // as `first`), each against the reference.
 nlohmann::json seed_study(const RenderOutputs& out, const LoadedScene& s, const std::vector<Vpl>& vpls,
@@ -317,6 +332,10 @@ nlohmann::json seed_study(const RenderOutputs& out, const LoadedScene& s, const 
 nlohmann::json run_render(const RenderSettings& settings, const RenderOutputs& out, RenderCache& cache) {
     if (out.seeds > 1 && settings.method != Method::Mrcs) throw Error("--seeds needs --method mrcs");
     if (out.aovs && settings.method == Method::Path) throw Error("--aovs is not available with --method path");
+    if (settings.bias_compensation && settings.method == Method::Path)
+        throw Error("--bias-compensation needs --method full, mrcs or random: the path tracer does not clamp");
+    if (settings.bias_compensation && out.seeds > 1)
+        throw Error("--seeds does not take --bias-compensation: the seeds' estimates are measured without it");
     Stopwatch total;
     Timings timings;
     std::vector<std::string> reused;
@@ -362,18 +381,22 @@ nlohmann::json run_render(const RenderSettings& settings, const RenderOutputs& o
             }
             const std::vector<Vpl>& columns = settings.method == Method::Random ? drawn : vpls->vpls;
             Stopwatch render;
-            const FullRenderResult r = render_full(*s->tracer, g, columns, ShadingOptions{clamp});
+            FullRenderResult r = render_full(*s->tracer, g, columns, ShadingOptions{clamp});
             timings.columns = render.seconds();
             rays.columns = r.shadow_rays;
+            if (settings.bias_compensation)
+                add_bias_compensation(*s, g, columns, settings, clamp, r.radiance, timings, rays);
             image = to_image(width, height, r.radiance, &g.emission);
         } else {
             const MrcsOptions options = settings.mrcs_options();
-            const MrcsResult m = render_mrcs(*s->tracer, g, vpls->vpls, options, clamp);
+            MrcsResult m = render_mrcs(*s->tracer, g, vpls->vpls, options, clamp);
             timings.rows = m.rows_seconds;
             timings.clustering = m.clustering_seconds;
             timings.columns = m.columns_seconds;
             rays.rows = m.matrix.shadow_rays;
             rays.columns = m.render.shadow_rays;
+            if (settings.bias_compensation)
+                add_bias_compensation(*s, g, m.scaled_vpls, settings, clamp, m.render.radiance, timings, rays);
             image = to_image(width, height, m.render.radiance, &g.emission);
             for (const Representative& r : m.representatives) marked.push_back(r.column);
             report["mrcs"] = {{"rows", m.matrix.pixels.size()},

@@ -11,11 +11,19 @@
 #include "test_scenes.h"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <sys/wait.h>
 
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 
 namespace mrcs {
 namespace {
+
+namespace fs = std::filesystem;
 
 double sum_of_channels(const std::vector<dvec3>& values) {
     double sum = 0.0;
@@ -220,6 +228,73 @@ TEST(BiasCompensation, ValuesDependOnNeitherThreadsNorHowTheGatherPointsAreSplit
     }
     EXPECT_EQ(rays, one.rays);
     EXPECT_EQ(split, one.value);
+}
+
+std::string out_dir() {
+    const fs::path d = fs::temp_directory_path() / "mrcs_tests" / "bias_compensation" /
+                       ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    fs::create_directories(d);
+    return d.string();
+}
+
+std::string text_of(const std::string& path) {
+    std::ifstream in(path);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+// `mrcs ARGS`: its exit status and its stderr.
+std::pair<int, std::string> run_mrcs(const std::string& args) {
+    const std::string err = out_dir() + "/stderr.txt";
+    const int status = std::system((std::string(MRCS_BINARY) + " " + args + " >/dev/null 2>" + err).c_str());
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text_of(err)};
+}
+
+const std::string kSmall = " --width 24 --height 24 --area-samples 16 --hemicube 4 --levels 1 --clamp-distance 0.2";
+
+// The report counts the compensation's rays in total and names the flag; a study takes it as a key.
+TEST(BiasCompensation, ReportsCountItsRaysAndStudiesTakeTheFlag) {
+    const std::string dir = out_dir(), scene = test::scene_path("cornell_box");
+    for (const char* method : {"full", "mrcs", "random"}) {
+        const std::string base = dir + "/" + method;
+        const std::string args = "render " + scene + kSmall + " --rows 20 --columns 60 --method " + method;
+        ASSERT_EQ(run_mrcs(args + " -o " + base + "_plain.exr").first, 0);
+        ASSERT_EQ(run_mrcs(args + " --bias-compensation -o " + base + ".exr").first, 0);
+        const nlohmann::json plain = nlohmann::json::parse(text_of(base + "_plain.json"));
+        const nlohmann::json r = nlohmann::json::parse(text_of(base + ".json"));
+        EXPECT_EQ(r["parameters"]["bias-compensation"], true) << method;
+        EXPECT_EQ(plain["parameters"]["bias-compensation"], false) << method;
+        const nlohmann::json& rays = r["shadow_rays"];
+        EXPECT_GT(rays["compensation"].get<uint64_t>(), 0u) << method;
+        EXPECT_EQ(plain["shadow_rays"]["compensation"], 0u) << method;
+        EXPECT_EQ(rays["total"].get<uint64_t>(),
+                  rays["rows"].get<uint64_t>() + rays["columns"].get<uint64_t>() + rays["compensation"].get<uint64_t>());
+        EXPECT_TRUE(r["timings"].contains("compensation"));
+        // The same VPLs, gather points and MRCS choices: the compensation only adds light.
+        for (int c = 0; c < 3; ++c)
+            EXPECT_GT(r["mean_radiance"][c].get<double>(), plain["mean_radiance"][c].get<double>()) << method;
+    }
+    const auto [status, err] = run_mrcs("render " + scene + " --method path --bias-compensation -o " + dir + "/p.exr");
+    EXPECT_NE(status, 0);
+    EXPECT_NE(err.find("--bias-compensation needs --method full, mrcs or random"), std::string::npos) << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+
+    const nlohmann::json study = {
+        {"output", "out"},
+        {"defaults", {{"scene", scene}, {"width", 24}, {"height", 24}, {"area-samples", 16}, {"hemicube", 4},
+                      {"levels", 1}, {"clamp-distance", 0.2}}},
+        {"runs", {{{"id", "full"}, {"method", "full"}, {"bias-compensation", true}}}}};
+    std::ofstream(dir + "/study.json") << study.dump(2);
+    fs::remove_all(dir + "/out");
+    ASSERT_EQ(run_mrcs("batch " + dir + "/study.json").first, 0);
+    const nlohmann::json run = nlohmann::json::parse(text_of(dir + "/out/full.json"));
+    EXPECT_EQ(run["parameters"]["bias-compensation"], true);
+    EXPECT_EQ(run["shadow_rays"]["compensation"], nlohmann::json::parse(text_of(dir + "/full.json"))["shadow_rays"]["compensation"]);
+    EXPECT_EQ(text_of(dir + "/out/full.exr"), text_of(dir + "/full.exr"));  // the study's run is the render command's
+    const nlohmann::json rows = nlohmann::json::parse(text_of(dir + "/out/results.json"));
+    EXPECT_EQ(rows[0]["bias-compensation"], true);
+    EXPECT_GT(rows[0]["time_compensation"].get<double>(), 0.0);
 }
 
 }  // namespace

@@ -33,6 +33,7 @@ struct RenderSettings {
 
     VplOptions vpl;                // its seed is `seed`
     double clamp_distance = 0.02;  // fraction of the scene's bounding-box diagonal
+    bool bias_compensation = false;  // add back what the clamp removes (not with --method path)
 
     // The sky (DESIGN.md section 8): a lat-long EXR or HDR file, or a constant colour; neither: none.
     std::string env;

@@ -175,6 +175,12 @@ void add_render_flags(CLI::App& app, RenderArgs& args) {
             {{"full", Method::Full}, {"mrcs", Method::Mrcs}, {"random", Method::Random}, {"path", Method::Path}}))
         ->default_str("full");
     add_vpl_flags(app, s);
+    app.add_flag("--bias-compensation", s.bias_compensation,
+                 "add back the light --clamp-distance removes, by an unbiased estimate (Kollig and Keller 2004): the "
+                 "image converges to the unclamped transport of --levels (what --method path --max-bounces L converges "
+                 "to) instead of darkening corners. Costs, per gather point, a gather ray and, where it finds a surface "
+                 "closer than the clamp distance, shadow rays to the VPLs of the levels below the deepest, recursively "
+                 "up to --levels deep; adds noise that close to surfaces. Not with --method path");
     add_mrcs_flags(app, s);
     add_resource_flags(app, s.limits);
     app.add_option("--seeds", o.seeds,
