@@ -1,5 +1,6 @@
 #include "mrcs/pipeline.h"
 
+#include "mrcs/bias_compensation.h"
 #include "mrcs/gather.h"
 #include "mrcs/gltf_loader.h"
 #include "mrcs/image_io.h"
@@ -77,7 +78,8 @@ nlohmann::json RenderSettings::to_json() const {
               {"jitter", vpl.jitter},
               {"vpl-weights", vpl.weights == VplWeights::Seed ? "seed" : "formfactor"},
               {"vpl-sampling", vpl.sampling == VplSampling::Random ? "random" : "hemicube"},
-              {"clamp-distance", clamp_distance}});
+              {"clamp-distance", clamp_distance},
+              {"bias-compensation", bias_compensation}});
     if (method == Method::Full) return j;
     const MrcsOptions o = mrcs_options();
     j.update({{"columns", columns}, {"mrcs-seed", o.seed}});
@@ -278,6 +280,20 @@ Reference read_reference(const RenderOutputs& out, int width, int height) {
     return r;
 }
 
+// --bias-compensation (DESIGN.md section 3): adds to each pixel, in gather point order as render_full
+// does, what the clamp removed from the light of `lights`, the VPLs the image was rendered with.
+void add_bias_compensation(const LoadedScene& s, const GatherPoints& g, const std::vector<Vpl>& lights,
+                           const RenderSettings& settings, float clamp, const Ranks& ranks,
+                           std::vector<dvec3>& radiance, Timings& timings, ShadowRayCounts& rays) {
+    Stopwatch time;
+    const CompensationResult c = compensate_bias(*s.tracer, s.scene, g, lights,
+                                                 CompensationOptions{clamp, settings.vpl.levels, settings.seed}, true, ranks);
+    if (ranks.root())
+        for (size_t i = 0; i < g.size(); ++i) radiance[g.pixel[i]] += c.value[i];
+    timings.compensation = time.seconds();
+    rays.compensation = c.rays;
+}
+
 // K independent MRCS estimates on the same VPLs (mrcs seeds S..S+K-1, the first already rendered
 // as `first`), each against the reference.
 // The image is the root's; the other ranks only help render.
@@ -324,6 +340,10 @@ nlohmann::json run_render(const RenderSettings& settings, const RenderOutputs& o
                           const Ranks& ranks) {
     if (out.seeds > 1 && settings.method != Method::Mrcs) throw Error("--seeds needs --method mrcs");
     if (out.aovs && settings.method == Method::Path) throw Error("--aovs is not available with --method path");
+    if (settings.bias_compensation && settings.method == Method::Path)
+        throw Error("--bias-compensation needs --method full, mrcs or random: the path tracer does not clamp");
+    if (settings.bias_compensation && out.seeds > 1)
+        throw Error("--seeds does not take --bias-compensation: the seeds' estimates are measured without it");
     Stopwatch total;
     const Ranks::Traffic traffic_before = ranks.traffic();
     Timings timings;
@@ -371,18 +391,22 @@ nlohmann::json run_render(const RenderSettings& settings, const RenderOutputs& o
             }
             const std::vector<Vpl>& columns = settings.method == Method::Random ? drawn : vpls->vpls;
             Stopwatch render;
-            const FullRenderResult r = render_full(*s->tracer, g, columns, ShadingOptions{clamp}, true, ranks);
+            FullRenderResult r = render_full(*s->tracer, g, columns, ShadingOptions{clamp}, true, ranks);
             timings.columns = render.seconds();
             rays.columns = r.shadow_rays;
+            if (settings.bias_compensation)
+                add_bias_compensation(*s, g, columns, settings, clamp, ranks, r.radiance, timings, rays);
             if (ranks.root()) image = to_image(width, height, r.radiance, &g.emission);
         } else {
             const MrcsOptions options = settings.mrcs_options();
-            const MrcsResult m = render_mrcs(*s->tracer, g, vpls->vpls, options, clamp, true, ranks);
+            MrcsResult m = render_mrcs(*s->tracer, g, vpls->vpls, options, clamp, true, ranks);
             timings.rows = m.rows_seconds;
             timings.clustering = m.clustering_seconds;
             timings.columns = m.columns_seconds;
             rays.rows = m.matrix.shadow_rays;
             rays.columns = m.render.shadow_rays;
+            if (settings.bias_compensation)
+                add_bias_compensation(*s, g, m.scaled_vpls, settings, clamp, ranks, m.render.radiance, timings, rays);
             if (ranks.root()) image = to_image(width, height, m.render.radiance, &g.emission);
             for (const Representative& r : m.representatives) marked.push_back(r.column);
             report["mrcs"] = {{"rows", m.matrix.pixels.size()},
