@@ -65,7 +65,7 @@ SCENES = {
     "atrium": {"title": "Atrium, camera 0, sun and sky", "crop": (0.35, 0.1, 0.65, 0.9)},
     "sunroom": {"title": "Sunroom: shade lit by a sunlit floor", "crop": (0.0, 0.0, 1.0, 1.0)},
 }
-TARGETS = (0.05, 0.02)
+TARGETS = (0.10, 0.05, 0.02)
 # Flags that only MRCS and random read: without them, a run's flags are its full render's.
 MRCS_ONLY = {"rows", "columns", "phase1", "phase1-method", "row-estimator", "block-samples", "mrcs-seed", "seeds"}
 # What makes a VPL set and a set of gather points (src/pipeline.cpp's cache keys).
@@ -75,8 +75,9 @@ GATHER_KEYS = ("camera", "width", "height", "spp", "seed", "env", "env-color", "
 METHODS = ["path tracer", "full VPL render", "MRCS, point rows", "MRCS, block rows", "random VPLs"]
 COLOURS = {"path tracer": "black", "full VPL render": "tab:green", "MRCS, point rows": "tab:blue",
            "MRCS, block rows": "tab:purple", "random VPLs": "tab:orange"}
-VARIANT_COLOURS = {"full VPL render": "yellowgreen", "MRCS, point rows": "deepskyblue",
-                   "MRCS, block rows": "orchid", "random VPLs": "gold"}
+VARIANT_COLOURS = {"full VPL render, unclamped": "olive", "full VPL render + bias comp.": "lime",
+                   "MRCS, point rows + bias comp.": "deepskyblue", "MRCS, block rows + bias comp.": "orchid",
+                   "random VPLs + bias comp.": "gold"}
 
 
 class Stopwatch:
@@ -354,13 +355,7 @@ def crossings(front_a, front_b):
 
 
 def colour(label):
-    for m in METHODS:
-        if label == m:
-            return COLOURS[m]
-    for m in METHODS:
-        if label.startswith(m):
-            return VARIANT_COLOURS.get(m, "grey")
-    return "grey"
+    return COLOURS.get(label) or VARIANT_COLOURS.get(label, "grey")
 
 
 def plot(scene, labels, fronts, by_label, ref, path_png):
@@ -455,12 +450,17 @@ def analyse_scene(scene, mrcs):
     for f in fronts.values():
         for r in f:
             r.frontier = True
-    errors = [r.error for r in swept if r.error is not None]
-    ref["smallest_error_plotted"] = min(errors) if errors else None
-    ref["noise_over_smallest"] = (ref["noise"] / ref["smallest_error_plotted"]
-                                  if ref["noise"] and ref["smallest_error_plotted"] else None)
-    ref["runs_below_10x_noise"] = sorted(r.id for r in swept if r.error is not None and ref["noise"]
-                                         and r.error < 10 * ref["noise"])
+    for group, members in (("path", [r for r in swept if r.method == "path"]),
+                           ("vpl", [r for r in swept if r.method != "path"])):
+        errors = [r.error for r in members if r.error is not None]
+        smallest = min(errors) if errors else None
+        ref["smallest_error_%s" % group] = smallest
+        ref["noise_over_smallest_%s" % group] = ref["noise"] / smallest if ref["noise"] and smallest else None
+    below = {}
+    for r in swept:
+        if r.error is not None and ref["noise"] and r.error < 10 * ref["noise"]:
+            below[r.label()] = below.get(r.label(), 0) + 1
+    ref["runs_below_10x_noise"] = below
 
     # Per method: best error, the time to each target.
     methods = []
@@ -561,19 +561,23 @@ def pct(x, digits=2):
 def markdown(result, stages):
     s, ref = result["scene"], result["reference"]
     out = []
-    ratio = ref["noise_over_smallest"]
+    def ratio(group):
+        r = ref["noise_over_smallest_%s" % group]
+        return "" if r is None else "1/%.1f" % (1 / r)
+    below = ref["runs_below_10x_noise"]
     out.append("Reference: `--method path --max-bounces 1 --spp %s`, %dx%d, %s s (its twin, another seed, %s s); "
-               "its noise, relative RMSE(twin, ref)/√2 over %s pixels: **%s**; the smallest error plotted against it "
-               "%s, so the noise is %s of it%s." %
+               "its noise, relative RMSE(twin, ref)/√2 over %s pixels: **%s**, %s of the path tracer's smallest "
+               "error (%s) and %s of the VPL methods' (%s)%s." %
                (f"{ref['spp']:,}", ref["width"], ref["height"], "%.0f" % ref["seconds"],
                 "%.0f" % ref["twin_seconds"] if ref["twin_seconds"] else "?", f"{ref['pixels_compared']:,}",
-                pct(ref["noise"], 3), pct(ref["smallest_error_plotted"], 2),
-                "1/%.1f" % (1 / ratio) if ratio else "?",
-                "" if not ref["runs_below_10x_noise"] else
-                " (under 10× the noise: %s)" % ", ".join("`%s`" % i for i in ref["runs_below_10x_noise"])))
+                pct(ref["noise"], 3), ratio("path"), pct(ref["smallest_error_path"]), ratio("vpl"),
+                pct(ref["smallest_error_vpl"]),
+                "" if not below else "; runs under 10× the noise, whose error is an upper bound: " +
+                ", ".join("%d of %s" % (n, label) for label, n in below.items())))
     out.append("")
-    out.append("| method | runs | best error (settings, seconds) | time to 5% | time to 2% | best error vs full render |")
-    out.append("| --- | ---: | --- | ---: | ---: | ---: |")
+    out.append("| method | runs | best error (settings, seconds) | time to 10% | time to 5% | time to 2% | "
+               "best error vs full render |")
+    out.append("| --- | ---: | --- | ---: | ---: | ---: | ---: |")
     for m in result["methods"]:
         cells = []
         for target in TARGETS:
@@ -583,9 +587,9 @@ def markdown(result, stages):
                 cells.append("not reached" + (" (≈ %s s at 1/√t)" % fmt_s(extra) if extra else ""))
             else:
                 cells.append("%s%s s (%s)" % ("≤ " if m[key + "_how"] else "", fmt_s(m[key]), m[key + "_settings"]))
-        out.append("| %s | %d | %s (%s, %s s) | %s | %s | %s |" %
+        out.append("| %s | %d | %s (%s, %s s) | %s | %s | %s | %s |" %
                    (m["method"], m["runs"], pct(m["best_error"]), m["best_settings"], fmt_s(m["best_seconds"]),
-                    cells[0], cells[1], pct(m["best_error_vs_full"])))
+                    cells[0], cells[1], cells[2], pct(m["best_error_vs_full"])))
     out.append("")
     shown = [c for c in result["crossings"] if "path tracer" in (c["faster_after"], c["slower_after"])]
     if shown:
@@ -600,15 +604,16 @@ def markdown(result, stages):
     else:
         out.append("The path tracer's curve crosses no other (crossings.csv has every pair's).")
     out.append("")
-    out.append("Pixel centres (spp 1) against 4 jittered gather points a pixel (each method's frontier over the "
-               "runs of one spp):")
+    out.append("Gather points a pixel: the pixel centre (spp 1) against 4 and 16 jittered ones (each method's "
+               "frontier over its runs of one spp; spp 16 only on the smallest VPL set):")
     out.append("")
-    out.append("| method | spp | best error (settings) | time to 5% | time to 2% |")
-    out.append("| --- | ---: | --- | ---: | ---: |")
+    out.append("| method | spp | best error (settings) | time to 10% | time to 5% | time to 2% |")
+    out.append("| --- | ---: | --- | ---: | ---: | ---: |")
     for r in result["spp"]:
-        out.append("| %s | %d | %s (%s) | %s | %s |" % (r["method"], r["spp"], pct(r["best_error"]), r["best_settings"],
-                                                     fmt_s(r["t_5pct"]) or "not reached",
-                                                     fmt_s(r["t_2pct"]) or "not reached"))
+        out.append("| %s | %d | %s (%s) | %s | %s | %s |" % (r["method"], r["spp"], pct(r["best_error"]),
+                                                          r["best_settings"], fmt_s(r["t_10pct"]) or "not reached",
+                                                          fmt_s(r["t_5pct"]) or "not reached",
+                                                          fmt_s(r["t_2pct"]) or "not reached"))
     out.append("")
     edges = result.get("edges")
     if edges:
@@ -635,7 +640,9 @@ def markdown(result, stages):
 
 
 def verdict(result):
-    """One sentence that follows from the numbers: who reaches 2% (then 5%) first."""
+    """What follows from the numbers, target by target: which method gets there first, and the path
+    tracer's time beside it (extrapolated at 1/sqrt(t) where its sweep stops short); "at the fastest
+    run" marks a time that is only an upper bound."""
     m = {e["method"]: e for e in result["methods"]}
     path = m.get("path tracer")
     vpl = [e for e in result["methods"] if e["method"] != "path tracer"]
@@ -644,34 +651,36 @@ def verdict(result):
         key = "t_%dpct" % round(100 * target)
         reached = sorted((e for e in vpl if e[key] is not None), key=lambda e: e[key])
         p = path[key] if path else None
+        p_text = ("in %s s" % fmt_s(p) if p is not None else
+                  "not within its sweep (≈ %s s at 1/√t)" % fmt_s(path.get(key + "_extrapolated"))
+                  if path and path.get(key + "_extrapolated") else "not within its sweep")
+        p_value = p if p is not None else (path.get(key + "_extrapolated") if path else None)
         if not reached:
             best = min(vpl, key=lambda e: e["best_error"] or math.inf)
-            words.append("%d%%: no VPL method reaches it (best %s, %s); the path tracer %s" %
-                         (round(100 * target), pct(best["best_error"]), best["method"],
-                          "in %s s" % fmt_s(p) if p is not None else "neither within its sweep"))
-        else:
-            first = reached[0]
-            if p is None:
-                words.append("%d%%: %s in %s s, the path tracer not within its sweep" %
-                             (round(100 * target), first["method"], fmt_s(first[key])))
-            else:
-                words.append("%d%%: %s in %s s, the path tracer in %s s (%s)" %
-                             (round(100 * target), first["method"], fmt_s(first[key]), fmt_s(p),
-                              "%.1f× faster" % (p / first[key]) if first[key] < p else "the path tracer %.1f× faster"
-                              % (first[key] / p)))
+            words.append("%d%%: no VPL method (best %s, %s); the path tracer %s" %
+                         (round(100 * target), pct(best["best_error"]), best["method"], p_text))
+            continue
+        first = reached[0]
+        upper = " or less (its fastest run)" if first[key + "_how"] else ""
+        ratio = ""
+        if p_value is not None:
+            ratio = (" — %.1f× sooner" % (p_value / first[key]) if first[key] < p_value else
+                     " — the path tracer %.1f× sooner" % (first[key] / p_value))
+        words.append("%d%%: %s in %s s%s, the path tracer %s%s" %
+                     (round(100 * target), first["method"], fmt_s(first[key]), upper, p_text, ratio))
     return "; ".join(words) + "."
 
 
 def write_summaries(results, stages):
     rows = [m for r in results for m in r["methods"]]
     keys = ["scene", "method", "runs", "best_error", "best_seconds", "best_settings", "fastest_seconds",
-            "fastest_error", "t_5pct", "t_5pct_how", "t_5pct_settings", "t_5pct_extrapolated", "t_2pct", "t_2pct_how",
+            "fastest_error", "t_10pct", "t_10pct_how", "t_10pct_settings", "t_10pct_extrapolated", "t_5pct", "t_5pct_how", "t_5pct_settings", "t_5pct_extrapolated", "t_2pct", "t_2pct_how",
             "t_2pct_settings", "t_2pct_extrapolated", "best_error_vs_full"]
     write_csv(os.path.join(DOCS, "summary.csv"), keys, rows)
     write_csv(os.path.join(DOCS, "crossings.csv"), ["scene", "seconds", "error", "faster_after", "slower_after"],
               [c for r in results for c in r["crossings"]])
-    write_csv(os.path.join(DOCS, "spp.csv"), ["scene", "method", "spp", "best_error", "best_settings", "t_5pct",
-                                              "t_2pct"], [s for r in results for s in r["spp"]])
+    write_csv(os.path.join(DOCS, "spp.csv"), ["scene", "method", "spp", "best_error", "best_settings", "t_10pct",
+                                              "t_5pct", "t_2pct"], [s for r in results for s in r["spp"]])
     for r in results:
         r["verdict"] = verdict(r)
     write_text(os.path.join(DOCS, "summary.json"), json.dumps({"scenes": results, "stages": stages}, indent=1) + "\n")
