@@ -9,17 +9,19 @@ SCENE is one of cornell_box holed_wall office atrium sunroom (default: all of th
 --mrcs PATH (default build/mrcs), --force (passed to mrcs batch: render everything again).
 
 Every study (DESIGN.md section 9) renders, at one bounce (`levels 1` against `max-bounces 1`):
-  ref, ref-twin     the converged reference: --method path, the same spp, two seeds. The twin is
-                    compared with ref: the reference's own noise is relative_rmse(twin, ref) / sqrt(2).
+  ref, ref-twin     the converged reference's two halves: --method path, the same spp, two seeds.
+                    The reference is their mean (out/equal_time/SCENE/reference.exr), its noise
+                    relative_rmse(twin, ref) / 2; an error under ten times that noise is not told
+                    apart from it: the run counts as reaching that floor, no lower.
   path-*            the path tracer, a sweep of --spp (seed 3: independent of both references).
   full-*            the full VPL render, a sweep of the VPL count, at --spp 1 (pixel centres) and 4.
   mrcs-point-*, mrcs-block-*, random-*
                     MRCS's two row estimators and the random baseline on the same VPL sets and
                     gather points, a sweep of --columns (rows at the default 300).
-Every run has `reference: ref` (its relative RMSE against the converged image is in the study's
-results); for MRCS and random this script adds a second error, against the full render of the same
-VPLs and gather points (`mrcs compare --json`, cached in the study's output as vs_full.json): the
-gap between the two is the VPL approximation's own bias, the dashed curve MRCS's own error.
+Every run has `reference: ref` (the batch's error, against one half); this script measures each
+against the merged reference instead, and for MRCS and random adds a second error, against the full
+render of the same VPLs and gather points (`mrcs compare --json`, cached in the study's output as
+vs_reference.json and vs_full.json): the gap between the two is the VPL approximation's own bias, the dashed curve MRCS's own error.
 
 Seconds plotted (`render seconds`): for the path tracer its `columns` (all of its rays, camera rays
 included); for the VPL methods `vpls` + `gather` + `rows` + `clustering` + `columns` (+ `compensation`
@@ -148,6 +150,8 @@ class Run:
         self.seconds = None
         self.charged_vpls = self.charged_gather = 0.0  # the seconds of its VPL set and gather points
         self.frontier = False
+        self.measured_error = None  # against the reference, before the noise floor (analyse_scene)
+        self.at_floor = False
 
     @property
     def vpl_method(self):
@@ -209,30 +213,56 @@ def load_runs(scene):
     return runs, folder
 
 
+def cached_compares(cache_path, pairs, mrcs):
+    """relative RMSE and pixels compared of each (key, test EXR, reference EXR) with `mrcs compare --json`,
+    kept in cache_path and redone only when either file changed; returns ({key: entry}, compares run)."""
+    cache = json.load(open(cache_path)) if os.path.exists(cache_path) else {}
+    done, out = 0, {}
+    for key, test, reference in pairs:
+        stamp = [os.path.basename(reference), os.path.getmtime(test), os.path.getmtime(reference)]
+        entry = cache.get(key)
+        if not entry or entry["stamp"] != stamp:
+            result = json.loads(subprocess.run([mrcs, "compare", test, reference, "--json"], check=True,
+                                               capture_output=True, text=True).stdout)
+            entry = {"stamp": stamp, "relative_rmse": result["relative_rmse"],
+                     "pixels_compared": result["pixels_compared"]}
+            cache[key] = entry
+            done += 1
+        out[key] = entry
+    write_text(cache_path, json.dumps(cache, indent=1, sort_keys=True) + "\n")
+    return out, done
+
+
+def merged_reference(folder, ref_run, twin):
+    """The converged reference: the mean of its two halves, ref and ref-twin (two seeds), as one EXR
+    (every layer averaged: the emission layer that tells the emitter pixels is the same in both)."""
+    path = os.path.join(folder, "reference.exr")
+    if not os.path.exists(path) or os.path.getmtime(path) < max(os.path.getmtime(ref_run.exr),
+                                                                 os.path.getmtime(twin.exr)):
+        tmp = os.path.join(folder, "reference.tmp.exr")
+        subprocess.run(["oiiotool", ref_run.exr, twin.exr, "--add", "--mulc", "0.5", "-o", tmp], check=True)
+        os.replace(tmp, path)
+    return path
+
+
+def compare_with_reference(runs, folder, mrcs, reference):
+    """Each run's error against the merged reference (the batch measured it against one half)."""
+    entries, done = cached_compares(os.path.join(folder, "vs_reference.json"),
+                                    [(r.id, r.exr, reference) for r in runs], mrcs)
+    for r in runs:
+        r.error, r.pixels = entries[r.id]["relative_rmse"], entries[r.id]["pixels_compared"]
+    return done
+
+
 def compare_with_full(runs, folder, mrcs):
     """Each MRCS and random run against the full render of its VPLs and gather points."""
-    cache_path = os.path.join(folder, "vs_full.json")
-    cache = json.load(open(cache_path)) if os.path.exists(cache_path) else {}
     fulls = {r.full_key(): r for r in runs if r.method == "full"}
-    done = 0
+    pairs = {r.id: fulls[r.full_key()] for r in runs if r.method in ("mrcs", "random") and r.full_key() in fulls}
+    entries, done = cached_compares(os.path.join(folder, "vs_full.json"),
+                                    [(r.id, r.exr, pairs[r.id].exr) for r in runs if r.id in pairs], mrcs)
     for r in runs:
-        if r.method not in ("mrcs", "random"):
-            continue
-        full = fulls.get(r.full_key())
-        if full is None:
-            continue
-        stamp = [os.path.getmtime(r.exr), os.path.getmtime(full.exr)]
-        entry = cache.get(r.id)
-        if not entry or entry["full"] != full.id or entry["stamp"] != stamp:
-            out = subprocess.run([mrcs, "compare", r.exr, full.exr, "--json"], check=True, capture_output=True,
-                                 text=True).stdout
-            result = json.loads(out)
-            entry = {"full": full.id, "stamp": stamp, "relative_rmse": result["relative_rmse"],
-                     "pixels_compared": result["pixels_compared"]}
-            cache[r.id] = entry
-            done += 1
-        r.full_id, r.error_full = entry["full"], entry["relative_rmse"]
-    write_text(cache_path, json.dumps(cache, indent=1, sort_keys=True) + "\n")
+        if r.id in pairs:
+            r.full_id, r.error_full = pairs[r.id].id, entries[r.id]["relative_rmse"]
     return done
 
 
@@ -253,7 +283,7 @@ def read_exr(path, channels="R,G,B"):
     return values[:, picked].reshape(height, width, len(picked))
 
 
-def edge_analysis(runs, folder, ref_run):
+def edge_analysis(runs, folder, reference):
     """For each full render and the path tracer's slowest run: the share of its squared error on the
     pixels at an edge of the reference (a 4-neighbour more than 30% brighter or darker, or next to a
     pixel left out as emission), and its relative RMSE without them. None without oiiotool."""
@@ -261,8 +291,8 @@ def edge_analysis(runs, folder, ref_run):
         return None
     cache_path = os.path.join(folder, "edges.json")
     cache = json.load(open(cache_path)) if os.path.exists(cache_path) else {}
-    ref = read_exr(ref_run.exr)
-    emission = read_exr(ref_run.exr, "emission.R,emission.G,emission.B")
+    ref = read_exr(reference)
+    emission = read_exr(reference, "emission.R,emission.G,emission.B")
     compared = emission.sum(axis=2) == 0
     lum = ref.sum(axis=2)
     edge = np.zeros_like(compared)
@@ -282,7 +312,7 @@ def edge_analysis(runs, folder, ref_run):
     y2 = (ref ** 2).sum(axis=2)
     out = {"edge_pixels": int(edge.sum()), "pixels_compared": int(compared.sum()), "runs": {}}
     for r in chosen:
-        stamp = [os.path.getmtime(r.exr), os.path.getmtime(ref_run.exr)]
+        stamp = [os.path.getmtime(r.exr), os.path.getmtime(reference)]
         entry = cache.get(r.id)
         if not entry or entry["stamp"] != stamp:
             d2 = ((read_exr(r.exr) - ref) ** 2).sum(axis=2)
@@ -359,14 +389,16 @@ def colour(label):
 
 
 def plot(scene, labels, fronts, by_label, ref, path_png):
-    fig, ax = plt.subplots(figsize=(7.0, 4.8))
+    fig, ax = plt.subplots(figsize=(10.0, 5.2))
     # The dashed errors against the full render below a third of the smallest error against the reference
     # (down to 0 where MRCS keeps every VPL that lights anything) are drawn on the axis' floor.
     floor = min(r.error for l in labels for r in by_label[l] if r.error) / 3
     for label in labels:
         c = colour(label)
-        runs = [r for r in by_label[label] if r.error is not None]
-        ax.scatter([r.seconds for r in runs], [100 * r.error for r in runs], s=9, color=c, alpha=0.3, lw=0)
+        for at_floor, marker in ((False, "o"), (True, "v")):
+            runs = [r for r in by_label[label] if r.error is not None and r.at_floor == at_floor]
+            ax.scatter([r.seconds for r in runs], [100 * r.error for r in runs], s=9 if marker == "o" else 16,
+                       marker=marker, color=c, alpha=0.3, lw=0)
         f = fronts[label]
         ax.plot([r.seconds for r in f], [100 * r.error for r in f], "-o", ms=3.5, lw=1.6, color=c, label=label)
         companion = [r for r in f if r.error_full is not None]
@@ -375,8 +407,8 @@ def plot(scene, labels, fronts, by_label, ref, path_png):
                     color=c, label=label + " vs full VPL render")
     for target in TARGETS:
         ax.axhline(100 * target, color="0.6", lw=0.7, ls=":")
-    if ref.get("noise"):
-        ax.axhline(1000 * ref["noise"], color="red", lw=0.8, ls=":", label="10 x the reference's noise")
+    ax.axhline(100 * ref["floor"], color="red", lw=0.8, ls=":",
+               label="10 x the reference's noise (runs below: drawn on it, v)")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_ylim(bottom=100 * floor * 0.8)
@@ -385,7 +417,7 @@ def plot(scene, labels, fronts, by_label, ref, path_png):
     ax.set_title("%s: %dx%d, one bounce; reference %s spp path tracer" %
                  (SCENES[scene]["title"], ref["width"], ref["height"], f"{ref['spp']:,}"), fontsize=9)
     ax.grid(True, which="both", lw=0.3, alpha=0.5)
-    ax.legend(fontsize=6.5, loc="best")
+    ax.legend(fontsize=6.5, loc="upper left", bbox_to_anchor=(1.01, 1.0))  # beside the curves, not on them
     fig.tight_layout()
     fig.savefig(path_png, dpi=110)
     plt.close(fig)
@@ -394,9 +426,10 @@ def plot(scene, labels, fronts, by_label, ref, path_png):
 def crop_figure(scene, picks, ref_run, path_png):
     """Each method's image nearest the chosen time, cropped beside the reference's crop."""
     x0, y0, w, h = SCENES[scene]["crop"]
-    panels = [("converged reference", "%s spp path" % f"{ref_run.spp:,}", ref_run.png)]
+    panels = [("converged reference", "its first half: %s spp path" % f"{ref_run.spp:,}", ref_run.png)]
     for label, r in picks:
-        panels.append((label, "%.2g s, %.1f%%\n%s" % (r.seconds, 100 * r.error, r.settings()), r.png))
+        panels.append((label, "%.2g s, %s%.1f%%\n%s" % (r.seconds, "≤ " if r.at_floor else "", 100 * r.error,
+                                                         r.settings()), r.png))
     images = []
     for _, _, png in panels:
         im = mpimg.imread(png)
@@ -430,18 +463,34 @@ def analyse_scene(scene, mrcs):
         return None
     by_id = {r.id: r for r in runs}
     ref_run, twin = by_id.get("ref"), by_id.get("ref-twin")
-    watch = Stopwatch()
-    compared = compare_with_full(runs, folder, mrcs)
-    wall, cpu = watch.seconds()
-    record_stage(scene, "compares", wall, cpu)
-    ref = {"id": "ref", "spp": ref_run.spp, "width": ref_run.report["width"], "height": ref_run.report["height"],
-           "seconds": ref_run.timings["total"], "twin_seconds": twin.timings["total"] if twin else None,
-           "noise": twin.error / math.sqrt(2) if twin and twin.error is not None else None,
-           "pixels_compared": twin.pixels if twin else None, "compares_run": compared}
     swept = [r for r in runs if r.id not in ("ref", "ref-twin")]
-    if ref_run is None or not swept:
+    if ref_run is None or twin is None or twin.error is None or not swept:
         print("%s: only the references so far (run the batch to the end)" % scene)
         return None
+    watch = Stopwatch()
+    reference = merged_reference(folder, ref_run, twin)
+    compared = compare_with_reference(swept, folder, mrcs, reference) + compare_with_full(runs, folder, mrcs)
+    wall, cpu = watch.seconds()
+    if compared:  # a rerun over cached compares keeps the stage time of the run that made them
+        record_stage(scene, "compares", wall, cpu)
+    # The merged reference's noise from the difference of its halves: (ref - twin) / 2.
+    noise = twin.error / 2
+    floor = 10 * noise
+    ref = {"id": "ref", "spp": 2 * ref_run.spp, "half_spp": ref_run.spp, "width": ref_run.report["width"],
+           "height": ref_run.report["height"], "seconds": ref_run.timings["total"],
+           "twin_seconds": twin.timings["total"], "noise": noise, "floor": floor, "pixels_compared": twin.pixels,
+           "compares_run": compared}
+    # An error under ten times the reference's noise cannot be told apart from that noise: such a run
+    # counts as reaching the floor, no lower (its measured error is kept as measured_error).
+    below = {}
+    for r in swept:
+        r.measured_error = r.error
+        r.at_floor = r.error is not None and r.error < floor
+        if r.at_floor:
+            below[r.label()] = below.get(r.label(), 0) + 1
+            r.error = floor
+    ref["runs_at_floor"] = below
+    ref["smallest_error_plotted"] = min(r.error for r in swept if r.error is not None)
     by_label = {}
     for r in swept:
         by_label.setdefault(r.label(), []).append(r)
@@ -450,17 +499,6 @@ def analyse_scene(scene, mrcs):
     for f in fronts.values():
         for r in f:
             r.frontier = True
-    for group, members in (("path", [r for r in swept if r.method == "path"]),
-                           ("vpl", [r for r in swept if r.method != "path"])):
-        errors = [r.error for r in members if r.error is not None]
-        smallest = min(errors) if errors else None
-        ref["smallest_error_%s" % group] = smallest
-        ref["noise_over_smallest_%s" % group] = ref["noise"] / smallest if ref["noise"] and smallest else None
-    below = {}
-    for r in swept:
-        if r.error is not None and ref["noise"] and r.error < 10 * ref["noise"]:
-            below[r.label()] = below.get(r.label(), 0) + 1
-    ref["runs_below_10x_noise"] = below
 
     # Per method: best error, the time to each target.
     methods = []
@@ -522,7 +560,7 @@ def analyse_scene(scene, mrcs):
     crop_figure(scene, picks, ref_run, os.path.join(DOCS, "%s_crops.png" % scene))
     points_csv(scene, swept, os.path.join(DOCS, "%s_points.csv" % scene))
 
-    edges = edge_analysis(runs, folder, ref_run)
+    edges = edge_analysis(runs, folder, reference)
 
     timing = {"references": sum(r.timings["total"] for r in runs if r.id in ("ref", "ref-twin"))}
     for r in swept:
@@ -537,14 +575,15 @@ def analyse_scene(scene, mrcs):
 def points_csv(scene, runs, path):
     keys = ["id", "method", "row-estimator", "spp", "vpls", "columns", "rows", "clamp-distance",
             "bias-compensation", "seconds", "seconds_vpl_set", "seconds_gather_points", "time_rows", "time_clustering",
-            "time_columns", "time_compensation", "relative_rmse", "relative_rmse_vs_full", "full_render", "frontier"]
+            "time_columns", "time_compensation", "relative_rmse", "under_10x_reference_noise", "relative_rmse_vs_full",
+            "full_render", "frontier"]
     lines = [",".join(keys)]
     for r in sorted(runs, key=lambda r: (r.label(), r.seconds)):
         t = r.timings
         cells = [r.id, r.label(), r.estimator or "", r.spp, r.vpls, r.columns or "", r.rows or "",
                  r.params.get("clamp-distance", ""), r.params.get("bias-compensation", ""), "%.4f" % r.seconds,
                  "%.4f" % r.charged_vpls, "%.4f" % r.charged_gather, t["rows"], t["clustering"], t["columns"],
-                 t.get("compensation", ""), "" if r.error is None else "%.6f" % r.error,
+                 t.get("compensation", ""), "" if r.measured_error is None else "%.6f" % r.measured_error, int(r.at_floor),
                  "" if r.error_full is None else "%.6f" % r.error_full, r.full_id or "", int(r.frontier)]
         lines.append(",".join('"%s"' % c if "," in str(c) else str(c) for c in cells))
     write_text(path, "\n".join(lines) + "\n")
@@ -561,19 +600,17 @@ def pct(x, digits=2):
 def markdown(result, stages):
     s, ref = result["scene"], result["reference"]
     out = []
-    def ratio(group):
-        r = ref["noise_over_smallest_%s" % group]
-        return "" if r is None else "1/%.1f" % (1 / r)
-    below = ref["runs_below_10x_noise"]
-    out.append("Reference: `--method path --max-bounces 1 --spp %s`, %dx%d, %s s (its twin, another seed, %s s); "
-               "its noise, relative RMSE(twin, ref)/√2 over %s pixels: **%s**, %s of the path tracer's smallest "
-               "error (%s) and %s of the VPL methods' (%s)%s." %
-               (f"{ref['spp']:,}", ref["width"], ref["height"], "%.0f" % ref["seconds"],
-                "%.0f" % ref["twin_seconds"] if ref["twin_seconds"] else "?", f"{ref['pixels_compared']:,}",
-                pct(ref["noise"], 3), ratio("path"), pct(ref["smallest_error_path"]), ratio("vpl"),
-                pct(ref["smallest_error_vpl"]),
-                "" if not below else "; runs under 10× the noise, whose error is an upper bound: " +
-                ", ".join("%d of %s" % (n, label) for label, n in below.items())))
+    below = ref["runs_at_floor"]
+    out.append("Reference: the mean of two `--method path --max-bounces 1 --spp %s` halves (seeds 11 and 12), "
+               "%s spp, %dx%d, %s s and %s s; its noise, relative RMSE(twin, ref)/2 over %s pixels: **%s**. "
+               "Errors under ten times it (**%s**) cannot be told apart from that noise: %s, so the smallest "
+               "error plotted is %s and the noise 1/%.1f of it." %
+               (f"{ref['half_spp']:,}", f"{ref['spp']:,}", ref["width"], ref["height"], "%.0f" % ref["seconds"],
+                "%.0f" % ref["twin_seconds"], f"{ref['pixels_compared']:,}", pct(ref["noise"], 3), pct(ref["floor"]),
+                "no run measured under it" if not below else "the runs under it (" +
+                ", ".join("%d of %s" % (n, label) for label, n in below.items()) +
+                ") count as reaching it and are drawn on it (▼)", pct(ref["smallest_error_plotted"]),
+                ref["smallest_error_plotted"] / ref["noise"]))
     out.append("")
     out.append("| method | runs | best error (settings, seconds) | time to 10% | time to 5% | time to 2% | "
                "best error vs full render |")
@@ -582,13 +619,15 @@ def markdown(result, stages):
         cells = []
         for target in TARGETS:
             key = "t_%dpct" % round(100 * target)
-            if m[key] is None:
+            if target < ref["floor"]:
+                cells.append("under 10× the reference's noise")
+            elif m[key] is None:
                 extra = m.get(key + "_extrapolated")
                 cells.append("not reached" + (" (≈ %s s at 1/√t)" % fmt_s(extra) if extra else ""))
             else:
                 cells.append("%s%s s (%s)" % ("≤ " if m[key + "_how"] else "", fmt_s(m[key]), m[key + "_settings"]))
-        out.append("| %s | %d | %s (%s, %s s) | %s | %s | %s | %s |" %
-                   (m["method"], m["runs"], pct(m["best_error"]), m["best_settings"], fmt_s(m["best_seconds"]),
+        out.append("| %s | %d | %s%s (%s, %s s) | %s | %s | %s | %s |" %
+                   (m["method"], m["runs"], "≤ " if m["best_error"] <= ref["floor"] else "", pct(m["best_error"]), m["best_settings"], fmt_s(m["best_seconds"]),
                     cells[0], cells[1], cells[2], pct(m["best_error_vs_full"])))
     out.append("")
     shown = [c for c in result["crossings"] if "path tracer" in (c["faster_after"], c["slower_after"])]
@@ -605,15 +644,16 @@ def markdown(result, stages):
         out.append("The path tracer's curve crosses no other (crossings.csv has every pair's).")
     out.append("")
     out.append("Gather points a pixel: the pixel centre (spp 1) against 4 and 16 jittered ones (each method's "
-               "frontier over its runs of one spp; spp 16 only on the smallest VPL set):")
+               "frontier over its runs of one spp; spp 16 on fewer VPL sets than 1 and 4):")
     out.append("")
     out.append("| method | spp | best error (settings) | time to 10% | time to 5% | time to 2% |")
     out.append("| --- | ---: | --- | ---: | ---: | ---: |")
     for r in result["spp"]:
-        out.append("| %s | %d | %s (%s) | %s | %s | %s |" % (r["method"], r["spp"], pct(r["best_error"]),
-                                                          r["best_settings"], fmt_s(r["t_10pct"]) or "not reached",
-                                                          fmt_s(r["t_5pct"]) or "not reached",
-                                                          fmt_s(r["t_2pct"]) or "not reached"))
+        cells = ["under 10× the noise" if t < ref["floor"] else fmt_s(r["t_%dpct" % round(100 * t)]) or "not reached"
+                 for t in TARGETS]
+        out.append("| %s | %d | %s%s (%s) | %s | %s | %s |" % (r["method"], r["spp"],
+                                                            "≤ " if r["best_error"] <= ref["floor"] else "",
+                                                            pct(r["best_error"]), r["best_settings"], *cells))
     out.append("")
     edges = result.get("edges")
     if edges:
@@ -621,15 +661,16 @@ def markdown(result, stages):
                    "4-neighbour more than 30%% brighter or darker, or next to a pixel left out):" %
                    (f"{edges['edge_pixels']:,}", f"{edges['pixels_compared']:,}"))
         out.append("")
-        out.append("| run | settings | relative RMSE | share of the squared error at edges | without the edge pixels |")
+        out.append("| run | settings | relative RMSE (as measured, no floor) | share of the squared error at edges | without the edge pixels |")
         out.append("| --- | --- | ---: | ---: | ---: |")
         for run_id, e in edges["runs"].items():
             out.append("| `%s` | %s | %s | %.0f%% | %s |" % (run_id, e["settings"], pct(e["relative_rmse"]),
                                                            100 * e["edge_share"], pct(e["relative_rmse_without_edges"])))
         out.append("")
     out.append("Crops at about %s s (each method's frontier run nearest it): %s." %
-               (fmt_s(result["crop_time"]), "; ".join("%s `%s` %s s, %s" % (c["method"], c["run"], fmt_s(c["seconds"]),
-                                                                           pct(c["error"], 1)) for c in result["crops"])))
+               (fmt_s(result["crop_time"]), "; ".join("%s `%s` %s s, %s%s" % (
+                   c["method"], c["run"], fmt_s(c["seconds"]), "≤ " if c["error"] <= ref["floor"] else "",
+                   pct(c["error"], 1)) for c in result["crops"])))
     out.append("")
     st = stages.get(s, {})
     parts = ["%s %.0f s wall (%.0f s CPU, load average %.1f at its end)" % (k, v["wall"], v["cpu"], v["load_average"])
@@ -647,8 +688,12 @@ def verdict(result):
     path = m.get("path tracer")
     vpl = [e for e in result["methods"] if e["method"] != "path tracer"]
     words = []
+    floor = result["reference"]["floor"]
     for target in TARGETS:
         key = "t_%dpct" % round(100 * target)
+        if target < floor:
+            words.append("%d%%: not decided, under 10× the reference's noise (%s)" % (round(100 * target), pct(floor)))
+            continue
         reached = sorted((e for e in vpl if e[key] is not None), key=lambda e: e[key])
         p = path[key] if path else None
         p_text = ("in %s s" % fmt_s(p) if p is not None else
@@ -704,11 +749,13 @@ def stage_table(stages):
     total_wall = total_cpu = 0.0
     for scene in SCENES:
         for stage, v in sorted(stages.get(scene, {}).items()):
-            out.append("| %s | %s | %.0f | %.0f | %.2f | %.1f |" % (scene, stage, v["wall"], v["cpu"],
+            out.append("| %s | %s | %.0f | %.0f | %.2f | %.1f |" % (scene, stage if stage == "batch" else
+                                                                   stage + " (in the analysis)", v["wall"], v["cpu"],
                                                                    v["cpu"] / v["wall"] if v["wall"] else 0.0,
                                                                    v["load_average"]))
-            total_wall += v["wall"]
-            total_cpu += v["cpu"]
+            if stage == "batch":
+                total_wall += v["wall"]
+                total_cpu += v["cpu"]
     for stage, v in sorted(stages.get("all", {}).items()):
         out.append("| all | %s | %.0f | %.0f | %.2f | %.1f |" % (stage, v["wall"], v["cpu"],
                                                                 v["cpu"] / v["wall"] if v["wall"] else 0.0,
@@ -766,10 +813,10 @@ def main():
     if args.command in ("analyse", "all"):
         watch = Stopwatch()
         results = [r for r in (analyse_scene(s, args.mrcs) for s in SCENES if s in scenes) if r]
-        stages = json.load(open(STAGES)) if os.path.exists(STAGES) else {}
-        write_summaries(results, stages)
         wall, cpu = watch.seconds()
-        record_stage("all", "analysis", wall, cpu)
+        if any(r["reference"]["compares_run"] for r in results):
+            record_stage("all", "analysis", wall, cpu)  # the compares, plots and edges; not the summaries' writing
+        write_summaries(results, json.load(open(STAGES)))
         print("wrote %s (plots, crops, CSV, summary.md)%s" % (DOCS, ", and %s" % DOC if os.path.exists(DOC) else ""))
 
 

@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
-# The equal-time study of docs/EQUAL_TIME.md from a fresh clone, after the build (bash scripts/setup.sh,
-# or cmake -S . -B build && cmake --build build): renders studies/equal_time_SCENE.json with mrcs batch
-# into out/equal_time/SCENE/ (an interrupted study resumes where it stopped; --force renders everything
-# again), compares every MRCS and random run with the full render of the same VPLs, and writes the
-# plots, crops and tables to docs/equal_time/ and the generated parts of docs/EQUAL_TIME.md.
-# Each stage prints its wall-clock and CPU seconds (kept in out/equal_time/stages.json for the doc).
+# The equal-time study of docs/EQUAL_TIME.md from a fresh clone (it runs scripts/setup.sh first):
+# renders studies/equal_time_SCENE.json with mrcs batch into out/equal_time/SCENE/ (an interrupted
+# study resumes where it stopped; --force renders everything again), compares every run with the
+# converged reference (the mean of its two halves) and every MRCS and random run with the full render
+# of the same VPLs, and writes the plots, crops and tables to docs/equal_time/ and the generated parts
+# of docs/EQUAL_TIME.md. Each stage prints its wall-clock and CPU seconds (out/equal_time/stages.json).
 #
 #   bash scripts/equal_time.sh [--force] [SCENE ...]    SCENE: cornell_box holed_wall office atrium sunroom
 #
@@ -12,10 +12,7 @@
 # measures are wall-clock seconds, and other work inflates them.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-if [ ! -x build/mrcs ]; then
-  echo "equal_time.sh: build/mrcs is missing; build first (cmake -S . -B build && cmake --build build -j2)" >&2
-  exit 1
-fi
 start=$(date +%s)
+bash scripts/setup.sh  # the dependencies and an up-to-date build/mrcs (fast when both are there)
 /usr/bin/python3 scripts/equal_time.py all "$@"
 echo "equal_time.sh: everything in $(( $(date +%s) - start )) s"
