@@ -8,17 +8,15 @@
 #include "mrcs/random_lights.h"
 #include "mrcs/threading.h"
 
+#include "command_line.h"
 #include "test_scenes.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include <sys/wait.h>
-
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 
 namespace mrcs {
 namespace {
@@ -95,6 +93,15 @@ struct ClampedBox {
         const CompensationResult c = compensate_bias(tracer, scene, g, lights, {clamp, levels, seed}, false);
         const double pixels = 16.0 * 16.0;
         return {sum_of_channels(clamped) / pixels, (sum_of_channels(clamped) + sum_of_channels(c.value)) / pixels};
+    }
+
+    // A small deterministic two-level VPL set.
+    VplSet two_bounce_vpls() const {
+        VplOptions o;
+        o.levels = 2;
+        o.area_samples = 8;
+        o.hemicube = {4};
+        return generate_vpls(tracer, o);
     }
 
     // The path tracer's mean pixel without the emission seen directly, over the channels.
@@ -185,11 +192,7 @@ TEST(BiasCompensation, APointLightsRemovedShareIsAddedBackExactlyAndASunsIsZero)
 
 TEST(BiasCompensation, WithoutAClampItAddsNothingAndTracesNothing) {
     const ClampedBox box;
-    VplOptions o;
-    o.levels = 2;
-    o.area_samples = 8;
-    o.hemicube = {4};
-    const VplSet vpls = generate_vpls(box.tracer, o);
+    const VplSet vpls = box.two_bounce_vpls();
     const GatherPoints g = make_gather_points(box.tracer, box.camera, 1, 1);
     const CompensationResult c = compensate_bias(box.tracer, box.scene, g, vpls.vpls, {0.0f, 2, 1}, false);
     ASSERT_EQ(c.value.size(), g.size());
@@ -201,11 +204,7 @@ TEST(BiasCompensation, WithoutAClampItAddsNothingAndTracesNothing) {
 // (as ranks would split them).
 TEST(BiasCompensation, ValuesDependOnNeitherThreadsNorHowTheGatherPointsAreSplit) {
     const ClampedBox box;
-    VplOptions o;
-    o.levels = 2;
-    o.area_samples = 8;
-    o.hemicube = {4};
-    const VplSet vpls = generate_vpls(box.tracer, o);
+    const VplSet vpls = box.two_bounce_vpls();
     const GatherPoints g = make_gather_points(box.tracer, box.camera, 2, 1);
     const CompensationOptions options{box.clamp, 2, 7};
     CompensationResult one, two;
@@ -230,26 +229,11 @@ TEST(BiasCompensation, ValuesDependOnNeitherThreadsNorHowTheGatherPointsAreSplit
     EXPECT_EQ(split, one.value);
 }
 
-std::string out_dir() {
-    const fs::path d = fs::temp_directory_path() / "mrcs_tests" / "bias_compensation" /
-                       ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    fs::create_directories(d);
-    return d.string();
-}
+std::string out_dir() { return test::out_dir("bias_compensation"); }
 
-std::string text_of(const std::string& path) {
-    std::ifstream in(path);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
+using test::bytes;
 
-// `mrcs ARGS`: its exit status and its stderr.
-std::pair<int, std::string> run_mrcs(const std::string& args) {
-    const std::string err = out_dir() + "/stderr.txt";
-    const int status = std::system((std::string(MRCS_BINARY) + " " + args + " >/dev/null 2>" + err).c_str());
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text_of(err)};
-}
+test::RunResult run_mrcs(const std::string& args) { return test::run_mrcs(args, out_dir()); }
 
 const std::string kSmall = " --width 24 --height 24 --area-samples 16 --hemicube 4 --levels 1 --clamp-distance 0.2";
 
@@ -259,10 +243,10 @@ TEST(BiasCompensation, ReportsCountItsRaysAndStudiesTakeTheFlag) {
     for (const char* method : {"full", "mrcs", "random"}) {
         const std::string base = dir + "/" + method;
         const std::string args = "render " + scene + kSmall + " --rows 20 --columns 60 --method " + method;
-        ASSERT_EQ(run_mrcs(args + " -o " + base + "_plain.exr").first, 0);
-        ASSERT_EQ(run_mrcs(args + " --bias-compensation -o " + base + ".exr").first, 0);
-        const nlohmann::json plain = nlohmann::json::parse(text_of(base + "_plain.json"));
-        const nlohmann::json r = nlohmann::json::parse(text_of(base + ".json"));
+        ASSERT_EQ(run_mrcs(args + " -o " + base + "_plain.exr").status, 0);
+        ASSERT_EQ(run_mrcs(args + " --bias-compensation -o " + base + ".exr").status, 0);
+        const nlohmann::json plain = nlohmann::json::parse(bytes(base + "_plain.json"));
+        const nlohmann::json r = nlohmann::json::parse(bytes(base + ".json"));
         EXPECT_EQ(r["parameters"]["bias-compensation"], true) << method;
         EXPECT_EQ(plain["parameters"]["bias-compensation"], false) << method;
         const nlohmann::json& rays = r["shadow_rays"];
@@ -275,8 +259,9 @@ TEST(BiasCompensation, ReportsCountItsRaysAndStudiesTakeTheFlag) {
         for (int c = 0; c < 3; ++c)
             EXPECT_GT(r["mean_radiance"][c].get<double>(), plain["mean_radiance"][c].get<double>()) << method;
     }
-    const auto [status, err] = run_mrcs("render " + scene + " --method path --bias-compensation -o " + dir + "/p.exr");
-    EXPECT_NE(status, 0);
+    const test::RunResult path = run_mrcs("render " + scene + " --method path --bias-compensation -o " + dir + "/p.exr");
+    const std::string& err = path.err;
+    EXPECT_NE(path.status, 0);
     EXPECT_NE(err.find("--bias-compensation needs --method full, mrcs or random"), std::string::npos) << err;
     EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
 
@@ -287,12 +272,12 @@ TEST(BiasCompensation, ReportsCountItsRaysAndStudiesTakeTheFlag) {
         {"runs", {{{"id", "full"}, {"method", "full"}, {"bias-compensation", true}}}}};
     std::ofstream(dir + "/study.json") << study.dump(2);
     fs::remove_all(dir + "/out");
-    ASSERT_EQ(run_mrcs("batch " + dir + "/study.json").first, 0);
-    const nlohmann::json run = nlohmann::json::parse(text_of(dir + "/out/full.json"));
+    ASSERT_EQ(run_mrcs("batch " + dir + "/study.json").status, 0);
+    const nlohmann::json run = nlohmann::json::parse(bytes(dir + "/out/full.json"));
     EXPECT_EQ(run["parameters"]["bias-compensation"], true);
-    EXPECT_EQ(run["shadow_rays"]["compensation"], nlohmann::json::parse(text_of(dir + "/full.json"))["shadow_rays"]["compensation"]);
-    EXPECT_EQ(text_of(dir + "/out/full.exr"), text_of(dir + "/full.exr"));  // the study's run is the render command's
-    const nlohmann::json rows = nlohmann::json::parse(text_of(dir + "/out/results.json"));
+    EXPECT_EQ(run["shadow_rays"]["compensation"], nlohmann::json::parse(bytes(dir + "/full.json"))["shadow_rays"]["compensation"]);
+    EXPECT_EQ(bytes(dir + "/out/full.exr"), bytes(dir + "/full.exr"));  // the study's run is the render command's
+    const nlohmann::json rows = nlohmann::json::parse(bytes(dir + "/out/results.json"));
     EXPECT_EQ(rows[0]["bias-compensation"], true);
     EXPECT_GT(rows[0]["time_compensation"].get<double>(), 0.0);
 }

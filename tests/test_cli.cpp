@@ -1,6 +1,7 @@
 // The mrcs command line end to end: outputs, determinism across thread counts, errors.
 #include "mrcs/image_io.h"
 
+#include "command_line.h"
 #include "gltf_writer.h"
 #include "test_scenes.h"
 
@@ -28,33 +29,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct RunResult {
-    int status;
-    std::string out, err;
-};
+using test::bytes;
+using test::RunResult;
 
-// A folder of the running test's own, so that tests run in parallel never share files.
-std::string out_dir() {
-    const fs::path d = fs::temp_directory_path() / "mrcs_tests" / "cli" /
-                       ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    fs::create_directories(d);
-    return d.string();
-}
-
-std::string bytes(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
+std::string out_dir() { return test::out_dir("cli"); }
 
 // Runs `mrcs ARGS`, capturing its output.
-RunResult mrcs(const std::string& args) {
-    const std::string out = out_dir() + "/stdout.txt", err = out_dir() + "/stderr.txt";
-    const int status = std::system((std::string(MRCS_BINARY) + " " + args + " >" + out + " 2>" + err).c_str());
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, bytes(out), bytes(err)};
-}
-
+RunResult mrcs(const std::string& args) { return test::run_mrcs(args, out_dir()); }
 
 void expect_clean_failure(const std::string& args, const std::string& fragment) {
     const RunResult r = mrcs(args);
