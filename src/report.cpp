@@ -13,12 +13,12 @@ nlohmann::json Timings::to_json() const {
 }
 
 nlohmann::json ShadowRayCounts::to_json() const {
-    return {{"rows", rows}, {"columns", columns}, {"compensation", compensation}, {"total", rows + columns + compensation}};
+    return {{"rows", rows}, {"columns", columns}, {"compensation", compensation}, {"total", total()}};
 }
 
 double mrays_per_second(const ShadowRayCounts& rays, const Timings& t) {
     const double seconds = t.rows + t.columns + t.compensation;
-    return seconds > 0.0 ? static_cast<double>(rays.rows + rays.columns + rays.compensation) / seconds * 1e-6 : 0.0;
+    return seconds > 0.0 ? static_cast<double>(rays.total()) / seconds * 1e-6 : 0.0;
 }
 
 void write_json(const std::string& path, const nlohmann::json& json) {

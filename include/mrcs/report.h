@@ -17,6 +17,7 @@ struct Timings {
 
 struct ShadowRayCounts {
     uint64_t rows = 0, columns = 0, compensation = 0;  // compensation: --bias-compensation's gather and shadow rays
+    uint64_t total() const { return rows + columns + compensation; }
     nlohmann::json to_json() const;
 };
 
