@@ -8,6 +8,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <optional>
 
 namespace mrcs {
 
@@ -139,16 +140,26 @@ private:
     std::vector<uint32_t> by_level_, level_end_, punctual_;  // level_end_[k]: lights of levels <= k
 };
 
+// Whether the clamp removes anything at all from these lights.
+bool clamps(const std::vector<Vpl>& lights, const CompensationOptions& options) {
+    return options.clamp_distance > 0.0f && !lights.empty();
+}
+
+// The weighted compensation of gather points [begin, end) into out[0, end - begin); its rays.
+uint64_t compensate_range(const Compensator& compensator, const GatherPoints& gather, uint32_t begin, uint32_t end,
+                          dvec3* out) {
+    uint64_t rays = 0;
+    for (uint32_t i = begin; i < end; ++i) out[i - begin] = dvec3(gather.weight[i] * compensator.removed_at(gather, i, rays));
+    return rays;
+}
+
 }  // namespace
 
 uint64_t compensate_tile(const RayTracer& tracer, const Scene& scene, const GatherPoints& gather, uint32_t begin,
                          uint32_t end, const std::vector<Vpl>& lights, const CompensationOptions& options, dvec3* out) {
     std::fill(out, out + (end - begin), dvec3(0.0));
-    if (!(options.clamp_distance > 0.0f) || lights.empty()) return 0;
-    const Compensator compensator(tracer, scene, lights, options);
-    uint64_t rays = 0;
-    for (uint32_t i = begin; i < end; ++i) out[i - begin] = dvec3(gather.weight[i] * compensator.removed_at(gather, i, rays));
-    return rays;
+    if (!clamps(lights, options)) return 0;
+    return compensate_range(Compensator(tracer, scene, lights, options), gather, begin, end, out);
 }
 
 CompensationResult compensate_bias(const RayTracer& tracer, const Scene& scene, const GatherPoints& gather,
@@ -156,12 +167,15 @@ CompensationResult compensate_bias(const RayTracer& tracer, const Scene& scene, 
                                    bool show_progress, const Ranks& ranks) {
     CompensationResult result;
     result.value.assign(gather.size(), dvec3(0.0));
+    // One compensator for every tile: its index of the lights by level is O(lights) to build.
+    std::optional<Compensator> compensator;
+    if (clamps(lights, options)) compensator.emplace(tracer, scene, lights, options);
     const std::vector<size_t> tiles = ranks.owned(gather.tiles());
     std::vector<uint64_t> tile_rays(tiles.size(), 0);
     Progress progress("bias compensation", show_progress ? tiles.size() : 0);
     tbb::parallel_for(size_t(0), tiles.size(), [&](size_t k) {
         const uint32_t begin = gather.tile_begin[tiles[k]], end = gather.tile_begin[tiles[k] + 1];
-        tile_rays[k] = compensate_tile(tracer, scene, gather, begin, end, lights, options, result.value.data() + begin);
+        if (compensator) tile_rays[k] = compensate_range(*compensator, gather, begin, end, result.value.data() + begin);
         if (show_progress) progress.advance();
     });
     for (uint64_t r : tile_rays) result.rays += r;
