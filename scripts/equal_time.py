@@ -39,6 +39,7 @@ keeps them for the doc.
 """
 import argparse
 import csv
+import io
 import json
 import math
 import os
@@ -392,7 +393,7 @@ def plot(scene, labels, fronts, by_label, ref, path_png):
     fig, ax = plt.subplots(figsize=(10.0, 5.2))
     # The dashed errors against the full render below a third of the smallest error against the reference
     # (down to 0 where MRCS keeps every VPL that lights anything) are drawn on the axis' floor.
-    floor = min(r.error for l in labels for r in by_label[l] if r.error) / 3
+    axis_floor = min(r.error for l in labels for r in by_label[l] if r.error) / 3
     for label in labels:
         c = colour(label)
         for at_floor, marker in ((False, "o"), (True, "v")):
@@ -403,7 +404,7 @@ def plot(scene, labels, fronts, by_label, ref, path_png):
         ax.plot([r.seconds for r in f], [100 * r.error for r in f], "-o", ms=3.5, lw=1.6, color=c, label=label)
         companion = [r for r in f if r.error_full is not None]
         if companion:
-            ax.plot([r.seconds for r in companion], [100 * max(r.error_full, floor) for r in companion], "--", lw=1.1,
+            ax.plot([r.seconds for r in companion], [100 * max(r.error_full, axis_floor) for r in companion], "--", lw=1.1,
                     color=c, label=label + " vs full VPL render")
     for target in TARGETS:
         ax.axhline(100 * target, color="0.6", lw=0.7, ls=":")
@@ -411,7 +412,7 @@ def plot(scene, labels, fronts, by_label, ref, path_png):
                label="10 x the reference's noise (runs below: drawn on it, v)")
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.set_ylim(bottom=100 * floor * 0.8)
+    ax.set_ylim(bottom=100 * axis_floor * 0.8)
     ax.set_xlabel("render seconds (VPL methods: VPLs + gather points + rows + clustering + columns)")
     ax.set_ylabel("relative RMSE (%)")
     ax.set_title("%s: %dx%d, one bounce; reference %s spp path tracer" %
@@ -776,12 +777,12 @@ def replace_block(doc, name, text):
 
 
 def write_csv(path, keys, rows):
-    with open(path + ".tmp", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=keys, extrasaction="ignore")
-        w.writeheader()
-        for row in rows:
-            w.writerow({k: ("%.6g" % v if isinstance(v, float) else v) for k, v in row.items()})
-    os.replace(path + ".tmp", path)
+    text = io.StringIO()
+    w = csv.DictWriter(text, fieldnames=keys, extrasaction="ignore")
+    w.writeheader()
+    for row in rows:
+        w.writerow({k: ("%.6g" % v if isinstance(v, float) else v) for k, v in row.items()})
+    write_text(path, text.getvalue())
 
 
 # ---------------------------------------------------------------------------------------------
