@@ -7,7 +7,7 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
-option(MRCS_NATIVE "Optimise for the building machine's CPU (-march=native)" ON)
+option(MRCS_NATIVE "Optimise for the building machine's CPU (-march=native) instead of any x86-64 with SSE4.2" OFF)
 option(MRCS_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MRCS_SANITIZE "Instrument everything with AddressSanitizer and UndefinedBehaviorSanitizer (scripts/test.sh --sanitize)" OFF)
 
@@ -80,9 +80,19 @@ if(MPI_CXX_FOUND)
 else()
   message(STATUS "mrcs: without MPI (one process)")
 endif()
+# Portable by default (DESIGN.md section 11): a cluster's nodes need not be the building machine.
+# Embree picks its own kernels at run time either way.
 if(MRCS_NATIVE)
-  target_compile_options(mrcs_core PUBLIC -march=native)
+  set(MRCS_ARCH_FLAGS -march=native)
+else()
+  set(MRCS_ARCH_FLAGS -march=x86-64-v2)
 endif()
+target_compile_options(mrcs_core PUBLIC ${MRCS_ARCH_FLAGS})
+# What reports say the binary was built with.
+string(TOUPPER "${CMAKE_BUILD_TYPE}" MRCS_BUILD_TYPE_UPPER)
+string(STRIP "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${MRCS_BUILD_TYPE_UPPER}} ${MRCS_ARCH_FLAGS}" MRCS_BUILD_FLAGS)
+set_source_files_properties(src/report.cpp PROPERTIES COMPILE_DEFINITIONS
+  "MRCS_BUILD_COMPILER=\"${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}\";MRCS_BUILD_FLAGS=\"${MRCS_BUILD_FLAGS}\"")
 
 add_executable(mrcs
   src/cli/main.cpp
@@ -94,6 +104,7 @@ add_executable(mrcs
   src/cli/render_flags.cpp
 )
 target_link_libraries(mrcs PRIVATE mrcs_core CLI11::CLI11)
+target_compile_definitions(mrcs PRIVATE MRCS_VERSION="${PROJECT_VERSION}")
 target_compile_options(mrcs PRIVATE -Wall -Wextra)
 
 if(MRCS_BUILD_TESTS)

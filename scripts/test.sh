@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs the dependencies, builds mrcs and runs the whole test suite.
+# Installs the dependencies, builds mrcs and runs the whole test suite, then the suite again under
+# each lower Embree ISA the CPU runs.
 # --sanitize: the same suite built in build-asan/ with AddressSanitizer and
 # UndefinedBehaviorSanitizer (GCC, -O1; Embree and TBB are not instrumented), and without MPI
 # (-DMRCS_MPI=OFF): the one-process build passes every test but the MPI ones, which it replaces
@@ -17,4 +18,10 @@ if [ "${1:-}" = "--sanitize" ]; then
 else
   bash scripts/setup.sh
   ctest --test-dir build --output-on-failure -j 2
+  # Again with Embree forced down to each lower ISA this CPU runs (DESIGN.md section 11), so that
+  # a fault of one kernel family or packet width cannot hide behind the machine's best.
+  for config in $(bash scripts/lower_isas.sh); do
+    echo "test.sh: the suite again with MRCS_EMBREE_CONFIG=$config"
+    MRCS_EMBREE_CONFIG="$config" ctest --test-dir build --output-on-failure -j 2 -E plot_study
+  done
 fi

@@ -8,16 +8,17 @@
 namespace mrcs {
 
 int build_shadow_packet(const RayTracer& tracer, const GatherPoints& g, uint32_t first, uint32_t lanes,
-                        const Vpl& vpl, float clamp2, ShadowPacket16& packet, Color contribution[16]) {
+                        const Vpl& vpl, float clamp2, ShadowPacket& packet, Color contribution[ShadowPacket::kLanes]) {
     int active = 0;
-    for (uint32_t l = 0; l < 16; ++l) {
-        packet.valid[l] = 0;
-        if (l >= lanes) continue;
+    for (uint32_t l = 0; l < ShadowPacket::kLanes; ++l) {
         const uint32_t i = first + l;
-        contribution[l] = unshadowed_contribution(vpl, g.position[i], g.shading_normal[i], g.weight[i], clamp2);
-        if (is_black(contribution[l])) continue;
+        if (l < lanes) contribution[l] = unshadowed_contribution(vpl, g.position[i], g.shading_normal[i], g.weight[i], clamp2);
+        if (l >= lanes || is_black(contribution[l])) {
+            packet.kill(static_cast<int>(l));
+            continue;
+        }
         const RayTracer::Segment seg = shadow_segment(tracer, g.position[i], g.geometric_normal[i], vpl);
-        set_lane(packet, static_cast<int>(l), seg.origin, seg.direction, seg.tfar);
+        packet.set(static_cast<int>(l), seg.origin, seg.direction, seg.tfar);
         ++active;
     }
     return active;
@@ -33,18 +34,18 @@ FullRenderResult render_full(const RayTracer& tracer, const GatherPoints& g, con
 
     tbb::parallel_for(size_t(0), tiles.size(), [&](size_t k) {
         const uint32_t begin = g.tile_begin[tiles[k]], end = g.tile_begin[tiles[k] + 1];
-        ShadowPacket16 packet;
-        Color contribution[16];
+        ShadowPacket packet(tracer.packet_width());
+        Color contribution[ShadowPacket::kLanes];
         uint64_t rays = 0;
         for (const Vpl& vpl : vpls) {
-            for (uint32_t p0 = begin; p0 < end; p0 += 16) {
-                const uint32_t lanes = std::min<uint32_t>(16, end - p0);
+            for (uint32_t p0 = begin; p0 < end; p0 += ShadowPacket::kLanes) {
+                const uint32_t lanes = std::min<uint32_t>(ShadowPacket::kLanes, end - p0);
                 const int active = build_shadow_packet(tracer, g, p0, lanes, vpl, clamp2, packet, contribution);
                 if (active == 0) continue;
                 rays += active;
-                tracer.occluded16(packet);
+                tracer.occluded(packet);
                 for (uint32_t l = 0; l < lanes; ++l)
-                    if (packet.valid[l] && packet.tfar[l] >= 0.0f) point_sum[p0 + l] += dvec3(contribution[l]);
+                    if (packet.active(l) && !packet.occluded(l)) point_sum[p0 + l] += dvec3(contribution[l]);
             }
         }
         tile_rays[k] = rays;

@@ -448,6 +448,7 @@ nlohmann::json run_render(const RenderSettings& settings, const RenderOutputs& o
     timings.total = total.seconds();
 
     report["threads"] = active_threads();
+    report.update(platform_json(s->tracer->embree()));
     report["seed"] = settings.seed;
     report["lights"] = light_counts(s->scene, sky.get());
     report["vpls"] = vpls->vpls.size();

@@ -4,16 +4,17 @@
 
 #include <array>
 #include <cstddef>
+#include <cstdlib>
 
 namespace mrcs {
 
 static_assert(sizeof(ShadowRay) == sizeof(RTCRay) && offsetof(ShadowRay, tfar) == offsetof(RTCRay, tfar) &&
                   offsetof(ShadowRay, flags) == offsetof(RTCRay, flags),
               "ShadowRay must match RTCRay");
-static_assert(offsetof(ShadowPacket16, tfar) == offsetof(RTCRay16, tfar) &&
-                  offsetof(ShadowPacket16, flags) == offsetof(RTCRay16, flags) &&
-                  offsetof(ShadowPacket16, valid) == sizeof(RTCRay16),
-              "ShadowPacket16 must start with an RTCRay16");
+// A ShadowPacket's parts are RTCRay4, RTCRay8 or RTCRay16: twelve fields of W 4-byte lanes each.
+static_assert(sizeof(RTCRay4) == 12 * 4 * 4 && sizeof(RTCRay8) == 12 * 8 * 4 && sizeof(RTCRay16) == 12 * 16 * 4 &&
+                  offsetof(RTCRay8, tfar) == 8 * 8 * 4 && offsetof(RTCRay16, flags) == 11 * 16 * 4,
+              "ShadowPacket must be laid out as Embree's ray packets");
 
 // Opaque triangles and alpha-tested ones are separate Embree geometries, so that only the latter
 // pay for a filter function. Each maps its primitives back to the scene's triangles.
@@ -43,9 +44,42 @@ RTCRay make_ray(const vec3& origin, const vec3& direction, float tmax) {
     return ray;
 }
 
+const char* error_name(RTCError e) {
+    switch (e) {
+    case RTC_ERROR_NONE: return "no error";
+    case RTC_ERROR_INVALID_ARGUMENT: return "invalid argument";
+    case RTC_ERROR_INVALID_OPERATION: return "invalid operation";
+    case RTC_ERROR_OUT_OF_MEMORY: return "out of memory";
+    case RTC_ERROR_UNSUPPORTED_CPU: return "the CPU does not support that ISA";
+    case RTC_ERROR_CANCELLED: return "cancelled";
+    default: return "unknown error";
+    }
+}
+
 void check_device(RTCDevice device) {
     RTCError e = rtcGetDeviceError(device);
-    if (e != RTC_ERROR_NONE) throw Error("embree: error " + std::to_string(static_cast<int>(e)));
+    if (e != RTC_ERROR_NONE) throw Error(std::string("embree: ") + error_name(e));
+}
+
+// A device for the options, with what it is; throws a message naming the config when Embree
+// refuses it.
+RTCDevice new_device(const EmbreeOptions& options, EmbreeInfo& info) {
+    const int width = options.packet_width;
+    if (width != 0 && width != 4 && width != 8 && width != 16)
+        throw Error("MRCS_PACKET_WIDTH: " + std::to_string(width) + " is not 4, 8 or 16");
+    RTCDevice device = rtcNewDevice(options.config.c_str());
+    if (!device)
+        throw Error("embree: cannot create a device with MRCS_EMBREE_CONFIG=\"" + options.config +
+                    "\": " + error_name(rtcGetDeviceError(nullptr)));
+    info.config = options.config;
+    info.version = std::to_string(rtcGetDeviceProperty(device, RTC_DEVICE_PROPERTY_VERSION_MAJOR)) + "." +
+                   std::to_string(rtcGetDeviceProperty(device, RTC_DEVICE_PROPERTY_VERSION_MINOR)) + "." +
+                   std::to_string(rtcGetDeviceProperty(device, RTC_DEVICE_PROPERTY_VERSION_PATCH));
+    info.native_width = rtcGetDeviceProperty(device, RTC_DEVICE_PROPERTY_NATIVE_RAY16_SUPPORTED)  ? 16
+                        : rtcGetDeviceProperty(device, RTC_DEVICE_PROPERTY_NATIVE_RAY8_SUPPORTED) ? 8
+                                                                                                 : 4;
+    info.packet_width = width != 0 ? width : info.native_width;
+    return device;
 }
 
 // Embree filter of the alpha-tested geometry: a hit in a hole of the alpha mask is rejected, so
@@ -88,11 +122,34 @@ void attach_triangles(RTCDevice device, RTCScene scene, const TriangleGeometry& 
     rtcReleaseGeometry(geom);
 }
 
+// An environment variable's value, empty when unset.
+std::string environment(const char* name) {
+    const char* value = std::getenv(name);
+    return value ? value : "";
+}
+
 }  // namespace
 
-RayTracer::RayTracer(const Scene& scene) : scene_(scene), impl_(std::make_unique<Impl>()) {
-    impl_->device = rtcNewDevice("verbose=0");
-    if (!impl_->device) throw Error("embree: cannot create a device");
+EmbreeOptions EmbreeOptions::from_environment() {
+    EmbreeOptions options;
+    options.config = environment("MRCS_EMBREE_CONFIG");
+    const std::string width = environment("MRCS_PACKET_WIDTH");
+    if (!width.empty()) {
+        if (width != "4" && width != "8" && width != "16")
+            throw Error("MRCS_PACKET_WIDTH: \"" + width + "\" is not 4, 8 or 16");
+        options.packet_width = std::stoi(width);
+    }
+    return options;
+}
+
+EmbreeInfo probe_embree(const EmbreeOptions& options) {
+    EmbreeInfo info;
+    rtcReleaseDevice(new_device(options, info));
+    return info;
+}
+
+RayTracer::RayTracer(const Scene& scene, const EmbreeOptions& embree) : scene_(scene), impl_(std::make_unique<Impl>()) {
+    impl_->device = new_device(embree, embree_);
     impl_->scene = rtcNewScene(impl_->device);
     rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
 
@@ -141,11 +198,21 @@ bool RayTracer::occluded(const vec3& origin, const vec3& direction, float tmax) 
     return ray.tfar < 0.0f;
 }
 
-void RayTracer::occluded16(ShadowPacket16& packet) const {
+void RayTracer::occluded(ShadowPacket& packet) const {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-    rtcOccluded16(packet.valid, impl_->scene, &context, reinterpret_cast<RTCRay16*>(&packet));
+    const int w = packet.width();
+    for (int first = 0; first < ShadowPacket::kLanes; first += w) {
+        bool any = false;
+        for (int l = first; l < first + w; ++l) any |= packet.active(l);
+        if (!any) continue;
+        const int* valid = packet.valid_ + first;
+        float* rays = &packet.field(first, ShadowPacket::kOrgX);
+        if (w == 16) rtcOccluded16(valid, impl_->scene, &context, reinterpret_cast<RTCRay16*>(rays));
+        else if (w == 8) rtcOccluded8(valid, impl_->scene, &context, reinterpret_cast<RTCRay8*>(rays));
+        else rtcOccluded4(valid, impl_->scene, &context, reinterpret_cast<RTCRay4*>(rays));
+    }
 }
 
 void RayTracer::occluded_stream(ShadowRay* rays, size_t count) const {

@@ -2,6 +2,7 @@
 
 #include "mrcs/common.h"
 #include "mrcs/image_io.h"
+#include "mrcs/ray_tracer.h"
 
 #include <fstream>
 
@@ -19,6 +20,20 @@ nlohmann::json ShadowRayCounts::to_json() const {
 double mrays_per_second(const ShadowRayCounts& rays, const Timings& t) {
     const double seconds = t.rows + t.columns + t.compensation;
     return seconds > 0.0 ? static_cast<double>(rays.total()) / seconds * 1e-6 : 0.0;
+}
+
+std::string cpu_model() {
+    std::ifstream in("/proc/cpuinfo");
+    for (std::string line; std::getline(in, line);)
+        if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
+    return "unknown";
+}
+
+nlohmann::json platform_json(const EmbreeInfo& embree) {
+    return {{"cpu", cpu_model()},
+            {"embree", {{"version", embree.version}, {"config", embree.config},
+                        {"native_width", embree.native_width}, {"packet_width", embree.packet_width}}},
+            {"build", {{"compiler", MRCS_BUILD_COMPILER}, {"flags", MRCS_BUILD_FLAGS}}}};
 }
 
 void write_json(const std::string& path, const nlohmann::json& json) {

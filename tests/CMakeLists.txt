@@ -15,6 +15,7 @@ add_executable(mrcs_tests
   test_interrupt.cpp
   test_mrcs.cpp
   test_random_lights.cpp
+  test_ray_tracer.cpp
   test_resource_guard.cpp
   test_sky.cpp
   test_study.cpp

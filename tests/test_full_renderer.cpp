@@ -11,6 +11,11 @@
 namespace mrcs {
 namespace {
 
+// A gather point is interpolated from its hit's barycentrics over the plane's 100-unit triangles,
+// so it lies within about 1e-5 of the true hit (measured 1.3e-5 without FMA): a relative 2.5e-5
+// of radiance a few units away.
+constexpr double kPlaneTolerance = 5e-5;
+
 // Radiance at the plane point under pixel (x, y) from one VPL, in closed form.
 struct PlaneCase {
     Scene scene = test::plane(0.7f);
@@ -18,8 +23,9 @@ struct PlaneCase {
     ImageCamera camera{scene.cameras[0], 32, 24};
     GatherPoints gather = make_gather_points(*tracer, camera, 1, 1);
 
-    vec3 hit(int x, int y) const {
-        const vec3 o = camera.origin(x + 0.5f, y + 0.5f), d = camera.direction(x + 0.5f, y + 0.5f);
+    // In double: the test's own rounding should not count against the renderer's.
+    dvec3 hit(int x, int y) const {
+        const dvec3 o = camera.origin(x + 0.5f, y + 0.5f), d = camera.direction(x + 0.5f, y + 0.5f);
         return o + d * (-o.y / d.y);
     }
 };
@@ -32,13 +38,13 @@ TEST(FullRenderer, SingleCosineVplOverAPlaneMatchesTheClosedForm) {
     vpl.flux = Color(10.0f, 5.0f, 1.0f);
     const FullRenderResult r = render_full(*c.tracer, c.gather, {vpl}, ShadingOptions{}, false);
     for (auto [x, y] : {std::pair{0, 0}, {16, 12}, {31, 23}, {5, 17}, {20, 3}}) {
-        const vec3 p = c.hit(x, y);
-        const vec3 w = p - vpl.position;
+        const dvec3 p = c.hit(x, y);
+        const dvec3 w = p - dvec3(vpl.position);
         const double d2 = glm::dot(w, w), cos = vpl.position.y / std::sqrt(d2);
         // L = rho/pi . (Phi cos / pi) . cos / d^2
         const double expected = 0.7 / kPi * (10.0 * cos / kPi) * cos / d2;
-        EXPECT_NEAR(r.radiance[y * 32 + x].x, expected, 1e-5 * expected) << x << "," << y;
-        EXPECT_NEAR(r.radiance[y * 32 + x].y, expected / 2, 1e-5 * expected);
+        EXPECT_NEAR(r.radiance[y * 32 + x].x, expected, kPlaneTolerance * expected) << x << "," << y;
+        EXPECT_NEAR(r.radiance[y * 32 + x].y, expected / 2, kPlaneTolerance * expected);
     }
     EXPECT_EQ(r.shadow_rays, 32u * 24u);
 }
@@ -52,11 +58,11 @@ TEST(FullRenderer, PointLightAndClampingMatchTheClosedForm) {
     const float clamp = 0.9f;
     const FullRenderResult r = render_full(*c.tracer, c.gather, {vpl}, ShadingOptions{clamp}, false);
     for (auto [x, y] : {std::pair{16, 12}, {2, 2}, {30, 20}}) {
-        const vec3 p = c.hit(x, y);
-        const vec3 w = p - vpl.position;
+        const dvec3 p = c.hit(x, y);
+        const dvec3 w = p - dvec3(vpl.position);
         const double d2 = glm::dot(w, w), cos = vpl.position.y / std::sqrt(d2);
         const double expected = 0.7 / kPi * 3.0 * cos / std::max<double>(d2, clamp * clamp);
-        EXPECT_NEAR(r.radiance[y * 32 + x].x, expected, 1e-5 * expected) << x << "," << y;
+        EXPECT_NEAR(r.radiance[y * 32 + x].x, expected, kPlaneTolerance * expected) << x << "," << y;
     }
 }
 

@@ -36,10 +36,10 @@ inline RayTracer::Segment shadow_segment(const RayTracer& tracer, const vec3& x,
 }
 
 // Fills `packet` with the shadow rays of gather points [first, first + lanes) towards one VPL and
-// `contribution` with their unshadowed entries; lanes with nothing to trace stay inactive.
+// `contribution` with their unshadowed entries; lanes with nothing to trace hold dead rays.
 // Returns the number of active lanes. The renderer and the benchmark build packets with it.
 int build_shadow_packet(const RayTracer& tracer, const GatherPoints& gather, uint32_t first, uint32_t lanes,
-                        const Vpl& vpl, float clamp2, ShadowPacket16& packet, Color contribution[16]);
+                        const Vpl& vpl, float clamp2, ShadowPacket& packet, Color contribution[ShadowPacket::kLanes]);
 
 struct FullRenderResult {
     std::vector<dvec3> radiance;  // per pixel, VPL light only (add GatherPoints::emission for the image)

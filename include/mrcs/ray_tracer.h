@@ -4,7 +4,10 @@
 
 #include "mrcs/scene.h"
 
+#include <cstring>
+#include <limits>
 #include <memory>
+#include <string>
 
 namespace mrcs {
 
@@ -14,15 +17,57 @@ struct Hit {
     uint32_t triangle = 0;
 };
 
-// A 16-wide shadow-ray packet, laid out exactly as Embree's RTCRay16 so it is traced in place.
-// Fill org/dir/tnear/tfar for the active lanes and set valid[i] = -1 for them (0 = inactive).
-// After occluded16, tfar[i] is -inf for every occluded active lane.
-struct alignas(64) ShadowPacket16 {
-    float org_x[16], org_y[16], org_z[16], tnear[16];
-    float dir_x[16], dir_y[16], dir_z[16], time[16];
-    float tfar[16];
-    unsigned mask[16], id[16], flags[16];
-    int valid[16];
+// Which Embree kernels trace the rays: a device configuration and a packet width.
+struct EmbreeOptions {
+    std::string config;    // passed to rtcNewDevice, e.g. "isa=avx2" or "isa=sse4.2"; empty: the CPU's best
+    int packet_width = 0;  // 4, 8 or 16 lanes per Embree call; 0: the device's native width
+
+    // MRCS_EMBREE_CONFIG and MRCS_PACKET_WIDTH from the environment (unset: the defaults above).
+    static EmbreeOptions from_environment();
+};
+
+// What a device turned out to be: reports carry it, since it decides which kernels ran.
+struct EmbreeInfo {
+    std::string version;   // e.g. "3.13.5"
+    std::string config;    // as passed to rtcNewDevice
+    int native_width = 4;  // the widest packet the device traces without its stream filter
+    int packet_width = 4;  // the width packets are traced at
+};
+
+// What one Embree device reports for these options, without a scene. Throws Error when the
+// device cannot be made (an ISA the CPU lacks, a bad config) or the packet width is not 4, 8, 16.
+EmbreeInfo probe_embree(const EmbreeOptions& options);
+
+// Sixteen shadow rays traced as one coherent bundle (a 4x4 block of pixels), stored as 16/W
+// Embree packets of W lanes each (RTCRay4, RTCRay8 or RTCRay16 back to back), W the tracer's
+// packet width, so each part is traced in place at the width the CPU runs natively.
+// Every lane always holds a valid ray: an inactive lane is a dead one (tfar = -inf), since a packet
+// wider than the native width goes through Embree's stream filter, which ignores `valid`.
+// After RayTracer::occluded, an active lane's tfar is -inf where the ray is occluded.
+class ShadowPacket {
+public:
+    static constexpr int kLanes = 16;
+    explicit ShadowPacket(int width = kLanes) : width_(width), shift_(width == 4 ? 2 : width == 8 ? 3 : 4) {}
+
+    int width() const { return width_; }
+    void set(int lane, const vec3& origin, const vec3& dir, float tfar);
+    // An inactive lane: a dead ray (origin 0, direction +Z, tnear 0, tfar -inf).
+    void kill(int lane);
+    bool active(int lane) const { return valid_[lane] != 0; }
+    bool occluded(int lane) const { return field(lane, kTfar) < 0.0f; }
+
+private:
+    friend class RayTracer;
+    // The twelve fields of an RTCRayN, each N floats (or unsigned ints) wide.
+    enum Field { kOrgX, kOrgY, kOrgZ, kTnear, kDirX, kDirY, kDirZ, kTime, kTfar, kMask, kId, kFlags, kFields };
+    int index(int lane, Field f) const { return (((lane >> shift_) * kFields + f) << shift_) + (lane & (width_ - 1)); }
+    float& field(int lane, Field f) { return data_[index(lane, f)]; }
+    float field(int lane, Field f) const { return data_[index(lane, f)]; }
+    void set_bits(int lane, Field f, unsigned bits) { std::memcpy(&field(lane, f), &bits, sizeof bits); }
+
+    alignas(64) float data_[kFields * kLanes];
+    alignas(64) int valid_[kLanes];
+    int width_, shift_;  // width_ = 1 << shift_
 };
 
 // One shadow ray of a stream, laid out as Embree's RTCRay.
@@ -36,7 +81,7 @@ struct alignas(16) ShadowRay {
 
 class RayTracer {
 public:
-    explicit RayTracer(const Scene& scene);
+    explicit RayTracer(const Scene& scene, const EmbreeOptions& embree = EmbreeOptions::from_environment());
     ~RayTracer();
     RayTracer(const RayTracer&) = delete;
     RayTracer& operator=(const RayTracer&) = delete;
@@ -47,8 +92,13 @@ public:
 
     Hit intersect(const vec3& origin, const vec3& direction, float tmax = std::numeric_limits<float>::infinity()) const;
     bool occluded(const vec3& origin, const vec3& direction, float tmax) const;
-    // Coherent packet of neighbouring rays (RTC_INTERSECT_CONTEXT_FLAG_COHERENT).
-    void occluded16(ShadowPacket16& packet) const;
+    // Coherent packets of neighbouring rays (RTC_INTERSECT_CONTEXT_FLAG_COHERENT), each part of
+    // `packet` that has an active lane traced as one Embree call.
+    void occluded(ShadowPacket& packet) const;
+    // The device, its kernels and the width packets are traced at; a ShadowPacket for this
+    // tracer is made as ShadowPacket(packet_width()).
+    const EmbreeInfo& embree() const { return embree_; }
+    int packet_width() const { return embree_.packet_width; }
     // Incoherent stream (rtcOccluded1M); each ray's tfar becomes -inf where occluded.
     void occluded_stream(ShadowRay* rays, size_t count) const;
 
@@ -75,15 +125,25 @@ private:
     struct Impl;
     const Scene& scene_;
     std::unique_ptr<Impl> impl_;
+    EmbreeInfo embree_;
     float epsilon_ = 1e-4f;
 };
 
-// Fills packet lane i (and marks it active) with a shadow ray.
-inline void set_lane(ShadowPacket16& p, int i, const vec3& origin, const vec3& dir, float tfar) {
-    p.org_x[i] = origin.x; p.org_y[i] = origin.y; p.org_z[i] = origin.z; p.tnear[i] = 0.0f;
-    p.dir_x[i] = dir.x; p.dir_y[i] = dir.y; p.dir_z[i] = dir.z; p.time[i] = 0.0f;
-    p.tfar[i] = tfar; p.mask[i] = ~0u; p.id[i] = static_cast<unsigned>(i); p.flags[i] = 0;
-    p.valid[i] = -1;
+inline void ShadowPacket::set(int lane, const vec3& origin, const vec3& dir, float tfar) {
+    field(lane, kOrgX) = origin.x; field(lane, kOrgY) = origin.y; field(lane, kOrgZ) = origin.z;
+    field(lane, kTnear) = 0.0f;
+    field(lane, kDirX) = dir.x; field(lane, kDirY) = dir.y; field(lane, kDirZ) = dir.z;
+    field(lane, kTime) = 0.0f;
+    field(lane, kTfar) = tfar;
+    set_bits(lane, kMask, ~0u);
+    set_bits(lane, kId, static_cast<unsigned>(lane));
+    set_bits(lane, kFlags, 0u);
+    valid_[lane] = -1;
+}
+
+inline void ShadowPacket::kill(int lane) {
+    set(lane, vec3(0.0f), vec3(0.0f, 0.0f, 1.0f), -std::numeric_limits<float>::infinity());
+    valid_[lane] = 0;
 }
 
 inline ShadowRay make_shadow_ray(const vec3& origin, const vec3& dir, float tfar) {

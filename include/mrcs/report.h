@@ -8,6 +8,8 @@
 
 namespace mrcs {
 
+struct EmbreeInfo;
+
 // Seconds of each phase of a run; absent phases stay 0.
 struct Timings {
     // gather: the camera rays of the VPL methods' gather points (the path tracer's are in columns).
@@ -23,6 +25,12 @@ struct ShadowRayCounts {
 
 // Shadow rays of the render phases over their seconds, in millions per second.
 double mrays_per_second(const ShadowRayCounts& rays, const Timings& t);
+
+// Where a run's numbers come from: `cpu` (the model name), `embree` {version, config,
+// native_width, packet_width} and `build` {compiler, flags}. Every report carries them, since
+// timings and the last bits of an image depend on the kernels that ran.
+nlohmann::json platform_json(const EmbreeInfo& embree);
+std::string cpu_model();
 
 // Writes indented JSON atomically.
 void write_json(const std::string& path, const nlohmann::json& json);

@@ -25,15 +25,14 @@ struct BenchArgs {
     std::string json, reference;
 };
 
-std::string cpu_model() {
-    std::ifstream in("/proc/cpuinfo");
-    for (std::string line; std::getline(in, line);)
-        if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-    return "unknown";
+void print_platform(const EmbreeInfo& e) {
+    std::printf("cpu            %s\n", cpu_model().c_str());
+    std::printf("embree         %s, config \"%s\", packets %d wide (native %d)\n", e.version.c_str(), e.config.c_str(),
+                e.packet_width, e.native_width);
 }
 
 // The same packets as the full render, in the same order, built ahead of time so that only
-// rtcOccluded16 is timed. Works through the VPLs in chunks to bound memory.
+// the Embree calls are timed, at the same packet width as the render. Works through the VPLs in chunks to bound memory.
 struct RawLoopResult {
     double seconds = 0.0;
     uint64_t rays = 0;
@@ -44,14 +43,14 @@ RawLoopResult raw_packet_loop(const RayTracer& tracer, const GatherPoints& g, co
     const size_t chunk = std::max<size_t>(1, 65536 / std::max<size_t>(1, (g.size() + 15) / 16));
     for (size_t v0 = 0; v0 < vpls.size(); v0 += chunk) {
         const size_t v1 = std::min(vpls.size(), v0 + chunk);
-        std::vector<std::vector<ShadowPacket16>> per_tile(g.tiles());
+        std::vector<std::vector<ShadowPacket>> per_tile(g.tiles());
         std::vector<uint64_t> tile_rays(g.tiles(), 0);
         tbb::parallel_for(size_t(0), g.tiles(), [&](size_t t) {
-            Color contribution[16];
-            ShadowPacket16 packet;
+            Color contribution[ShadowPacket::kLanes];
+            ShadowPacket packet(tracer.packet_width());
             for (size_t j = v0; j < v1; ++j)
-                for (uint32_t p0 = g.tile_begin[t]; p0 < g.tile_begin[t + 1]; p0 += 16) {
-                    const uint32_t lanes = std::min<uint32_t>(16, g.tile_begin[t + 1] - p0);
+                for (uint32_t p0 = g.tile_begin[t]; p0 < g.tile_begin[t + 1]; p0 += ShadowPacket::kLanes) {
+                    const uint32_t lanes = std::min<uint32_t>(ShadowPacket::kLanes, g.tile_begin[t + 1] - p0);
                     const int active = build_shadow_packet(tracer, g, p0, lanes, vpls[j], clamp2, packet, contribution);
                     if (active == 0) continue;
                     tile_rays[t] += active;
@@ -60,7 +59,7 @@ RawLoopResult raw_packet_loop(const RayTracer& tracer, const GatherPoints& g, co
         });
         Stopwatch traced;
         tbb::parallel_for(size_t(0), g.tiles(), [&](size_t t) {
-            for (ShadowPacket16& p : per_tile[t]) tracer.occluded16(p);
+            for (ShadowPacket& p : per_tile[t]) tracer.occluded(p);
         });
         result.seconds += traced.seconds();
         for (uint64_t r : tile_rays) result.rays += r;
@@ -160,7 +159,6 @@ int run_mrcs_bench(const BenchArgs& args) {
         {"vpls", vpls.vpls.size()},
         {"ranks", ranks.size()},
         {"threads", threads.threads()},
-        {"cpu", cpu_model()},
         {"parameters", args.settings.to_json()},
         {"mrcs", {{"rows_seconds", m.rows_seconds},
                   {"clustering_seconds", m.clustering_seconds},
@@ -177,11 +175,12 @@ int run_mrcs_bench(const BenchArgs& args) {
         {"speedup", full_seconds / mrcs_seconds},
         {"error_on_sampled_tiles", to_json(sampled)},
     };
+    j.update(platform_json(s->tracer->embree()));
     if (!whole.is_null()) j["error"] = whole;
     std::printf("scene          %s (%zu triangles), %dx%d = %zu gather points, %zu VPLs, %d ranks x %d threads\n",
                 args.settings.scene.c_str(), s->scene.triangles.size(), camera.width(), camera.height(), g.size(),
                 vpls.vpls.size(), ranks.size(), threads.threads());
-    std::printf("cpu            %s\n", cpu_model().c_str());
+    print_platform(s->tracer->embree());
     std::printf("MRCS           %d rows (%s), %d columns: rows %.2f s (%.4g rays), clustering %.2f s, columns %.2f s "
                 "(%.4g rays), total %.2f s\n", args.settings.rows,
                 args.settings.row_estimator == RowEstimator::Block ? "block" : "point", args.settings.columns,
@@ -210,7 +209,9 @@ int run_full_bench(const BenchArgs& args) {
     Stopwatch render;
     const FullRenderResult full = render_full(*s->tracer, g, vpls.vpls, shading, true, ranks);
     const double full_seconds = render.seconds();
-    if (ranks.root()) std::fprintf(stderr, "bench: raw Embree rtcOccluded16 loop over the same packets...\n");
+    const int width = s->tracer->packet_width();
+    if (ranks.root())
+        std::fprintf(stderr, "bench: raw Embree rtcOccluded%d loop over the same packets...\n", width);
     // Each rank over its own tiles, timed until the slowest is done.
     RawLoopResult raw = raw_packet_loop(*s->tracer, select_tiles(g, ranks.owned(g.tiles())), vpls.vpls,
                                         shading.clamp_distance * shading.clamp_distance);
@@ -230,20 +231,21 @@ int run_full_bench(const BenchArgs& args) {
         {"vpls", vpls.vpls.size()},
         {"ranks", ranks.size()},
         {"threads", threads.threads()},
-        {"cpu", cpu_model()},
         {"shadow_rays", full.shadow_rays},
         {"full_render", {{"seconds", full_seconds}, {"mrays_per_s", full_mrays}}},
-        {"raw_occluded16", {{"seconds", raw.seconds}, {"mrays_per_s", raw_mrays}}},
+        {"raw_embree", {{"seconds", raw.seconds}, {"mrays_per_s", raw_mrays}, {"call", "rtcOccluded" + std::to_string(width)}}},
         {"fraction_of_raw", full_mrays / raw_mrays},
         {"timings", timings.to_json()},
     };
+    j.update(platform_json(s->tracer->embree()));
     std::printf("scene          %s (%zu triangles), %dx%d, spp %d, %zu VPLs, %d ranks x %d threads\n",
                 args.settings.scene.c_str(), s->scene.triangles.size(), camera.width(), camera.height(),
                 args.settings.spp, vpls.vpls.size(), ranks.size(), threads.threads());
-    std::printf("cpu            %s\n", cpu_model().c_str());
+    print_platform(s->tracer->embree());
     std::printf("shadow rays    %.4g\n", static_cast<double>(full.shadow_rays));
     std::printf("full render    %8.3f s  %7.2f Mrays/s\n", full_seconds, full_mrays);
-    std::printf("raw Embree     %8.3f s  %7.2f Mrays/s  (rtcOccluded16, coherent, same packets)\n", raw.seconds, raw_mrays);
+    std::printf("raw Embree     %8.3f s  %7.2f Mrays/s  (rtcOccluded%d, coherent, same packets)\n", raw.seconds,
+                raw_mrays, width);
     std::printf("full / raw     %7.1f%%\n", 100.0 * full_mrays / raw_mrays);
     if (!args.json.empty() && ranks.root()) write_json(args.json, j);
     return 0;
@@ -255,7 +257,7 @@ Action add_bench_command(CLI::App& app) {
     auto args = std::make_shared<BenchArgs>();
     args->settings.scene = "scenes/stress.gltf";
     app.add_option("--case", args->bench_case,
-                   "full: full-render throughput against a raw rtcOccluded16 loop over the same packets "
+                   "full: full-render throughput against a raw Embree loop over the same packets at the same width "
                    "(default size 192x192, 32 area samples); mrcs: MRCS at the paper's scale (default 1920x1440 "
                    "pixels = about 1.9M gather points, 700 area samples = about 105k VPLs, 300 rows, 900 columns) against the full "
                    "render timed on a sample of tiles")

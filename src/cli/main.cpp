@@ -5,6 +5,8 @@
 #include "mrcs/error_text.h"
 #include "mrcs/interrupt.h"
 #include "mrcs/ranks.h"
+#include "mrcs/ray_tracer.h"
+#include "mrcs/report.h"
 #include "mrcs/threading.h"
 
 #include <iostream>
@@ -24,10 +26,23 @@ int fail(const char* prefix, const std::string& message, const char* suffix, int
     return code;
 }
 
+std::string version_text() {
+    const nlohmann::json p = mrcs::platform_json(mrcs::probe_embree(mrcs::EmbreeOptions::from_environment()));
+    const nlohmann::json& e = p["embree"];
+    return "mrcs " MRCS_VERSION "\nembree " + e["version"].get<std::string>() + ", MRCS_EMBREE_CONFIG=\"" +
+           e["config"].get<std::string>() + "\", packets " + std::to_string(e["packet_width"].get<int>()) +
+           " wide (native " + std::to_string(e["native_width"].get<int>()) + ")\nbuild " +
+           p["build"]["compiler"].get<std::string>() + ", " + p["build"]["flags"].get<std::string>() + "\ncpu " +
+           p["cpu"].get<std::string>();
+}
+
 int run(int argc, char** argv) {
     CLI::App app{"mrcs: ground-truth many-light rendering (every VPL, exactly) and Matrix Row-Column Sampling"};
     app.require_subcommand(1);
     app.set_help_all_flag("--help-all", "help for every command");
+    app.set_version_flag("--version", version_text,
+                         "the version, and which Embree kernels would run here (MRCS_EMBREE_CONFIG, "
+                         "MRCS_PACKET_WIDTH) with the build's compiler and flags; fails where the config cannot run");
     app.footer(std::string("Under MPI (mpirun -np P mrcs render|batch|bench ...): ranks share the work, rank 0 writes "
                            "every file; compare and matrix run on rank 0 alone. This build ") +
                (mrcs::Ranks::built_with_mpi() ? "has MPI." : "has no MPI: it runs as one process."));
@@ -48,9 +63,11 @@ int run(int argc, char** argv) {
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-        if (e.get_exit_code() == 0) return app.exit(e);  // --help
+        if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
         // The last bound on a message: a flag's value can be any length.
         return fail("", e.what(), "\nRun with --help or --help-all for more information.", e.get_exit_code());
+    } catch (const std::exception& e) {  // --version on a config Embree refuses
+        return fail("mrcs: error: ", e.what(), "", 1);
     }
     try {
         int code = 0;
