@@ -76,6 +76,16 @@ nlohmann::json to_json(const ErrorMetrics& m) {
             {"mean_reference", {m.mean_reference.x, m.mean_reference.y, m.mean_reference.z}}};
 }
 
+Reference read_reference(const std::string& path, bool include_emitters, int width, int height) {
+    Reference r{read_image(path), std::nullopt};
+    if (r.image.width != width || r.image.height != height)
+        throw Error(path + ": the reference is " + std::to_string(r.image.width) + "x" +
+                    std::to_string(r.image.height) + ", the render " + std::to_string(width) + "x" +
+                    std::to_string(height));
+    if (!include_emitters) r.emission = read_image_layer(path, "emission");
+    return r;
+}
+
 ErrorMetrics compare_files(const std::string& test, const std::string& reference, bool include_emitters,
                            bool* masked) {
     const Image x = read_image(test), y = read_image(reference);

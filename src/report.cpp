@@ -8,6 +8,12 @@
 
 namespace mrcs {
 
+Timings& Timings::operator+=(const Timings& o) {
+    load += o.load, bvh += o.bvh, vpls += o.vpls, gather += o.gather, rows += o.rows, clustering += o.clustering;
+    columns += o.columns, compensation += o.compensation, total += o.total;
+    return *this;
+}
+
 nlohmann::json Timings::to_json() const {
     return {{"load", load}, {"bvh", bvh}, {"vpls", vpls}, {"gather", gather}, {"rows", rows},
             {"clustering", clustering}, {"columns", columns}, {"compensation", compensation}, {"total", total}};

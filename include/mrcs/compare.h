@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <optional>
 #include <string>
 
 namespace mrcs {
@@ -23,6 +24,15 @@ struct ErrorMetrics {
 // Compares every pixel, except, given the reference's emission layer, those where it is non-zero.
 ErrorMetrics compare_images(const Image& test, const Image& reference, const Image* reference_emission = nullptr);
 nlohmann::json to_json(const ErrorMetrics& m);
+
+// A reference to measure a render against: its image and, unless emitters are included, its
+// emission layer (an Error unless it is width x height).
+struct Reference {
+    Image image;
+    std::optional<Image> emission;
+    const Image* mask() const { return emission ? &*emission : nullptr; }
+};
+Reference read_reference(const std::string& path, bool include_emitters, int width, int height);
 
 // Compares two image files. Unless include_emitters, the pixels where the reference's `emission`
 // layer is non-zero are left out; *masked says whether the reference had that layer.

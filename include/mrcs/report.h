@@ -14,6 +14,8 @@ struct EmbreeInfo;
 struct Timings {
     // gather: the camera rays of the VPL methods' gather points (the path tracer's are in columns).
     double load = 0, bvh = 0, vpls = 0, gather = 0, rows = 0, clustering = 0, columns = 0, compensation = 0, total = 0;
+    // Adds each phase's seconds: a run's preparation and its method's phases make its timings.
+    Timings& operator+=(const Timings& other);
     nlohmann::json to_json() const;
 };
 
