@@ -41,6 +41,7 @@ add_library(mrcs_core
   src/compare.cpp
   src/environment.cpp
   src/error_text.cpp
+  src/flag_checks.cpp
   src/full_renderer.cpp
   src/gather.cpp
   src/gltf_loader.cpp
@@ -48,26 +49,37 @@ add_library(mrcs_core
   src/image.cpp
   src/image_io.cpp
   src/interrupt.cpp
+  src/method.cpp
+  src/method_flags.cpp
+  src/method_registry.cpp
+  src/methods/full_method.cpp
+  src/methods/mrcs_method.cpp
+  src/methods/path_method.cpp
+  src/methods/random_method.cpp
   src/mrcs.cpp
   src/npy.cpp
   src/overlay.cpp
   src/path_tracer.cpp
   src/pipeline.cpp
+  src/prepare.cpp
   src/progress.cpp
   src/random_lights.cpp
   src/ranks.cpp
   src/ray_tracer.cpp
+  src/render_flags.cpp
+  src/render_settings.cpp
   src/report.cpp
   src/resource_guard.cpp
   src/row_sampling.cpp
   src/scene.cpp
   src/study.cpp
+  src/study_runner.cpp
   src/threading.cpp
   src/vpl.cpp
 )
 target_include_directories(mrcs_core PUBLIC include)
 target_link_libraries(mrcs_core
-  PUBLIC nlohmann_json::nlohmann_json Eigen3::Eigen TBB::tbb
+  PUBLIC nlohmann_json::nlohmann_json Eigen3::Eigen TBB::tbb CLI11::CLI11
   PRIVATE embree PkgConfig::OIIO PkgConfig::TINYGLTF)
 target_compile_options(mrcs_core PRIVATE -Wall -Wextra)
 if(MRCS_MPI)
@@ -101,9 +113,8 @@ add_executable(mrcs
   src/cli/compare_command.cpp
   src/cli/matrix_command.cpp
   src/cli/render_command.cpp
-  src/cli/render_flags.cpp
 )
-target_link_libraries(mrcs PRIVATE mrcs_core CLI11::CLI11)
+target_link_libraries(mrcs PRIVATE mrcs_core)
 target_compile_definitions(mrcs PRIVATE MRCS_VERSION="${PROJECT_VERSION}")
 target_compile_options(mrcs PRIVATE -Wall -Wextra)
 

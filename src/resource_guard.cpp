@@ -2,8 +2,6 @@
 
 #include "mrcs/gather.h"
 #include "mrcs/hemicube.h"
-#include "mrcs/pipeline.h"
-#include "mrcs/threading.h"
 
 #include <sys/resource.h>
 
@@ -154,43 +152,6 @@ void check_resources(double vpl_bound, const MemoryEstimate& memory, const Resou
                     (given ? "--max-memory " + format_bytes(limit) : "the " + format_bytes(limit) + " of memory available") +
                     "; lower " + memory.largest().flags + (given ? ", or raise --max-memory" : ", or set --max-memory"));
     }
-}
-
-void check_render_resources(const Scene& scene, int width, int height, const RenderSettings& settings,
-                            const RenderOutputs& outputs) {
-    const int threads = active_threads();
-    const double pixels = static_cast<double>(width) * height;
-    MemoryEstimate memory;
-    // The radiance, the image, its emission layer, the EXR's interleaved channels (RGB, emission
-    // and the AOVs' seven) and the PNG; the reference and its emission layer when there is one.
-    const double exr_channels = 6 + (outputs.aovs ? 7 : 0);
-    double per_pixel = 3 * sizeof(Color) + exr_channels * sizeof(float) + (outputs.aovs ? 7 * sizeof(float) : 0) + 3;
-    if (!outputs.reference.empty()) per_pixel += 2 * sizeof(Color) + 16 * sizeof(float);
-    memory.add("images", pixels * per_pixel, kImageFlags);
-    if (settings.method == Method::Path) {
-        memory.add("path tracer", pixels * (sizeof(dvec3) + sizeof(Color)), kImageFlags);
-        check_resources(0.0, memory, settings.limits);
-        return;
-    }
-    const VplOptions vpl = settings.vpl_options();
-    const double vpls = vpl_count_bound(scene, vpl, settings.has_sky());
-    memory.add("VPLs", vpl_memory(vpls, vpl, threads), kVplFlags);
-    memory.add("gather points", gather_memory(width, height, settings.spp), kGatherFlags);
-    if (settings.method == Method::Mrcs) {
-        const double rows = settings.rows, columns = settings.columns;
-        // R (3r x n floats); per VPL its norm, cluster and sort entry; each thread's row sums;
-        // phase 1's centres (3r x c floats); the row pixels ("all": every pixel once).
-        const double row_pixels = settings.row_estimator == RowEstimator::Point ? rows
-                                  : settings.block_samples == 0                ? pixels
-                                                                               : rows * settings.block_samples;
-        memory.add("reduced matrix R", 3.0 * rows * vpls * sizeof(float) + vpls * 32.0 +
-                                           threads * 2.0 * 3.0 * vpls * sizeof(float) +
-                                           3.0 * rows * columns * sizeof(float) + std::min(row_pixels, pixels) * 4.0,
-                   "--rows, " + std::string(kVplFlags));
-    }
-    if (settings.method != Method::Full)
-        memory.add("representatives", static_cast<double>(settings.columns) * sizeof(Vpl), "--columns");
-    check_resources(vpls, memory, settings.limits);
 }
 
 }  // namespace mrcs

@@ -1,12 +1,17 @@
 // The flags of the commands that render a scene, bound straight to the library's settings, so
-// `render`, `batch` (whose study keys are these flags) and `bench` share one definition.
+// `render`, `batch` (whose study keys are these flags), `bench` and Python share one definition;
+// the methods' own flags come from the registry (method.h), grouped by method in --help.
 #pragma once
 
-#include "mrcs/pipeline.h"
+#include "mrcs/flag_checks.h"
+#include "mrcs/render_settings.h"
 
 #include <CLI/CLI.hpp>
 
-namespace mrcs::cli {
+#include <string>
+#include <vector>
+
+namespace mrcs {
 
 // Everything `mrcs render` takes.
 struct RenderArgs {
@@ -15,10 +20,8 @@ struct RenderArgs {
     int threads = 0;
 };
 
-// A float flag's check: finite (no NaN, no infinity) and within [lo, hi].
-CLI::Validator finite_range(double lo, double hi);
-// A whole-number flag's check: an integer within [lo, hi] (no fraction, no NaN, no wrap-around).
-CLI::Validator whole_range(int64_t lo, int64_t hi);
+// A check as CLI11 runs it.
+CLI::Validator validator(const FlagCheck& check);
 
 // The scene, image and sampling flags: scene, --width, --height, --camera, --spp, --seed, --threads.
 void add_scene_flags(CLI::App& app, RenderSettings& settings, int& threads);
@@ -27,14 +30,11 @@ void add_scene_flags(CLI::App& app, RenderSettings& settings, int& threads);
 void add_vpl_flags(CLI::App& app, RenderSettings& settings);
 // The sky flags: --env, --env-color, --env-scale, --env-lights, --env-grid.
 void add_sky_flags(CLI::App& app, RenderSettings& settings);
-// The MRCS flags (--columns serves --method random too).
-void add_mrcs_flags(CLI::App& app, RenderSettings& settings);
+// The flags of these methods (each once, in a group named after the methods that take it).
+void add_method_flags(CLI::App& app, RenderSettings& settings, const std::vector<std::string>& methods);
 // The resource guard's flags: --max-memory, --max-vpls.
 void add_resource_flags(CLI::App& app, ResourceLimits& limits);
-// Every flag of `mrcs render`.
+// Every flag of `mrcs render`: --method and the flags of every method among them.
 void add_render_flags(CLI::App& app, RenderArgs& args);
 
-// Prints the one-paragraph summary of a render's report on stdout.
-void print_render_summary(const nlohmann::json& report);
-
-}  // namespace mrcs::cli
+}  // namespace mrcs

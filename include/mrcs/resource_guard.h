@@ -13,9 +13,6 @@
 
 namespace mrcs {
 
-struct RenderSettings;
-struct RenderOutputs;
-
 // The render flags --max-memory and --max-vpls. They never change an image.
 struct ResourceLimits {
     double max_memory = 0.0;        // bytes; 0: the memory available when the run starts
@@ -64,10 +61,6 @@ double available_memory();
 // Refuses (Error naming the estimate, the limit and the flags to change) a run whose VPL bound
 // is over limits.max_vpls or whose memory is over limits.max_memory (default: available_memory()).
 void check_resources(double vpl_bound, const MemoryEstimate& memory, const ResourceLimits& limits);
-
-// The estimate and the check for run_render (and the commands built on the same settings).
-void check_render_resources(const Scene& scene, int width, int height, const RenderSettings& settings,
-                            const RenderOutputs& outputs);
 
 // "12.3 GB": bytes in decimal units, for messages.
 std::string format_bytes(double bytes);

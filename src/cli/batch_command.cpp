@@ -1,15 +1,8 @@
 #include "commands.h"
-#include "render_flags.h"
 
-#include "mrcs/ranks.h"
-#include "mrcs/report.h"
-#include "mrcs/study.h"
-#include "mrcs/threading.h"
+#include "mrcs/study_runner.h"
 
-#include <algorithm>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <map>
 #include <memory>
 
@@ -17,230 +10,20 @@ namespace mrcs::cli {
 
 namespace {
 
-namespace fs = std::filesystem;
-
-// Under MPI: every run on all ranks, or whole runs dealt to ranks.
-enum class Distribute { Render, Runs };
-
 struct BatchArgs {
     std::string study;
-    bool force = false, list = false;
-    int threads = 0;
-    Distribute distribute = Distribute::Render;
+    bool list = false;
+    StudyOptions options;
 };
-
-// Keys that the study sets itself, and keys that name files relative to the study.
-const char* const kStudyOwned[] = {"output", "png", "report", "threads"};
-const char* const kPathKeys[] = {"scene", "env"};
-// Output flags that a study turns on with `true`, written as <output>/<id><suffix>.
-const std::pair<const char*, const char*> kOptionalOutputs[] = {
-    {"overlay", "_overlay.png"}, {"rows-out", "_rows.npy"}, {"clusters-out", "_clusters.json"}};
-
-// A study run as `mrcs render` would take it, parsed by the render command's own flags.
-struct ParsedRun {
-    RenderArgs args;
-    std::string report_path;
-};
-
-ParsedRun parse_run(const Study& study, const StudyRun& run) {
-    const std::string where = study.file + ": run \"" + run.id + "\"";
-    CLI::App app;
-    ParsedRun parsed;
-    add_render_flags(app, parsed.args);
-    std::vector<std::string> tokens;
-    const fs::path base = fs::path(study.output) / run.id;
-    for (const auto& [key, value] : run.flags.items()) {
-        for (const char* owned : kStudyOwned)
-            if (key == owned) throw Error(where + ": '" + key + "' is set by the study, not by a run");
-        const std::string text = value.is_string() ? value.get<std::string>() : std::string();
-        bool output_flag = false;
-        for (const auto& [name, suffix] : kOptionalOutputs)
-            if (key == name) {
-                if (!value.is_boolean()) throw Error(where + ": '" + key + "' must be true or false");
-                if (value.get<bool>()) tokens.insert(tokens.end(), {"--" + key, base.string() + suffix});
-                output_flag = true;
-            }
-        if (output_flag) continue;
-        CLI::Option* option = app.get_option_no_throw(key == "scene" ? key : "--" + key);
-        if (!option || key == "help") throw Error(where + ": unknown key '" + key + "' (not a flag of mrcs render)");
-        if (option->get_expected_max() == 0) {  // a flag without a value
-            if (!value.is_boolean()) throw Error(where + ": '" + key + "' must be true or false");
-            if (value.get<bool>()) tokens.push_back("--" + key);
-            continue;
-        }
-        const bool list = value.is_array() && option->get_expected_max() > 1;
-        if (!(value.is_number() || value.is_string() || list))
-            throw Error(where + ": '" + key + "' must be " +
-                        (option->get_expected_max() > 1 ? "a number, a string or a list" : "a number or a string") +
-                        ", not " + value.type_name());
-        if (list)
-            for (const nlohmann::json& v : value)
-                if (!v.is_number() && !v.is_string())
-                    throw Error(where + ": '" + key + "' must be a list of numbers or strings");
-        std::string token = flag_text(value);
-        for (const char* path_key : kPathKeys)
-            if (key == path_key && fs::path(text).is_relative()) token = (fs::path(study.folder) / text).string();
-        if (key == "scene") {
-            tokens.insert(tokens.begin(), token);
-        } else {
-            tokens.push_back("--" + key);
-            tokens.push_back(token);
-        }
-    }
-    if (!run.flags.contains("scene")) throw Error(where + ": no 'scene' (set it in the run or in defaults)");
-    parsed.args.outputs.exr = base.string() + ".exr";
-    parsed.report_path = base.string() + ".json";
-    if (!run.reference.empty()) parsed.args.outputs.reference = (fs::path(study.output) / run.reference).string() + ".exr";
-    std::reverse(tokens.begin(), tokens.end());  // CLI11 takes its arguments last first
-    try {
-        app.parse(tokens);
-    } catch (const CLI::ParseError& e) {
-        throw Error(where + ": " + e.what());
-    }
-    if (!fs::is_regular_file(parsed.args.settings.scene))
-        throw Error(where + ": scene " + parsed.args.settings.scene + " does not exist");
-    return parsed;
-}
-
-// The report a finished run left, if it was made by the same run (same flags and reference).
-nlohmann::json finished_report(const StudyRun& run, const ParsedRun& parsed) {
-    std::ifstream in(parsed.report_path);
-    if (!in || !fs::is_regular_file(parsed.args.outputs.exr)) return nullptr;
-    try {
-        nlohmann::json report = nlohmann::json::parse(in);
-        if (report.value("study_run", nlohmann::json()) == run.identity()) return report;
-    } catch (const nlohmann::json::exception&) {
-    }
-    return nullptr;
-}
-
-std::string duration(double seconds) {
-    char text[32];
-    if (seconds < 120) std::snprintf(text, sizeof text, "%.1f s", seconds);
-    else if (seconds < 7200) std::snprintf(text, sizeof text, "%.1f min", seconds / 60);
-    else std::snprintf(text, sizeof text, "%.1f h", seconds / 3600);
-    return text;
-}
-
-// One line per finished run, with the study's ETA.
-void print_done(size_t i, size_t n, const StudyRun& run, const nlohmann::json& report, const std::string& who,
-                double eta) {
-    std::string error;
-    if (report.contains("error"))
-        error = ", relative RMSE " + std::to_string(100.0 * report["error"]["relative_rmse"].get<double>()) + "%";
-    std::fprintf(stderr, "[%zu/%zu] %s%s: done in %s%s; study ETA %s\n", i + 1, n, who.c_str(), run.id.c_str(),
-                 duration(report["timings"]["total"].get<double>()).c_str(), error.c_str(), duration(eta).c_str());
-}
-
-// How many references lie between a run and the study's first runs: runs of one wave depend only on
-// earlier waves, so a wave's runs can go to different ranks at once.
-std::vector<int> waves(const Study& study) {
-    std::map<std::string, int> wave_of;
-    std::vector<int> wave;
-    for (const StudyRun& run : study.runs) {
-        wave.push_back(run.reference.empty() ? 0 : wave_of.at(run.reference) + 1);
-        wave_of[run.id] = wave.back();
-    }
-    return wave;
-}
 
 int run_batch(const BatchArgs& args) {
-    const Ranks& world = Ranks::world();
-    const Study study = read_study(args.study);
-    // Every run is checked before anything runs.
-    std::vector<ParsedRun> parsed;
-    for (const StudyRun& run : study.runs) parsed.push_back(parse_run(study, run));
+    const ParsedStudy parsed = parse_study(args.study);  // every run is checked before anything runs
     if (args.list) {
-        for (const StudyRun& run : study.runs) std::printf("%s %s\n", run.id.c_str(), run.identity().dump().c_str());
+        for (const StudyRun& run : parsed.study.runs)
+            std::printf("%s %s\n", run.id.c_str(), run.identity().dump().c_str());
         return 0;
     }
-    if (world.root()) fs::create_directories(study.output);
-
-    // A run is redone when forced, when it has no report of the same run, or when its reference is
-    // redone. The root decides, from the files it sees, for every rank.
-    const size_t n = study.runs.size();
-    std::vector<nlohmann::json> reports(n), rows(n);
-    std::vector<char> redo(n, 0);
-    std::map<std::string, bool> redone;
-    if (world.root())
-        for (size_t i = 0; i < n; ++i) {
-            const StudyRun& run = study.runs[i];
-            if (!args.force) reports[i] = finished_report(run, parsed[i]);
-            redo[i] = reports[i].is_null() || (!run.reference.empty() && redone[run.reference]);
-            redone[run.id] = redo[i];
-        }
-    world.broadcast(redo);
-    const size_t to_run = static_cast<size_t>(std::count(redo.begin(), redo.end(), 1));
-    if (world.root())
-        std::fprintf(stderr, "batch: %s: %zu runs, %zu to render, %zu done before%s\n", study.file.c_str(), n, to_run,
-                 n - to_run,
-                 world.size() == 1 ? ""
-                 : args.distribute == Distribute::Runs
-                     ? (", dealt to " + std::to_string(world.size()) + " ranks").c_str()
-                     : (", each on all " + std::to_string(world.size()) + " ranks").c_str());
-
-    ThreadScope threads(args.threads);
-    RenderCache cache;
-    Stopwatch elapsed;
-    size_t done = 0;
-    const auto render = [&](size_t i, const Ranks& ranks) {
-        RenderOutputs outputs = parsed[i].args.outputs;
-        outputs.extra_report["study_run"] = study.runs[i].identity();
-        return run_render(parsed[i].args.settings, outputs, cache, ranks);
-    };
-    // Runs this rank renders: all of them, or about its share when they are dealt.
-    const bool dealt = world.size() > 1 && args.distribute == Distribute::Runs;
-    const size_t share = dealt ? (to_run + world.size() - 1) / world.size() : to_run;
-    const auto eta = [&] {
-        return elapsed.seconds() / static_cast<double>(std::max<size_t>(1, done)) *
-               static_cast<double>(share > done ? share - done : 0);
-    };
-    if (!dealt) {
-        // Every run on every rank, one after the other.
-        for (size_t i = 0; i < n; ++i) {
-            const StudyRun& run = study.runs[i];
-            if (redo[i]) {
-                if (world.root()) std::fprintf(stderr, "[%zu/%zu] %s: started\n", i + 1, n, run.id.c_str());
-                reports[i] = render(i, world);
-                ++done;
-                if (world.root()) print_done(i, n, run, reports[i], "", eta());
-            } else if (world.root()) {
-                std::fprintf(stderr, "[%zu/%zu] %s: done before, skipped\n", i + 1, n, run.id.c_str());
-            }
-            if (!world.root()) continue;
-            rows[i] = result_row(run, reports[i]);
-            write_results(study.output, rows);
-        }
-    } else {
-        // Whole runs dealt to ranks, wave by wave; each rank writes the files of its own runs (a
-        // shared file system), the root the results.
-        const std::vector<int> wave = waves(study);
-        const std::string who = "rank " + std::to_string(world.rank()) + ": ";
-        for (int w = 0; w <= *std::max_element(wave.begin(), wave.end()); ++w) {
-            std::vector<size_t> todo;
-            for (size_t i = 0; i < n; ++i)
-                if (wave[i] == w && redo[i]) todo.push_back(i);
-            nlohmann::json mine = nlohmann::json::object();
-            for (size_t k = 0; k < todo.size(); ++k) {
-                if (!world.owns(k)) continue;
-                const size_t i = todo[k];
-                std::fprintf(stderr, "[%zu/%zu] %s%s: started\n", i + 1, n, who.c_str(), study.runs[i].id.c_str());
-                mine[std::to_string(i)] = render(i, Ranks::self());
-                ++done;
-                print_done(i, n, study.runs[i], mine[std::to_string(i)], who, eta());
-            }
-            for (const std::string& text : world.gather_strings(mine.dump())) {
-                const nlohmann::json theirs = nlohmann::json::parse(text);
-                for (const auto& [i, report] : theirs.items()) reports[std::stoul(i)] = report;
-            }
-            if (!world.root()) continue;
-            for (size_t i = 0; i < n; ++i)
-                if (wave[i] <= w) rows[i] = result_row(study.runs[i], reports[i]);
-            write_results(study.output, rows);
-        }
-    }
-    std::printf("batch: %zu runs (%zu rendered) in %s; results in %s/results.csv and results.json\n", n, to_run,
-                duration(elapsed.seconds()).c_str(), study.output.c_str());
+    run_study(parsed, args.options);
     return 0;
 }
 
@@ -253,12 +36,13 @@ Action add_batch_command(CLI::App& app) {
                    "\"sweep\": {FLAG: [VALUES]}, \"reference\": ID}]}; FLAGS are mrcs render's long flag names "
                    "without --; see DESIGN.md section 9")
         ->required();
-    app.add_flag("--force", args->force, "render every run again, even those whose report exists with the same flags");
+    app.add_flag("--force", args->options.force,
+                 "render every run again, even those whose report exists with the same flags");
     app.add_flag("--list", args->list, "check the study and print its expanded runs, without rendering");
-    app.add_option("--threads", args->threads,
+    app.add_option("--threads", args->options.threads,
                    "worker threads (0 = all cores; under MPI, per rank); the output does not depend on it")
-        ->check(whole_range(0, 1024))->capture_default_str();
-    app.add_option("--distribute", args->distribute,
+        ->check(validator(whole_range(0, 1024)))->capture_default_str();
+    app.add_option("--distribute", args->options.distribute,
                    "under MPI: 'render' runs each run on all ranks, one run after another (rank 0 writes every "
                    "file); 'runs' deals whole runs to ranks, wave by wave of references (each rank writes its own "
                    "runs' files: the output folder must be shared); the files are the same either way")

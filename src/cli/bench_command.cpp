@@ -1,8 +1,10 @@
 #include "commands.h"
-#include "render_flags.h"
 
-#include "mrcs/gather.h"
+#include "mrcs/compare.h"
+#include "mrcs/full_renderer.h"
 #include "mrcs/image_io.h"
+#include "mrcs/pipeline.h"
+#include "mrcs/render_flags.h"
 #include "mrcs/rng.h"
 #include "mrcs/threading.h"
 
@@ -69,14 +71,14 @@ RawLoopResult raw_packet_loop(const RayTracer& tracer, const GatherPoints& g, co
 
 // MRCS's error where the full render is known: the sampled tiles' pixels that see no emitter
 // (DESIGN.md section 5), on the VPL light alone.
-ErrorMetrics error_on_tiles(const GatherPoints& g, const GatherPoints& sample, const std::vector<dvec3>& test,
+ErrorMetrics error_on_tiles(const GatherPoints& g, const GatherPoints& sample, const Image& test,
                             const std::vector<dvec3>& full) {
     std::vector<Color> test_pixels, full_pixels;
-    std::vector<bool> seen(test.size(), false);
+    std::vector<bool> seen(test.pixels.size(), false);
     for (uint32_t p : sample.pixel)
         if (!seen[p] && is_black(g.emission[p])) {
             seen[p] = true;
-            test_pixels.push_back(Color(test[p]));
+            test_pixels.push_back(test.pixels[p]);
             full_pixels.push_back(Color(full[p]));
         }
     Image test_image(static_cast<int>(test_pixels.size()), 1), full_image(static_cast<int>(full_pixels.size()), 1);
@@ -85,43 +87,34 @@ ErrorMetrics error_on_tiles(const GatherPoints& g, const GatherPoints& sample, c
     return compare_images(test_image, full_image, nullptr);
 }
 
-// What both cases start from: the scene, its VPLs and gather points.
-struct BenchSetup {
-    ThreadScope threads;
-    Timings timings;
-    std::unique_ptr<LoadedScene> s;
-    std::shared_ptr<const Environment> sky;
-    ImageCamera camera;
-    VplSet vpls;
-    GatherPoints g;
-    ShadingOptions shading;
-
-    explicit BenchSetup(const BenchArgs& args)
-        : threads(args.threads),
-          s(load_scene(args.settings.scene, &timings.load, &timings.bvh)),
-          sky(load_sky(args.settings)),
-          camera(make_camera(*s, args.settings)) {
-        require_light(s->scene, sky.get(), args.settings.scene);
-        check_render_resources(s->scene, camera.width(), camera.height(), args.settings, RenderOutputs{});
-        Stopwatch vpl_time;
-        vpls = generate_vpls(*s->tracer, args.settings.vpl_options(), sky.get());
-        timings.vpls = vpl_time.seconds();
-        g = make_gather_points(*s->tracer, camera, args.settings.spp, args.settings.seed, sky.get());
-        shading.clamp_distance = static_cast<float>(args.settings.clamp_distance * s->diagonal);
-    }
-};
+// What both cases start from: the scene, its VPLs and gather points, as a render of the case's
+// method prepares them.
+PreparedInput prepare_bench(const BenchArgs& args, const Method& method) {
+    RenderCache cache;
+    return prepare(
+        args.settings, true,
+        [&](const Scene& scene, const ImageCamera& camera) {
+            check_render_resources(scene, camera, args.settings, method, RenderOutputs{});
+        },
+        cache, Ranks::world());
+}
 
 // MRCS at the paper's scale against the full render of the same VPLs, the latter timed on a
 // random sample of tiles and extrapolated by gather points.
 int run_mrcs_bench(const BenchArgs& args) {
-    BenchSetup setup(args);
-    const auto& [threads, timings, s, sky, camera, vpls, g, shading] = setup;
-    const Ranks& ranks = Ranks::world();
+    const ThreadScope threads(args.threads);
+    const std::unique_ptr<Method> method = make_method(args.settings, RenderOutputs{});
+    const PreparedInput in = prepare_bench(args, *method);
+    const LoadedScene* s = in.scene.get();
+    const ImageCamera& camera = in.camera;
+    const VplSet& vpls = *in.vpls;
+    const GatherPoints& g = *in.gather;
+    const Ranks& ranks = in.ranks;
     if (ranks.root())
         std::fprintf(stderr, "bench: MRCS over %zu gather points and %zu VPLs...\n", g.size(), vpls.vpls.size());
-    const MrcsOptions options = args.settings.mrcs_options();
-    const MrcsResult m = render_mrcs(*s->tracer, g, vpls.vpls, options, shading.clamp_distance, true, ranks);
-    const double mrcs_seconds = m.rows_seconds + m.clustering_seconds + m.columns_seconds;
+    const MethodResult m = method->render(in, RenderOutputs{});
+    const Timings& t = m.timings;
+    const double mrcs_seconds = t.rows + t.clustering + t.columns;
 
     Rng rng(hash_key(args.settings.seed, 0xbe7c));
     std::vector<size_t> tiles;
@@ -132,23 +125,19 @@ int run_mrcs_bench(const BenchArgs& args) {
         std::fprintf(stderr, "bench: full render of %zu sampled tiles (%zu gather points)...\n", tiles.size(),
                      sample.size());
     Stopwatch full_time;
-    const FullRenderResult full = render_full(*s->tracer, sample, vpls.vpls, shading, true, ranks);
+    const FullRenderResult full = render_full(*s->tracer, sample, vpls.vpls, ShadingOptions{in.clamp}, true, ranks);
     const double scale = static_cast<double>(g.size()) / static_cast<double>(sample.size());
     const double full_seconds = full_time.seconds() * scale, full_rays = full.shadow_rays * scale;
     if (!ranks.root()) return 0;
-    const ErrorMetrics sampled = error_on_tiles(g, sample, m.render.radiance, full.radiance);
+    const ErrorMetrics sampled = error_on_tiles(g, sample, m.image, full.radiance);
     nlohmann::json whole;  // against a ground truth of the whole image, when one is given
     if (!args.reference.empty()) {
-        const Image reference = read_image(args.reference);
-        if (reference.width != camera.width() || reference.height != camera.height())
-            throw Error(args.reference + ": the reference is not " + std::to_string(camera.width()) + "x" +
-                        std::to_string(camera.height()));
-        const std::optional<Image> emission = read_image_layer(args.reference, "emission");
-        whole = to_json(compare_images(to_image(g.width, g.height, m.render.radiance, &g.emission), reference,
-                                       emission ? &*emission : nullptr));
+        const Reference reference = read_reference(args.reference, false, camera.width(), camera.height());
+        whole = to_json(compare_images(m.image, reference.image, reference.mask()));
         whole["reference"] = args.reference;
     }
 
+    const nlohmann::json parameters = args.settings.to_json(*method);
     nlohmann::json j = {
         {"case", "mrcs"},
         {"scene", args.settings.scene},
@@ -159,14 +148,14 @@ int run_mrcs_bench(const BenchArgs& args) {
         {"vpls", vpls.vpls.size()},
         {"ranks", ranks.size()},
         {"threads", threads.threads()},
-        {"parameters", args.settings.to_json()},
-        {"mrcs", {{"rows_seconds", m.rows_seconds},
-                  {"clustering_seconds", m.clustering_seconds},
-                  {"columns_seconds", m.columns_seconds},
+        {"parameters", parameters},
+        {"mrcs", {{"rows_seconds", t.rows},
+                  {"clustering_seconds", t.clustering},
+                  {"columns_seconds", t.columns},
                   {"seconds", mrcs_seconds},
-                  {"row_rays", m.matrix.shadow_rays},
-                  {"column_rays", m.render.shadow_rays},
-                  {"clustering_fraction", m.clustering_seconds / mrcs_seconds}}},
+                  {"row_rays", m.rays.rows},
+                  {"column_rays", m.rays.columns},
+                  {"clustering_fraction", t.clustering / mrcs_seconds}}},
         {"full_render", {{"sampled_tiles", tiles.size()},
                          {"sampled_gather_points", sample.size()},
                          {"sample_seconds", full_time.seconds()},
@@ -182,11 +171,11 @@ int run_mrcs_bench(const BenchArgs& args) {
                 vpls.vpls.size(), ranks.size(), threads.threads());
     print_platform(s->tracer->embree());
     std::printf("MRCS           %d rows (%s), %d columns: rows %.2f s (%.4g rays), clustering %.2f s, columns %.2f s "
-                "(%.4g rays), total %.2f s\n", args.settings.rows,
-                args.settings.row_estimator == RowEstimator::Block ? "block" : "point", args.settings.columns,
-                m.rows_seconds, static_cast<double>(m.matrix.shadow_rays), m.clustering_seconds, m.columns_seconds,
-                static_cast<double>(m.render.shadow_rays), mrcs_seconds);
-    std::printf("clustering     %.1f%% of the MRCS time\n", 100.0 * m.clustering_seconds / mrcs_seconds);
+                "(%.4g rays), total %.2f s\n", parameters["rows"].get<int>(),
+                parameters["row-estimator"].get<std::string>().c_str(), parameters["columns"].get<int>(), t.rows,
+                static_cast<double>(m.rays.rows), t.clustering, t.columns, static_cast<double>(m.rays.columns),
+                mrcs_seconds);
+    std::printf("clustering     %.1f%% of the MRCS time\n", 100.0 * t.clustering / mrcs_seconds);
     std::printf("full render    %.0f s extrapolated from %zu of %zu tiles (%.2f s, %.4g rays in all)\n", full_seconds,
                 tiles.size(), g.tiles(), full_time.seconds(), full_rays);
     std::printf("speed-up       %.1fx\n", full_seconds / mrcs_seconds);
@@ -200,10 +189,15 @@ int run_mrcs_bench(const BenchArgs& args) {
 }
 
 int run_full_bench(const BenchArgs& args) {
-    BenchSetup setup(args);
-    const auto& [threads, timings, s, sky, camera, vpls, g, shading] = setup;
-
-    const Ranks& ranks = Ranks::world();
+    const ThreadScope threads(args.threads);
+    const std::unique_ptr<Method> method = make_method(args.settings, RenderOutputs{});
+    const PreparedInput in = prepare_bench(args, *method);
+    const LoadedScene* s = in.scene.get();
+    const ImageCamera& camera = in.camera;
+    const VplSet& vpls = *in.vpls;
+    const GatherPoints& g = *in.gather;
+    const ShadingOptions shading{in.clamp};
+    const Ranks& ranks = in.ranks;
     if (ranks.root())
         std::fprintf(stderr, "bench: full render of %zu gather points x %zu VPLs...\n", g.size(), vpls.vpls.size());
     Stopwatch render;
@@ -227,7 +221,7 @@ int run_full_bench(const BenchArgs& args) {
         {"width", camera.width()},
         {"height", camera.height()},
         {"spp", args.settings.spp},
-        {"parameters", args.settings.to_json()},
+        {"parameters", args.settings.to_json(*method)},
         {"vpls", vpls.vpls.size()},
         {"ranks", ranks.size()},
         {"threads", threads.threads()},
@@ -235,7 +229,7 @@ int run_full_bench(const BenchArgs& args) {
         {"full_render", {{"seconds", full_seconds}, {"mrays_per_s", full_mrays}}},
         {"raw_embree", {{"seconds", raw.seconds}, {"mrays_per_s", raw_mrays}, {"call", "rtcOccluded" + std::to_string(width)}}},
         {"fraction_of_raw", full_mrays / raw_mrays},
-        {"timings", timings.to_json()},
+        {"timings", in.timings.to_json()},
     };
     j.update(platform_json(s->tracer->embree()));
     std::printf("scene          %s (%zu triangles), %dx%d, spp %d, %zu VPLs, %d ranks x %d threads\n",
@@ -265,11 +259,11 @@ Action add_bench_command(CLI::App& app) {
     add_scene_flags(app, args->settings, args->threads);
     app.get_option("scene")->required(false)->capture_default_str();
     add_vpl_flags(app, args->settings);
-    add_mrcs_flags(app, args->settings);
+    add_method_flags(app, args->settings, {"full", "mrcs"});
     add_resource_flags(app, args->settings.limits);
     app.add_option("--tile-fraction", args->tile_fraction,
                    "--case mrcs: fraction of tiles on which the full render is timed")
-        ->check(finite_range(1e-6, 1.0))->capture_default_str();
+        ->check(validator(finite_range(1e-6, 1.0)))->capture_default_str();
     app.add_option("--json", args->json, "also write the numbers as JSON");
     app.add_option("--reference", args->reference,
                    "--case mrcs: the full render of the same settings (e.g. from mpirun ... mrcs render --method "
@@ -277,7 +271,7 @@ Action add_bench_command(CLI::App& app) {
         ->check(CLI::ExistingFile);
     return [args, &app] {
         const bool mrcs_case = args->bench_case == "mrcs";
-        args->settings.method = mrcs_case ? Method::Mrcs : Method::Full;
+        args->settings.method = args->bench_case;  // each case renders with the method of its name
         // Each case's own default size, unless given on the command line.
         if (app.count("--width") == 0 && app.count("--height") == 0) {
             args->settings.width = mrcs_case ? 1920 : 192;

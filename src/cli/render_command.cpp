@@ -1,11 +1,42 @@
 #include "commands.h"
-#include "render_flags.h"
 
+#include "mrcs/pipeline.h"
+#include "mrcs/render_flags.h"
 #include "mrcs/threading.h"
 
+#include <cstdio>
 #include <memory>
 
 namespace mrcs::cli {
+
+namespace {
+
+// The one-paragraph summary of a render's report, on stdout.
+void print_render_summary(const nlohmann::json& r) {
+    const nlohmann::json& rays = r["shadow_rays"];
+    const nlohmann::json& t = r["timings"];
+    std::printf("%s: %s %dx%d, %zu VPLs, %.4g shadow rays (rows %.4g, columns %.4g), %.1f Mrays/s\n",
+                r["scene"].get<std::string>().c_str(), r["method"].get<std::string>().c_str(), r["width"].get<int>(),
+                r["height"].get<int>(), r["vpls"].get<size_t>(), rays["total"].get<double>(), rays["rows"].get<double>(),
+                rays["columns"].get<double>(), r["mrays_per_s"].get<double>());
+    std::printf("seconds: load %.2f, bvh %.2f, vpls %.2f, gather %.2f, rows %.2f, clustering %.2f, columns %.2f, "
+                "total %.2f\n",
+                t["load"].get<double>(), t["bvh"].get<double>(), t["vpls"].get<double>(), t["gather"].get<double>(),
+                t["rows"].get<double>(),
+                t["clustering"].get<double>(), t["columns"].get<double>(), t["total"].get<double>());
+    if (r.value("ranks", 1) > 1)
+        std::printf("ranks: %d, %.2f s communicating, %.3g MB sent\n", r["ranks"].get<int>(),
+                    r["communication"]["seconds"].get<double>(), r["communication"]["bytes_sent"].get<double>() * 1e-6);
+    if (r.contains("error"))
+        std::printf("against %s: relative RMSE %.4f%% over %zu pixels (%zu seeing an emitter left out)\n",
+                    r["error"]["reference"].get<std::string>().c_str(), 100.0 * r["error"]["relative_rmse"].get<double>(),
+                    r["error"]["pixels_compared"].get<size_t>(), r["error"]["pixels_excluded"].get<size_t>());
+    const nlohmann::json& o = r["outputs"];
+    std::printf("wrote %s, %s, %s\n", o["exr"].get<std::string>().c_str(), o["png"].get<std::string>().c_str(),
+                o["report"].get<std::string>().c_str());
+}
+
+}  // namespace
 
 Action add_render_command(CLI::App& app) {
     auto args = std::make_shared<RenderArgs>();

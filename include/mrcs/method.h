@@ -1,0 +1,102 @@
+// A rendering method (DESIGN.md section 12): `full`, `mrcs`, `random`, `path`, ... Each is one
+// header/source pair under methods/ and one line of the registry (method_registry.cpp), which the
+// command line, studies, the benchmark, --help and the resource guard read; nothing else knows the
+// methods by name.
+//
+// A method owns:
+// - its name (`--method NAME`), a one-line summary for --help, and what it renders from
+//   (MethodInput: the VPL set with gather points, or camera rays alone);
+// - its flags (MethodFlag: name, default, check, help text), which it reads from the text the
+//   render was given (method_flags.h): adding a method adds no field to RenderSettings and no case
+//   anywhere else;
+// - its parameters in the report and in a study's rows (Method::parameters), its share of the
+//   memory estimate (Method::add_memory), and its run: prepared input -> image, with its own part
+//   of the report, its ray counts and its timings (Method::render).
+#pragma once
+
+#include "mrcs/image.h"
+#include "mrcs/prepare.h"
+#include "mrcs/render_settings.h"
+#include "mrcs/report.h"
+#include "mrcs/resource_guard.h"
+
+#include <nlohmann/json.hpp>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace mrcs {
+
+// What a method renders from, made by prepare() (prepare.h).
+enum class MethodInput {
+    Vpls,   // the VPL set and the gather points (and with them every VPL flag and --bias-compensation)
+    Camera  // camera rays alone: the scene, the sky and the camera
+};
+
+// The run of a method.
+struct MethodResult {
+    Image image;                   // the root's: the whole image, emission included
+    std::vector<Color> emission;   // what the camera sees directly, per pixel (the EXR's emission layer)
+    ShadowRayCounts rays;
+    Timings timings;               // the phases it ran (rows, clustering, columns, compensation)
+    nlohmann::json report = nlohmann::json::object();  // its own part of the report (`mrcs`, `random`, `seeds`)
+    std::vector<uint32_t> marked;  // VPLs the overlay rings (MRCS's representatives)
+    bool measured = false;         // it measured itself against --reference (MRCS's seeds): no `error` block
+};
+
+// The size of a run, for the methods' memory estimates.
+struct RunSize {
+    double pixels = 0.0;
+    double vpls = 0.0;  // the bound of the VPL set (0 without one)
+    int threads = 1;
+};
+
+struct MethodEntry;
+
+// A method made from a render's settings: its flags read and checked.
+class Method {
+public:
+    explicit Method(const MethodEntry& entry) : entry_(entry) {}
+    virtual ~Method() = default;
+    const MethodEntry& entry() const { return entry_; }
+
+    // Its own parameters under their flag names, resolved (`phase1` as round(2c/3), `mrcs-seed`
+    // as --seed): the report's `parameters` and a study's row add them to the shared ones.
+    virtual nlohmann::json parameters() const = 0;
+    // Adds what it holds beyond the images, VPL set and gather points that every run counts.
+    virtual void add_memory(const RunSize&, MemoryEstimate&) const {}
+    // Renders the prepared input. Every rank calls it alike (DESIGN.md section 10); the image is
+    // the root's, the counts every rank's.
+    virtual MethodResult render(const PreparedInput& input, const RenderOutputs& outputs) const = 0;
+
+private:
+    const MethodEntry& entry_;
+};
+
+// A method as the registry lists it.
+struct MethodEntry {
+    std::string name;
+    std::string summary;  // for --help and `mrcs methods`
+    MethodInput input;
+    std::vector<MethodFlag> flags;
+    // Reads its flags from the settings and refuses what it cannot do (an Error naming the flag).
+    std::unique_ptr<Method> (*create)(const RenderSettings& settings, const RenderOutputs& outputs);
+};
+
+// Every method, in the registry's order.
+const std::vector<const MethodEntry*>& methods();
+// The method of that name, or an Error listing the names.
+const MethodEntry& find_method(const std::string& name);
+// "full, mrcs or random": the names of the methods that render from `input`, for messages.
+std::string method_names(MethodInput input);
+// The method of the settings, made: flags that other methods alone take are refused first.
+std::unique_ptr<Method> make_method(const RenderSettings& settings, const RenderOutputs& outputs);
+
+// How every VPL method ends (DESIGN.md section 3): with --bias-compensation, what the clamp removed
+// from the light of `lights` (the VPLs the image was rendered with) is added to each pixel's
+// radiance, in gather point order; then the image (the root's) with the emission seen directly.
+void finish_vpl_render(const PreparedInput& input, const std::vector<Vpl>& lights, std::vector<dvec3>& radiance,
+                       MethodResult& result);
+
+}  // namespace mrcs
