@@ -112,6 +112,7 @@ add_executable(mrcs
   src/cli/bench_command.cpp
   src/cli/compare_command.cpp
   src/cli/matrix_command.cpp
+  src/cli/methods_command.cpp
   src/cli/render_command.cpp
 )
 target_link_libraries(mrcs PRIVATE mrcs_core)

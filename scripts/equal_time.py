@@ -69,8 +69,10 @@ SCENES = {
     "sunroom": {"title": "Sunroom: shade lit by a sunlit floor", "crop": (0.0, 0.0, 1.0, 1.0)},
 }
 TARGETS = (0.10, 0.05, 0.02)
-# Flags that only MRCS and random read: without them, a run's flags are its full render's.
-MRCS_ONLY = {"rows", "columns", "phase1", "phase1-method", "row-estimator", "block-samples", "mrcs-seed", "seeds"}
+# The methods' labels in plots and tables; which methods render from VPLs and which flags are a
+# method's own come from the binary's registry (read_registry).
+LABELS = {"path": "path tracer", "full": "full VPL render", "mrcs": "MRCS", "random": "random VPLs"}
+VPL_METHODS, METHOD_FLAGS = set(), set()
 # What makes a VPL set and a set of gather points (src/pipeline.cpp's cache keys).
 VPL_KEYS = ("levels", "area-samples", "hemicube", "jitter", "vpl-weights", "vpl-sampling", "seed", "sun-grid",
             "env", "env-color", "env-scale", "env-lights", "env-grid")
@@ -156,18 +158,19 @@ class Run:
 
     @property
     def vpl_method(self):
-        return self.method in ("full", "mrcs", "random")
+        return self.method in VPL_METHODS
 
     def key(self, keys):
         return json.dumps([self.params.get(k) for k in keys] + [self.report["scene"]])
 
     def full_key(self):
-        return json.dumps({k: v for k, v in sorted(self.params.items()) if k not in MRCS_ONLY and k != "method"})
+        """Its flags without the method's own: those of the full render of its VPLs and gather points."""
+        return json.dumps({k: v for k, v in sorted(self.params.items()) if k not in METHOD_FLAGS and k != "method"})
 
     def label(self):
-        base = {"path": "path tracer", "full": "full VPL render", "random": "random VPLs"}.get(self.method)
+        base = LABELS[self.method]
         if self.method == "mrcs":
-            base = "MRCS, %s rows" % self.estimator
+            base += ", %s rows" % self.estimator
         if self.params.get("bias-compensation"):
             base += " + bias comp."
         if self.vpl_method and self.params.get("clamp-distance") == 0:
@@ -179,9 +182,17 @@ class Run:
         if self.method == "path":
             return "%d spp" % self.spp
         parts = ["%s VPLs" % f"{self.vpls:,}", "spp %d" % self.spp]
-        if self.method in ("mrcs", "random"):
+        if self.columns is not None:
             parts.append("%d columns" % self.columns)
         return ", ".join(parts)
+
+
+def read_registry(mrcs):
+    """The binary's methods (`mrcs methods --json`): which render from VPLs, and every method's own flags."""
+    methods = json.loads(subprocess.run([mrcs, "methods", "--json"], check=True, capture_output=True,
+                                        text=True).stdout)
+    VPL_METHODS.update(m["name"] for m in methods if m["input"] == "vpls")
+    METHOD_FLAGS.update(f["name"] for m in methods for f in m["flags"])
 
 
 def load_runs(scene):
@@ -204,7 +215,7 @@ def load_runs(scene):
                 made.setdefault((what, r.key(keys)), r.timings.get(timing, 0.0))
     for r in runs:
         t = r.timings
-        if r.method == "path":
+        if not r.vpl_method:
             r.seconds = t["columns"]
         else:
             r.charged_vpls = made.get(("vpls", r.key(VPL_KEYS)), t["vpls"])
@@ -258,7 +269,7 @@ def compare_with_reference(runs, folder, mrcs, reference):
 def compare_with_full(runs, folder, mrcs):
     """Each MRCS and random run against the full render of its VPLs and gather points."""
     fulls = {r.full_key(): r for r in runs if r.method == "full"}
-    pairs = {r.id: fulls[r.full_key()] for r in runs if r.method in ("mrcs", "random") and r.full_key() in fulls}
+    pairs = {r.id: fulls[r.full_key()] for r in runs if r.vpl_method and r.method != "full" and r.full_key() in fulls}
     entries, done = cached_compares(os.path.join(folder, "vs_full.json"),
                                     [(r.id, r.exr, pairs[r.id].exr) for r in runs if r.id in pairs], mrcs)
     for r in runs:
@@ -565,8 +576,7 @@ def analyse_scene(scene, mrcs):
 
     timing = {"references": sum(r.timings["total"] for r in runs if r.id in ("ref", "ref-twin"))}
     for r in swept:
-        group = "sweep: " + {"path": "path tracer", "full": "full VPL render", "mrcs": "MRCS",
-                             "random": "random VPLs"}[r.method]
+        group = "sweep: " + LABELS[r.method]
         timing[group] = timing.get(group, 0.0) + r.timings["total"]
     return {"scene": scene, "reference": ref, "methods": methods, "spp": spp_rows, "crossings": cross, "edges": edges,
             "crop_time": crop_time, "crops": [{"method": l, "run": r.id, "seconds": r.seconds, "error": r.error}
@@ -812,6 +822,7 @@ def main():
         for s in scenes:
             run_batch(s, args.mrcs, args.force)
     if args.command in ("analyse", "all"):
+        read_registry(args.mrcs)
         watch = Stopwatch()
         results = [r for r in (analyse_scene(s, args.mrcs) for s in SCENES if s in scenes) if r]
         wall, cpu = watch.seconds()

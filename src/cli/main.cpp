@@ -59,6 +59,7 @@ int run(int argc, char** argv) {
     add("matrix", "write the full matrix A (pixels x VPLs x RGB) as .npy, for analysis", mrcs::cli::add_matrix_command);
     add("bench", "shadow-ray throughput of the full render against a raw Embree loop over the same rays",
         mrcs::cli::add_bench_command);
+    add("methods", "list the rendering methods (--method NAME) and their own flags", mrcs::cli::add_methods_command);
     const mrcs::Ranks& world = mrcs::Ranks::world();
     try {
         app.parse(argc, argv);
