@@ -87,8 +87,6 @@ ErrorMetrics error_on_tiles(const GatherPoints& g, const GatherPoints& sample, c
     return compare_images(test_image, full_image, nullptr);
 }
 
-// What both cases start from: the scene, its VPLs and gather points, as a render of the case's
-// method prepares them.
 PreparedInput prepare_bench(const BenchArgs& args, const Method& method) {
     RenderCache cache;
     return prepare(
@@ -99,19 +97,29 @@ PreparedInput prepare_bench(const BenchArgs& args, const Method& method) {
         cache, Ranks::world());
 }
 
+// What both cases start from: the case's method, and the scene, its VPLs and gather points as a
+// render with that method prepares them.
+struct BenchSetup {
+    ThreadScope threads;
+    std::unique_ptr<Method> method;
+    PreparedInput in;
+
+    explicit BenchSetup(const BenchArgs& args)
+        : threads(args.threads), method(make_method(args.settings, RenderOutputs{})), in(prepare_bench(args, *method)) {}
+    const LoadedScene& scene() const { return *in.scene; }
+    const GatherPoints& gather() const { return *in.gather; }
+    const std::vector<Vpl>& vpls() const { return in.vpls->vpls; }
+};
+
 // MRCS at the paper's scale against the full render of the same VPLs, the latter timed on a
 // random sample of tiles and extrapolated by gather points.
 int run_mrcs_bench(const BenchArgs& args) {
-    const ThreadScope threads(args.threads);
-    const std::unique_ptr<Method> method = make_method(args.settings, RenderOutputs{});
-    const PreparedInput in = prepare_bench(args, *method);
-    const LoadedScene* s = in.scene.get();
-    const ImageCamera& camera = in.camera;
-    const VplSet& vpls = *in.vpls;
-    const GatherPoints& g = *in.gather;
+    const BenchSetup setup(args);
+    const auto& [threads, method, in] = setup;
+    const GatherPoints& g = setup.gather();
     const Ranks& ranks = in.ranks;
     if (ranks.root())
-        std::fprintf(stderr, "bench: MRCS over %zu gather points and %zu VPLs...\n", g.size(), vpls.vpls.size());
+        std::fprintf(stderr, "bench: MRCS over %zu gather points and %zu VPLs...\n", g.size(), setup.vpls().size());
     const MethodResult m = method->render(in, RenderOutputs{});
     const Timings& t = m.timings;
     const double mrcs_seconds = t.rows + t.clustering + t.columns;
@@ -125,14 +133,15 @@ int run_mrcs_bench(const BenchArgs& args) {
         std::fprintf(stderr, "bench: full render of %zu sampled tiles (%zu gather points)...\n", tiles.size(),
                      sample.size());
     Stopwatch full_time;
-    const FullRenderResult full = render_full(*s->tracer, sample, vpls.vpls, ShadingOptions{in.clamp}, true, ranks);
+    const FullRenderResult full =
+        render_full(*setup.scene().tracer, sample, setup.vpls(), ShadingOptions{in.clamp}, true, ranks);
     const double scale = static_cast<double>(g.size()) / static_cast<double>(sample.size());
     const double full_seconds = full_time.seconds() * scale, full_rays = full.shadow_rays * scale;
     if (!ranks.root()) return 0;
     const ErrorMetrics sampled = error_on_tiles(g, sample, m.image, full.radiance);
     nlohmann::json whole;  // against a ground truth of the whole image, when one is given
     if (!args.reference.empty()) {
-        const Reference reference = read_reference(args.reference, false, camera.width(), camera.height());
+        const Reference reference = read_reference(args.reference, false, in.width(), in.height());
         whole = to_json(compare_images(m.image, reference.image, reference.mask()));
         whole["reference"] = args.reference;
     }
@@ -141,11 +150,11 @@ int run_mrcs_bench(const BenchArgs& args) {
     nlohmann::json j = {
         {"case", "mrcs"},
         {"scene", args.settings.scene},
-        {"triangles", s->scene.triangles.size()},
-        {"width", camera.width()},
-        {"height", camera.height()},
+        {"triangles", setup.scene().scene.triangles.size()},
+        {"width", in.width()},
+        {"height", in.height()},
         {"gather_points", g.size()},
-        {"vpls", vpls.vpls.size()},
+        {"vpls", setup.vpls().size()},
         {"ranks", ranks.size()},
         {"threads", threads.threads()},
         {"parameters", parameters},
@@ -164,12 +173,12 @@ int run_mrcs_bench(const BenchArgs& args) {
         {"speedup", full_seconds / mrcs_seconds},
         {"error_on_sampled_tiles", to_json(sampled)},
     };
-    j.update(platform_json(s->tracer->embree()));
+    j.update(platform_json(setup.scene().tracer->embree()));
     if (!whole.is_null()) j["error"] = whole;
     std::printf("scene          %s (%zu triangles), %dx%d = %zu gather points, %zu VPLs, %d ranks x %d threads\n",
-                args.settings.scene.c_str(), s->scene.triangles.size(), camera.width(), camera.height(), g.size(),
-                vpls.vpls.size(), ranks.size(), threads.threads());
-    print_platform(s->tracer->embree());
+                args.settings.scene.c_str(), setup.scene().scene.triangles.size(), in.width(), in.height(), g.size(),
+                setup.vpls().size(), ranks.size(), threads.threads());
+    print_platform(setup.scene().tracer->embree());
     std::printf("MRCS           %d rows (%s), %d columns: rows %.2f s (%.4g rays), clustering %.2f s, columns %.2f s "
                 "(%.4g rays), total %.2f s\n", parameters["rows"].get<int>(),
                 parameters["row-estimator"].get<std::string>().c_str(), parameters["columns"].get<int>(), t.rows,
@@ -189,25 +198,21 @@ int run_mrcs_bench(const BenchArgs& args) {
 }
 
 int run_full_bench(const BenchArgs& args) {
-    const ThreadScope threads(args.threads);
-    const std::unique_ptr<Method> method = make_method(args.settings, RenderOutputs{});
-    const PreparedInput in = prepare_bench(args, *method);
-    const LoadedScene* s = in.scene.get();
-    const ImageCamera& camera = in.camera;
-    const VplSet& vpls = *in.vpls;
-    const GatherPoints& g = *in.gather;
+    const BenchSetup setup(args);
+    const auto& [threads, method, in] = setup;
+    const GatherPoints& g = setup.gather();
     const ShadingOptions shading{in.clamp};
     const Ranks& ranks = in.ranks;
     if (ranks.root())
-        std::fprintf(stderr, "bench: full render of %zu gather points x %zu VPLs...\n", g.size(), vpls.vpls.size());
+        std::fprintf(stderr, "bench: full render of %zu gather points x %zu VPLs...\n", g.size(), setup.vpls().size());
     Stopwatch render;
-    const FullRenderResult full = render_full(*s->tracer, g, vpls.vpls, shading, true, ranks);
+    const FullRenderResult full = render_full(*setup.scene().tracer, g, setup.vpls(), shading, true, ranks);
     const double full_seconds = render.seconds();
-    const int width = s->tracer->packet_width();
+    const int width = setup.scene().tracer->packet_width();
     if (ranks.root())
         std::fprintf(stderr, "bench: raw Embree rtcOccluded%d loop over the same packets...\n", width);
     // Each rank over its own tiles, timed until the slowest is done.
-    RawLoopResult raw = raw_packet_loop(*s->tracer, select_tiles(g, ranks.owned(g.tiles())), vpls.vpls,
+    RawLoopResult raw = raw_packet_loop(*setup.scene().tracer, select_tiles(g, ranks.owned(g.tiles())), setup.vpls(),
                                         shading.clamp_distance * shading.clamp_distance);
     raw.seconds = ranks.max(raw.seconds);
     raw.rays = ranks.sum(raw.rays);
@@ -217,12 +222,12 @@ int run_full_bench(const BenchArgs& args) {
     nlohmann::json j = {
         {"case", "full"},
         {"scene", args.settings.scene},
-        {"triangles", s->scene.triangles.size()},
-        {"width", camera.width()},
-        {"height", camera.height()},
+        {"triangles", setup.scene().scene.triangles.size()},
+        {"width", in.width()},
+        {"height", in.height()},
         {"spp", args.settings.spp},
         {"parameters", args.settings.to_json(*method)},
-        {"vpls", vpls.vpls.size()},
+        {"vpls", setup.vpls().size()},
         {"ranks", ranks.size()},
         {"threads", threads.threads()},
         {"shadow_rays", full.shadow_rays},
@@ -231,11 +236,11 @@ int run_full_bench(const BenchArgs& args) {
         {"fraction_of_raw", full_mrays / raw_mrays},
         {"timings", in.timings.to_json()},
     };
-    j.update(platform_json(s->tracer->embree()));
+    j.update(platform_json(setup.scene().tracer->embree()));
     std::printf("scene          %s (%zu triangles), %dx%d, spp %d, %zu VPLs, %d ranks x %d threads\n",
-                args.settings.scene.c_str(), s->scene.triangles.size(), camera.width(), camera.height(),
-                args.settings.spp, vpls.vpls.size(), ranks.size(), threads.threads());
-    print_platform(s->tracer->embree());
+                args.settings.scene.c_str(), setup.scene().scene.triangles.size(), in.width(), in.height(),
+                args.settings.spp, setup.vpls().size(), ranks.size(), threads.threads());
+    print_platform(setup.scene().tracer->embree());
     std::printf("shadow rays    %.4g\n", static_cast<double>(full.shadow_rays));
     std::printf("full render    %8.3f s  %7.2f Mrays/s\n", full_seconds, full_mrays);
     std::printf("raw Embree     %8.3f s  %7.2f Mrays/s  (rtcOccluded%d, coherent, same packets)\n", raw.seconds,
