@@ -49,6 +49,7 @@ add_library(mrcs_core
   src/image.cpp
   src/image_io.cpp
   src/interrupt.cpp
+  src/lightcuts.cpp
   src/method.cpp
   src/method_flags.cpp
   src/method_registry.cpp
