@@ -86,7 +86,8 @@ struct Cluster {
 // z; normal x, y, z) and cut where the two halves' summed metric is smallest, ties going to the
 // more even cut. Chosen over greedy agglomeration because it needs no nearest-neighbour
 // structure over a metric that mixes position and direction, costs O(n log^2 n) on balanced
-// trees (about a second for 100k VPLs), and is deterministic by construction.
+// trees and is deterministic by construction. Measured on one core: 0.7 s for 40k VPLs, 3.6 s
+// for 120k, 170 s for 2.6M (binned cuts instead of sorts would be the next step up).
 class TreeBuilder {
 public:
     TreeBuilder(const std::vector<Vpl>& vpls, LightTree::Kind kind, float diagonal)

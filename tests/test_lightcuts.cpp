@@ -118,6 +118,9 @@ TEST(Lightcuts, EveryLeafIsExactlyTheFullRender) {
             lit += c->full.radiance[p].x > 0.0;
         }
         EXPECT_GT(lit, r.radiance.size() / 2);
+        // A child that keeps its parent's representative reuses its ray: one ray per light that
+        // sends anything, as in the full render.
+        EXPECT_EQ(r.shadow_rays, c->full.shadow_rays);
     }
 }
 
