@@ -54,6 +54,7 @@ add_library(mrcs_core
   src/method_flags.cpp
   src/method_registry.cpp
   src/methods/full_method.cpp
+  src/methods/lightcuts_method.cpp
   src/methods/mrcs_method.cpp
   src/methods/path_method.cpp
   src/methods/random_method.cpp

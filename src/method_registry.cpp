@@ -4,6 +4,7 @@
 
 #include "mrcs/common.h"
 #include "mrcs/methods/full_method.h"
+#include "mrcs/methods/lightcuts_method.h"
 #include "mrcs/methods/mrcs_method.h"
 #include "mrcs/methods/path_method.h"
 #include "mrcs/methods/random_method.h"
@@ -18,6 +19,7 @@ const std::vector<const MethodEntry*>& methods() {
         &mrcs_method(),
         &random_method(),
         &path_method(),
+        &lightcuts_method(),
     };
     return registry;
 }

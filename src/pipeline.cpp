@@ -95,7 +95,7 @@ nlohmann::json run_render(const RenderSettings& settings, const RenderOutputs& o
     timings.total = total.seconds();
 
     report["threads"] = active_threads();
-    report.update(platform_json(s->tracer->embree()));
+    report.update(platform_json(in.scene->tracer->embree()));
     report["seed"] = settings.seed;
     report["lights"] = light_counts(in.scene->scene, in.sky.get());
     report["vpls"] = in.vpls->vpls.size();

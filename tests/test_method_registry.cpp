@@ -33,9 +33,15 @@ TEST(MethodRegistry, NamesAreUniqueAndAFlagSharedByMethodsIsOneDefinition) {
             }
         }
     }
-    EXPECT_EQ(method_names(MethodInput::Vpls), "full, mrcs or random");
-    EXPECT_NE(refusal([] { RenderSettings s; s.method = "fast"; return s; }()).find("'fast' is not full, mrcs, random or path"),
-              std::string::npos);
+    // Messages name the methods from the registry: every one that fits, and no other.
+    const std::string vpl_methods = method_names(MethodInput::Vpls);
+    const std::string unknown = refusal([] { RenderSettings s; s.method = "fast"; return s; }());
+    EXPECT_NE(unknown.find("'fast' is not "), std::string::npos) << unknown;
+    for (const MethodEntry* m : methods()) {
+        EXPECT_EQ(vpl_methods.find(m->name) != std::string::npos, m->input == MethodInput::Vpls) << m->name;
+        EXPECT_NE(unknown.find(m->name), std::string::npos) << m->name;
+    }
+    EXPECT_EQ(vpl_methods.substr(0, 13), "full, mrcs, r") << "in the registry's order, joined by commas and 'or'";
 }
 
 TEST(MethodRegistry, EachMethodReportsItsOwnParametersResolved) {
