@@ -1,6 +1,7 @@
 // --bias-compensation (DESIGN.md section 3): clamped VPL light plus its compensation converges to
 // the unclamped transport, what the path tracer converges to at the same depth.
 #include "mrcs/bias_compensation.h"
+#include "mrcs/method.h"
 
 #include "mrcs/full_renderer.h"
 #include "mrcs/mrcs.h"
@@ -262,7 +263,7 @@ TEST(BiasCompensation, ReportsCountItsRaysAndStudiesTakeTheFlag) {
     const test::RunResult path = run_mrcs("render " + scene + " --method path --bias-compensation -o " + dir + "/p.exr");
     const std::string& err = path.err;
     EXPECT_NE(path.status, 0);
-    EXPECT_NE(err.find("--bias-compensation needs --method full, mrcs or random"), std::string::npos) << err;
+    EXPECT_NE(err.find("--bias-compensation needs --method " + method_names(MethodInput::Vpls)), std::string::npos) << err;
     EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
 
     const nlohmann::json study = {
