@@ -94,7 +94,7 @@ if(MPI_CXX_FOUND)
 else()
   message(STATUS "mrcs: without MPI (one process)")
 endif()
-# Portable by default (DESIGN.md section 11): a cluster's nodes need not be the building machine.
+# Portable by default (docs/DESIGN.md section 11): a cluster's nodes need not be the building machine.
 # Embree picks its own kernels at run time either way.
 if(MRCS_NATIVE)
   set(MRCS_ARCH_FLAGS -march=native)

@@ -8,7 +8,7 @@
 SCENE is one of cornell_box holed_wall office atrium sunroom (default: all of them). Options:
 --mrcs PATH (default build/mrcs), --force (passed to mrcs batch: render everything again).
 
-Every study (DESIGN.md section 9) renders, at one bounce (`levels 1` against `max-bounces 1`):
+Every study (docs/DESIGN.md section 9) renders, at one bounce (`levels 1` against `max-bounces 1`):
   ref, ref-twin     the converged reference's two halves: --method path, the same spp, two seeds.
                     The reference is their mean (out/equal_time/SCENE/reference.exr), its noise
                     relative_rmse(twin, ref) / 2; an error under ten times that noise is not told

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Prints the Embree configs (isa=avx2, isa=sse4.2) that this CPU runs with another native packet
 # width than its best ISA, one a line: what test.sh and CI force through MRCS_EMBREE_CONFIG
-# (DESIGN.md section 11) besides the default. An ISA as wide as the best runs the same kernels.
+# (docs/DESIGN.md section 11) besides the default. An ISA as wide as the best runs the same kernels.
 # Says on stderr what it leaves out and why. Needs build/mrcs.
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -11,7 +11,7 @@ packages=(
   libtinygltf-dev libglm-dev libgtest-dev libcli11-dev nlohmann-json3-dev libeigen3-dev
   python3 python3-numpy python3-matplotlib
   clang-14 libclang-rt-14-dev libfuzzer-14-dev  # scripts/fuzz.sh: clang, its sanitizer runtimes, libFuzzer
-  libopenmpi-dev openmpi-bin  # mpirun -np P mrcs ... (DESIGN.md section 10; the build works without)
+  libopenmpi-dev openmpi-bin  # mpirun -np P mrcs ... (docs/DESIGN.md section 10; the build works without)
 )
 missing=()
 for p in "${packages[@]}"; do

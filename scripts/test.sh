@@ -18,7 +18,7 @@ if [ "${1:-}" = "--sanitize" ]; then
 else
   bash scripts/setup.sh
   ctest --test-dir build --output-on-failure -j 2
-  # Again with Embree forced down to each lower ISA this CPU runs (DESIGN.md section 11), so that
+  # Again with Embree forced down to each lower ISA this CPU runs (docs/DESIGN.md section 11), so that
   # a fault of one kernel family or packet width cannot hide behind the machine's best.
   for config in $(bash scripts/lower_isas.sh); do
     echo "test.sh: the suite again with MRCS_EMBREE_CONFIG=$config"

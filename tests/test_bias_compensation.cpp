@@ -1,4 +1,4 @@
-// --bias-compensation (DESIGN.md section 3): clamped VPL light plus its compensation converges to
+// --bias-compensation (docs/DESIGN.md section 3): clamped VPL light plus its compensation converges to
 // the unclamped transport, what the path tracer converges to at the same depth.
 #include "mrcs/bias_compensation.h"
 #include "mrcs/method.h"

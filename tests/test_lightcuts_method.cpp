@@ -1,4 +1,4 @@
-// --method lightcuts end to end (DESIGN.md section 13): the registry's flags, report and cut map,
+// --method lightcuts end to end (docs/DESIGN.md section 13): the registry's flags, report and cut map,
 // and the exact limit against the full render.
 #include "mrcs/image_io.h"
 

@@ -1,4 +1,4 @@
-// The method registry (DESIGN.md section 12): names, shared flags, and what it refuses.
+// The method registry (docs/DESIGN.md section 12): names, shared flags, and what it refuses.
 #include "mrcs/method.h"
 
 #include "mrcs/common.h"

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# mrcs under mpirun -np 2 (DESIGN.md section 10): renders, a study and failing ranks.
+# mrcs under mpirun -np 2 (docs/DESIGN.md section 10): renders, a study and failing ranks.
 #   test_mpi.sh MRCS SCENES_DIR CASE   with CASE one of renders, study, failing-rank, dead-rank
 # Every render is compared byte for byte with the same render by one process.
 set -euo pipefail

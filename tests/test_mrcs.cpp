@@ -128,7 +128,7 @@ void expect_unbiased_over_seeds(const SmallCornell& s, const std::function<std::
     EXPECT_LT(after64 / after16, 0.75);
 }
 
-// E[MRCS] = A.1 (DESIGN.md 4.5).
+// E[MRCS] = A.1 (docs/DESIGN.md section 4.5).
 TEST(Mrcs, IsUnbiasedOverSeeds) {
     const SmallCornell s;
     MrcsOptions o;
@@ -142,7 +142,7 @@ TEST(Mrcs, IsUnbiasedOverSeeds) {
     });
 }
 
-// The random baseline (DESIGN.md 4.7) is unbiased too.
+// The random baseline (docs/DESIGN.md section 4.7) is unbiased too.
 TEST(RandomLights, IsUnbiasedOverSeeds) {
     const SmallCornell s;
     expect_unbiased_over_seeds(s, [&](uint64_t seed) {

@@ -1,4 +1,4 @@
-// Packets at every width and every ISA the CPU runs (DESIGN.md section 11): each lane holds a
+// Packets at every width and every ISA the CPU runs (docs/DESIGN.md section 11): each lane holds a
 // valid ray, the image does not depend on the width, and ISAs agree but where a camera ray meets
 // a triangle edge.
 #include "mrcs/compare.h"

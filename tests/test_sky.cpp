@@ -1,4 +1,4 @@
-// Suns and the sky (DESIGN.md section 8): the lat-long convention, the sky suns' estimate, the
+// Suns and the sky (docs/DESIGN.md section 8): the lat-long convention, the sky suns' estimate, the
 // directional column and ortho grid, and agreement with the path tracer.
 #include "mrcs/environment.h"
 

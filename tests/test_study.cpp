@@ -1,4 +1,4 @@
-// Study files (DESIGN.md section 9): sweep expansion, id substitution, and every refused study.
+// Study files (docs/DESIGN.md section 9): sweep expansion, id substitution, and every refused study.
 #include "mrcs/study.h"
 
 #include "mrcs/common.h"

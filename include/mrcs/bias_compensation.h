@@ -1,4 +1,4 @@
-// Bias compensation for the clamp (Kollig and Keller 2004, DESIGN.md section 3): the share of each
+// Bias compensation for the clamp (Kollig and Keller 2004, docs/DESIGN.md section 3): the share of each
 // VPL's light that --clamp-distance removes near surfaces is added back by an unbiased estimate,
 // so that clamped VPL light plus compensation converges to the unclamped transport at --levels.
 #pragma once

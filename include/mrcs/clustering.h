@@ -1,4 +1,4 @@
-// MRCS column clustering (DESIGN.md section 4.2-4.5): phase 1 makes c1 clusters, phase 2 splits
+// MRCS column clustering (docs/DESIGN.md section 4.2-4.5): phase 1 makes c1 clusters, phase 2 splits
 // the costliest until there are c, and each cluster is represented by one scaled column.
 #pragma once
 

@@ -1,4 +1,4 @@
-// Error of an image against a reference (DESIGN.md section 5), measured on the light that VPLs
+// Error of an image against a reference (docs/DESIGN.md section 5), measured on the light that VPLs
 // carry: pixels that see an emitter directly are the same in every method and are left out.
 #pragma once
 

@@ -1,4 +1,4 @@
-// The sky (DESIGN.md section 8): a lat-long radiance map or a constant, seen by rays that miss the
+// The sky (docs/DESIGN.md section 8): a lat-long radiance map or a constant, seen by rays that miss the
 // scene, and its importance sampling into sky suns.
 #pragma once
 

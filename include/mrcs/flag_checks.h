@@ -1,5 +1,5 @@
 // The checks of a render's flags: every numeric flag refuses NaN, infinities and values out of
-// range by name (DESIGN.md section 1). One definition for the flags bound by the command line and
+// range by name (docs/DESIGN.md section 1). One definition for the flags bound by the command line and
 // for the methods' own flags, which read their values through the same checks (method.h).
 #pragma once
 

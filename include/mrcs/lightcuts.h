@@ -1,4 +1,4 @@
-// Lightcuts (Walter et al. 2005; DESIGN.md section 13): per gather point, a cut through binary
+// Lightcuts (Walter et al. 2005; docs/DESIGN.md section 13): per gather point, a cut through binary
 // trees of the VPLs, each node of the cut shaded by one representative VPL carrying the whole
 // node's intensity, refined where the node's error bound is large against the cut's estimate.
 #pragma once

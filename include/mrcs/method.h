@@ -1,4 +1,4 @@
-// A rendering method (DESIGN.md section 12): `full`, `mrcs`, `random`, `path`, ... Each is one
+// A rendering method (docs/DESIGN.md section 12): `full`, `mrcs`, `random`, `path`, ... Each is one
 // header/source pair under methods/ and one line of the registry (method_registry.cpp), which the
 // command line, studies, the benchmark, --help and the resource guard read; nothing else knows the
 // methods by name.
@@ -66,7 +66,7 @@ public:
     virtual nlohmann::json parameters() const = 0;
     // Adds what it holds beyond the images, VPL set and gather points that every run counts.
     virtual void add_memory(const RunSize&, MemoryEstimate&) const {}
-    // Renders the prepared input. Every rank calls it alike (DESIGN.md section 10); the image is
+    // Renders the prepared input. Every rank calls it alike (docs/DESIGN.md section 10); the image is
     // the root's, the counts every rank's.
     virtual MethodResult render(const PreparedInput& input, const RenderOutputs& outputs) const = 0;
 
@@ -93,7 +93,7 @@ std::string method_names(MethodInput input);
 // The method of the settings, made: flags that other methods alone take are refused first.
 std::unique_ptr<Method> make_method(const RenderSettings& settings, const RenderOutputs& outputs);
 
-// How every VPL method ends (DESIGN.md section 3): with --bias-compensation, what the clamp removed
+// How every VPL method ends (docs/DESIGN.md section 3): with --bias-compensation, what the clamp removed
 // from the light of `lights` (the VPLs the image was rendered with) is added to each pixel's
 // radiance, in gather point order; then the image (the root's) with the emission seen directly.
 void finish_vpl_render(const PreparedInput& input, const std::vector<Vpl>& lights, std::vector<dvec3>& radiance,

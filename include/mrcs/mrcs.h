@@ -1,4 +1,4 @@
-// Matrix Row-Column Sampling (Hasan et al. 2007), DESIGN.md section 4: rows of A sampled at r
+// Matrix Row-Column Sampling (Hasan et al. 2007), docs/DESIGN.md section 4: rows of A sampled at r
 // pixel blocks, columns clustered, and the image rendered from one scaled VPL per cluster.
 #pragma once
 

@@ -16,7 +16,7 @@ namespace mrcs {
 void check_render_resources(const Scene& scene, const ImageCamera& camera, const RenderSettings& settings,
                             const Method& method, const RenderOutputs& outputs);
 
-// Renders, writes every output atomically and returns the report as written (DESIGN.md section 7).
+// Renders, writes every output atomically and returns the report as written (docs/DESIGN.md section 7).
 // Throws Error on bad input. Every rank calls it alike: they share the work, the root writes the
 // files and returns the whole report (the others return theirs, unwritten and partial).
 nlohmann::json run_render(const RenderSettings& settings, const RenderOutputs& outputs, RenderCache& cache,

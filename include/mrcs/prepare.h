@@ -1,5 +1,5 @@
 // What every method renders from, made by one step that `render`, `batch`, `bench` and `matrix`
-// share (DESIGN.md section 12): the scene and its BVH, the sky, the camera, the VPL set, the gather
+// share (docs/DESIGN.md section 12): the scene and its BVH, the sky, the camera, the VPL set, the gather
 // points, the clamp radius and the ranks.
 #pragma once
 

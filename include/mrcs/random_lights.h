@@ -1,4 +1,4 @@
-// The baseline that MRCS's clustering is measured against (DESIGN.md section 4.7): c VPLs drawn
+// The baseline that MRCS's clustering is measured against (docs/DESIGN.md section 4.7): c VPLs drawn
 // with replacement in proportion to the luminance of their flux (a sun's: its irradiance over the
 // scene's cross-section, see emitted_power), each scaled by 1/(c p_j). No rows,
 // no clustering: the same column cost as MRCS, and unbiased.

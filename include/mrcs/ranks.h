@@ -1,4 +1,4 @@
-// The processes of one job (MPI ranks, DESIGN.md section 10): how work is dealt among them and the
+// The processes of one job (MPI ranks, docs/DESIGN.md section 10): how work is dealt among them and the
 // few collectives the renderers need. Built without MPI, or started without mpirun/srun, there is
 // one rank and every collective is free. No other file touches MPI's API.
 //

@@ -27,7 +27,7 @@ struct RenderSettings {
     double clamp_distance = 0.02;  // fraction of the scene's bounding-box diagonal
     bool bias_compensation = false;  // add back what the clamp removes (VPL methods only)
 
-    // The sky (DESIGN.md section 8): a lat-long EXR or HDR file, or a constant colour; neither: none.
+    // The sky (docs/DESIGN.md section 8): a lat-long EXR or HDR file, or a constant colour; neither: none.
     std::string env;
     std::vector<double> env_color;  // R, G, B
     double env_scale = 1.0;
@@ -50,7 +50,7 @@ struct RenderOutputs {
     std::string overlay, rows_out, clusters_out;
     float exposure = 0.0f;
     bool aovs = false;
-    std::string reference;  // an EXR to measure the image against (DESIGN.md section 5)
+    std::string reference;  // an EXR to measure the image against (docs/DESIGN.md section 5)
     bool include_emitters = false;
     nlohmann::json extra_report = nlohmann::json::object();  // merged into the report (a study's run)
 };

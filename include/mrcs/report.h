@@ -1,4 +1,4 @@
-// The JSON report of a run (DESIGN.md section 7): its key names are a contract.
+// The JSON report of a run (docs/DESIGN.md section 7): its key names are a contract.
 #pragma once
 
 #include <nlohmann/json.hpp>

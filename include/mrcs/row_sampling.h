@@ -1,4 +1,4 @@
-// MRCS rows (DESIGN.md section 4.1): the image split into r near-square blocks, one row of A per
+// MRCS rows (docs/DESIGN.md section 4.1): the image split into r near-square blocks, one row of A per
 // block, from one random pixel (point) or the mean of K stratified pixels (block).
 #pragma once
 

@@ -1,4 +1,4 @@
-// Studies (DESIGN.md section 9): a JSON list of runs, each the render command's flags as keys,
+// Studies (docs/DESIGN.md section 9): a JSON list of runs, each the render command's flags as keys,
 // expanded from sweeps, and the results table they make.
 #pragma once
 

@@ -1,4 +1,4 @@
-// Running a study (DESIGN.md section 9): every run parsed as `mrcs render` takes it and checked
+// Running a study (docs/DESIGN.md section 9): every run parsed as `mrcs render` takes it and checked
 // before anything renders, runs already done skipped (resume), and under MPI each run on all ranks
 // or whole runs dealt to ranks, wave by wave of references.
 #pragma once

@@ -70,7 +70,7 @@ RawLoopResult raw_packet_loop(const RayTracer& tracer, const GatherPoints& g, co
 }
 
 // MRCS's error where the full render is known: the sampled tiles' pixels that see no emitter
-// (DESIGN.md section 5), on the VPL light alone.
+// (docs/DESIGN.md section 5), on the VPL light alone.
 ErrorMetrics error_on_tiles(const GatherPoints& g, const GatherPoints& sample, const Image& test,
                             const std::vector<dvec3>& full) {
     std::vector<Color> test_pixels, full_pixels;

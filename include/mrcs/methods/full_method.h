@@ -1,4 +1,4 @@
-// --method full (DESIGN.md section 3): every gather point against every VPL, exactly: A.1, the
+// --method full (docs/DESIGN.md section 3): every gather point against every VPL, exactly: A.1, the
 // ground truth.
 #pragma once
 

@@ -1,4 +1,4 @@
-// --method mrcs (DESIGN.md section 4): Matrix Row-Column Sampling, with --seeds K estimates on the
+// --method mrcs (docs/DESIGN.md section 4): Matrix Row-Column Sampling, with --seeds K estimates on the
 // same VPLs measured against the full render.
 #pragma once
 
