@@ -11,7 +11,7 @@ option(MRCS_NATIVE "Optimise for the building machine's CPU (-march=native) inst
 option(MRCS_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MRCS_SANITIZE "Instrument everything with AddressSanitizer and UndefinedBehaviorSanitizer (scripts/test.sh --sanitize)" OFF)
 
-option(MRCS_MPI "Run as MPI ranks under mpirun/srun when MPI is found (DESIGN.md section 10)" ON)
+option(MRCS_MPI "Run as MPI ranks under mpirun/srun when MPI is found (docs/DESIGN.md section 10)" ON)
 option(MRCS_FUZZ "Build the libFuzzer targets in fuzz/ (clang; scripts/fuzz.sh)" OFF)
 
 if(MRCS_FUZZ)

@@ -34,7 +34,7 @@ Action add_batch_command(CLI::App& app) {
     app.add_option("study", args->study,
                    "study file (JSON): {\"output\": FOLDER, \"defaults\": {FLAGS}, \"runs\": [{\"id\": ..., FLAGS, "
                    "\"sweep\": {FLAG: [VALUES]}, \"reference\": ID}]}; FLAGS are mrcs render's long flag names "
-                   "without --; see DESIGN.md section 9")
+                   "without --; see docs/DESIGN.md section 9")
         ->required();
     app.add_flag("--force", args->options.force,
                  "render every run again, even those whose report exists with the same flags");
