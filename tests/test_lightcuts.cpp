@@ -94,6 +94,17 @@ const Case& punctual_and_sun() {
     return c;
 }
 
+// The office: 208 ceiling panels and 4 spots, each lighting its own corner, one bounce (40k VPLs
+// with one sample per panel), clamped as by default: the scene global clusterings miss.
+const Case& office() {
+    static const Case c = [] {
+        VplOptions o;
+        o.area_samples = 1;
+        return Case(load_gltf(test::scene_path("office")), o, 32, 0.02f);
+    }();
+    return c;
+}
+
 size_t count(const std::vector<Vpl>& vpls, Vpl::Kind kind) {
     return std::count_if(vpls.begin(), vpls.end(), [&](const Vpl& v) { return v.kind == kind; });
 }
@@ -234,6 +245,15 @@ TEST(Lightcuts, ErrorStaysNearEpsilonAndCutsGrowAsItFalls) {
         EXPECT_LT(r.shadow_rays, c.full.shadow_rays) << "epsilon " << error;
         previous_mean = mean;
     }
+}
+
+TEST(Lightcuts, OnTheOfficeTheDefaultErrorStaysNearEpsilon) {
+    const Case& c = office();
+    ThreadScope threads(0);
+    ASSERT_GT(c.vpls.size(), 30000u);
+    const LightcutsResult r = c.lightcuts(0.02f);
+    EXPECT_LT(c.error_of(r), 2.0 * 0.02);
+    EXPECT_LT(r.shadow_rays, c.full.shadow_rays / 20) << "a cut of a few hundred of 40k lights";
 }
 
 TEST(Lightcuts, MaxCutLimitsEveryCut) {
