@@ -11,8 +11,6 @@ namespace {
 
 constexpr double kTwoPi = 2.0 * 3.14159265358979323846;
 
-double luminance(const Color& c) { return 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b; }
-
 }  // namespace
 
 vec2 latlong_uv(const vec3& d) {

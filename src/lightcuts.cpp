@@ -20,8 +20,6 @@ namespace {
 
 using Node = LightTree::Node;
 
-float luminance(const Color& c) { return 0.2126f * c.r + 0.7152f * c.g + 0.0722f * c.b; }
-
 LightTree::Kind tree_of(Vpl::Kind kind) {
     switch (kind) {
     case Vpl::Kind::Cosine: return LightTree::Kind::Oriented;
@@ -278,7 +276,7 @@ public:
         while (!heap_.empty() && cut_.size() < static_cast<size_t>(options_.max_cut)) {
             const uint32_t top = heap_.front();
             const CutEntry parent = cut_[top];
-            if (parent.bound <= options_.error * std::max(0.0f, luminance(Color(total)))) break;
+            if (parent.bound <= options_.error * std::max(0.0, luminance(Color(total)))) break;
             std::pop_heap(heap_.begin(), heap_.end(), by_bound());
             heap_.pop_back();
             const Node& node = trees_[parent.tree].nodes[parent.node];

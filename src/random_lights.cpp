@@ -7,12 +7,6 @@
 
 namespace mrcs {
 
-namespace {
-
-double luminance(const Color& c) { return 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b; }
-
-}  // namespace
-
 std::vector<Vpl> sample_random_vpls(const std::vector<Vpl>& vpls, int count, uint64_t seed, float scene_radius) {
     if (count < 1) throw Error("--columns must be at least 1");
     std::vector<double> cdf(vpls.size());

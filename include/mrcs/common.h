@@ -29,6 +29,8 @@ constexpr float kInvPi = 1.0f / kPi;
 
 inline float max_component(const Color& c) { return glm::max(c.r, glm::max(c.g, c.b)); }
 inline bool is_black(const Color& c) { return c.r <= 0.0f && c.g <= 0.0f && c.b <= 0.0f; }
+// Rec. 709 luminance: what choices "in proportion to a light's power" weigh colours by.
+inline double luminance(const Color& c) { return 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b; }
 
 struct Bounds {
     vec3 lower{std::numeric_limits<float>::max()};
