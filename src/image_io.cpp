@@ -103,18 +103,52 @@ Channels read_channels(const std::string& path) {
     auto in = OIIO::ImageInput::open(path);
     if (!in) throw Error(bounded_message(path + ": cannot read image: " + OIIO::geterror()));
     Channels c{in->spec(), {}};
-    if (c.spec.nchannels < 3)
-        throw Error(path + ": expected an RGB image, found " + std::to_string(c.spec.nchannels) + " channel(s)");
+    const OIIO::ImageSpec& spec = c.spec;
+    if (spec.nchannels < 3)
+        throw Error(path + ": expected an RGB image, found " + std::to_string(spec.nchannels) + " channel(s)");
     // A corrupt header can claim any size: refuse what memory cannot hold before allocating it.
-    const std::string size = std::to_string(c.spec.width) + "x" + std::to_string(c.spec.height);
-    if (c.spec.width <= 0 || c.spec.height <= 0) throw Error(path + ": the image has no pixels (" + size + ")");
-    const double bytes = static_cast<double>(c.spec.width) * c.spec.height * (c.spec.nchannels * sizeof(float) + sizeof(Color));
-    if (const double available = available_memory(); available > 0.0 && bytes > available)
-        throw Error(path + ": reading this " + size + " image of " + std::to_string(c.spec.nchannels) + " channels needs " +
+    const std::string size = std::to_string(spec.width) + "x" + std::to_string(spec.height);
+    if (spec.width <= 0 || spec.height <= 0) throw Error(path + ": the image has no pixels (" + size + ")");
+    if (spec.depth != 1 || spec.deep)
+        throw Error(path + ": expected a flat 2-D image, found a " + (spec.deep ? "deep" : "volume") + " one");
+    const double pixels = static_cast<double>(spec.width) * spec.height;
+    const double bytes = pixels * (static_cast<double>(spec.pixel_bytes(true)) + spec.nchannels * sizeof(float) + sizeof(Color));
+    const double available = available_memory();
+    if (available > 0.0 && bytes > available)
+        throw Error(path + ": reading this " + size + " image of " + std::to_string(spec.nchannels) + " channels needs " +
                     format_bytes(bytes) + ", more than the " + format_bytes(available) + " of memory available");
-    c.data.resize(static_cast<size_t>(c.spec.width) * c.spec.height * c.spec.nchannels);
-    if (!in->read_image(0, 0, 0, c.spec.nchannels, OIIO::TypeDesc::FLOAT, c.data.data()))
-        throw Error(bounded_message(path + ": cannot read image: " + in->geterror()));
+    // A TIFF is decoded a strip at a time into a buffer of RowsPerStrip rows, which a header may
+    // set above the height (2^31 - 1 in a fuzzed file).
+    if (const int rows = spec.get_int_attribute("tiff:RowsPerStrip", 0); rows > spec.height) {
+        const double strip = static_cast<double>(rows) * spec.scanline_bytes(true);
+        if (available > 0.0 && strip > available)
+            throw Error(path + ": its TIFF strips of " + std::to_string(rows) + " rows (RowsPerStrip) in a " + size +
+                        " image need " + format_bytes(strip) + ", more than the " + format_bytes(available) +
+                        " of memory available");
+    }
+    // All of it at once in the file's own formats, converted here: OpenImageIO's read_image and
+    // converting reads go in chunks of RowsPerStrip rows, whose loop overflows and never ends at
+    // 2^31 - 1 and whose buffer is 25 GB there.
+    std::vector<unsigned char> native(static_cast<size_t>(pixels) * spec.pixel_bytes(true));
+    const OIIO::TypeDesc as_stored = OIIO::TypeDesc::UNKNOWN;
+    const bool read =
+        spec.tile_width > 0
+            ? in->read_tiles(0, 0, spec.x, spec.x + spec.width, spec.y, spec.y + spec.height, spec.z, spec.z + 1, 0,
+                             spec.nchannels, as_stored, native.data())
+            : in->read_scanlines(0, 0, spec.y, spec.y + spec.height, spec.z, 0, spec.nchannels, as_stored, native.data());
+    if (!read) throw Error(bounded_message(path + ": cannot read image: " + in->geterror()));
+    c.data.resize(static_cast<size_t>(pixels) * spec.nchannels);
+    const OIIO::stride_t pixel_bytes = static_cast<OIIO::stride_t>(spec.pixel_bytes(true));
+    const OIIO::stride_t float_pixel = static_cast<OIIO::stride_t>(spec.nchannels * sizeof(float));
+    size_t offset = 0;
+    for (int k = 0; k < spec.nchannels; ++k) {
+        const OIIO::TypeDesc format = spec.channelformat(k);
+        if (!OIIO::convert_image(1, spec.width, spec.height, 1, native.data() + offset, format, pixel_bytes,
+                                 pixel_bytes * spec.width, OIIO::AutoStride, c.data.data() + k, OIIO::TypeDesc::FLOAT,
+                                 float_pixel, float_pixel * spec.width, OIIO::AutoStride))
+            throw Error(path + ": cannot convert channel " + std::to_string(k) + " (" + format.c_str() + ") to float");
+        offset += format.size();
+    }
     return c;
 }
 

@@ -24,7 +24,8 @@ add_executable(mrcs_tests
   test_study.cpp
   test_vpl.cpp
 )
-target_link_libraries(mrcs_tests PRIVATE mrcs_core GTest::gtest_main)
+# OpenImageIO: the image tests write files in formats and layouts mrcs itself does not.
+target_link_libraries(mrcs_tests PRIVATE mrcs_core GTest::gtest_main PkgConfig::OIIO)
 target_compile_definitions(mrcs_tests PRIVATE
   MRCS_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
   MRCS_FUZZ_REGRESSIONS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz_regressions"

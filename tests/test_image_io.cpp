@@ -1,27 +1,115 @@
-// Image files: what read_image refuses before it allocates.
+// Image files: what read_image reads, and what it refuses before it allocates.
 #include "mrcs/image_io.h"
+
+#include <OpenImageIO/imageio.h>
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <vector>
 
 namespace mrcs {
 namespace {
 
+std::string test_path(const std::string& name) {
+    const auto folder = std::filesystem::temp_directory_path() / "mrcs_tests" / "image_io";
+    std::filesystem::create_directories(folder);
+    return (folder / name).string();
+}
+
+// Writes a 4x3 RGB image whose every value differs, stored as `formats` (one per channel).
+std::vector<float> write_test_image(const std::string& path, const std::vector<OIIO::TypeDesc>& formats) {
+    OIIO::ImageSpec spec(4, 3, 3, formats[0]);
+    spec.channelformats = formats;
+    std::vector<float> values(4 * 3 * 3);
+    for (size_t k = 0; k < values.size(); ++k) values[k] = static_cast<float>(k + 1) / 64.0f;  // exact in half and float
+    auto out = OIIO::ImageOutput::create(path);
+    EXPECT_TRUE(out && out->open(path, spec)) << OIIO::geterror();
+    EXPECT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, values.data())) << out->geterror();
+    out->close();
+    return values;
+}
+
+// Channels stored as half and float side by side, as EXRs from other tools often are.
+TEST(ImageIo, AnExrWithChannelsOfDifferentFormatsReadsBackExactly) {
+    const std::string path = test_path("mixed_formats.exr");
+    const std::vector<float> values =
+        write_test_image(path, {OIIO::TypeDesc::HALF, OIIO::TypeDesc::FLOAT, OIIO::TypeDesc::HALF});
+    const Image image = read_image(path);
+    ASSERT_EQ(image.width, 4);
+    ASSERT_EQ(image.height, 3);
+    for (size_t p = 0; p < image.pixels.size(); ++p)
+        for (int c = 0; c < 3; ++c) EXPECT_EQ(image.pixels[p][c], values[3 * p + c]) << "pixel " << p << ", channel " << c;
+}
+
+// TIFF allows RowsPerStrip above the height (one strip holds the image). OpenImageIO 2.4 reads in
+// chunks of it and decodes into a strip's buffer: at 2^31 - 1, as a fuzzed file had it, its
+// read_image loops for ever and its converting read allocates 25 GB. Named .exr, the file is read
+// by content, as the fuzzer's was.
+std::string tiff_with_rows_per_strip(uint32_t rows, const std::vector<OIIO::TypeDesc>& formats, std::vector<float>& written) {
+    const std::string tiff = test_path("rows_per_strip.tif");
+    written = write_test_image(tiff, formats);
+    std::ifstream in(tiff, std::ios::binary);
+    std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_EQ(std::string(bytes.data(), 2), "II");  // little-endian TIFF
+    auto u16 = [&](size_t at) { uint16_t v; std::memcpy(&v, &bytes[at], 2); return v; };
+    uint32_t directory;
+    std::memcpy(&directory, &bytes[4], 4);
+    bool patched = false;
+    for (uint16_t e = 0; e < u16(directory); ++e) {
+        const size_t entry = directory + 2 + 12 * e;
+        if (u16(entry) != 278) continue;  // RowsPerStrip: one SHORT or LONG
+        const uint16_t long_type = 4;
+        std::memcpy(&bytes[entry + 2], &long_type, 2);
+        std::memcpy(&bytes[entry + 8], &rows, 4);
+        patched = true;
+    }
+    EXPECT_TRUE(patched);
+    const std::string path = test_path("rows_per_strip_" + std::to_string(rows) + ".exr");
+    std::ofstream(path, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    return path;
+}
+
+TEST(ImageIo, ATiffWithMoreRowsPerStripThanItsHeightIsReadOrRefusedWithoutHanging) {
+    const std::vector<OIIO::TypeDesc> uint16(3, OIIO::TypeDesc::UINT16);
+    std::vector<float> written;
+    // 1000 rows of 4 RGB 16-bit pixels in a strip: 24 kB, read as usual.
+    const Image image = read_image(tiff_with_rows_per_strip(1000, uint16, written));
+    ASSERT_EQ(image.width, 4);
+    ASSERT_EQ(image.height, 3);
+    for (size_t p = 0; p < image.pixels.size(); ++p)
+        for (int c = 0; c < 3; ++c)
+            EXPECT_NEAR(image.pixels[p][c], written[3 * p + c], 0.5f / 65535.0f) << "pixel " << p << ", channel " << c;
+    // 2^31 - 1 rows: 51.5 GB, refused before OpenImageIO allocates it.
+    ASSERT_EQ(setenv("MRCS_MAX_MEMORY", "1e9", 1), 0);
+    const std::string path = tiff_with_rows_per_strip(0x7fffffff, uint16, written);
+    try {
+        read_image(path);
+        ADD_FAILURE() << "read strips of 2^31 rows";
+    } catch (const Error& e) {
+        EXPECT_EQ(std::string(e.what()), path + ": its TIFF strips of 2147483647 rows (RowsPerStrip) in a 4x3 image need "
+                                                "51.5 GB, more than the 1 GB of memory available");
+    }
+    unsetenv("MRCS_MAX_MEMORY");
+}
+
 // A corrupt header can claim any size; the check is the same for an honest one too big for the
 // memory, here made small with MRCS_MAX_MEMORY.
 TEST(ImageIo, AnImageTooBigForTheMemoryIsRefusedBeforeItIsRead) {
-    const std::string path = (std::filesystem::temp_directory_path() / "mrcs_tests" / "image_64x64.exr").string();
-    std::filesystem::create_directories(std::filesystem::path(path).parent_path());
+    const std::string path = test_path("image_64x64.exr");
     write_exr(path, Image(64, 64, Color(0.5f)));
     EXPECT_EQ(read_image(path).width, 64);
-    ASSERT_EQ(setenv("MRCS_MAX_MEMORY", "10000", 1), 0);  // 64 x 64 x (3 floats + a Color) = 98 kB
+    ASSERT_EQ(setenv("MRCS_MAX_MEMORY", "10000", 1), 0);  // 64 x 64 x (3 floats as stored, 3 as read, a Color)
     try {
         read_image(path);
         ADD_FAILURE() << "read past the memory available";
     } catch (const Error& e) {
-        EXPECT_NE(std::string(e.what()).find(path + ": reading this 64x64 image of 3 channels needs 98.3 kB, more than "
+        EXPECT_NE(std::string(e.what()).find(path + ": reading this 64x64 image of 3 channels needs 147 kB, more than "
                                                     "the 10 kB of memory available"),
                   std::string::npos)
             << e.what();
