@@ -101,10 +101,14 @@ if(MRCS_NATIVE)
 else()
   set(MRCS_ARCH_FLAGS -march=x86-64-v2)
 endif()
+# sqrt as one instruction, without the branch that would set errno for a negative argument: the
+# shadow-ray setup's two square roots a lane (docs/BENCHMARKS.md); nothing reads errno after maths.
+list(APPEND MRCS_ARCH_FLAGS -fno-math-errno)
 target_compile_options(mrcs_core PUBLIC ${MRCS_ARCH_FLAGS})
 # What reports say the binary was built with.
 string(TOUPPER "${CMAKE_BUILD_TYPE}" MRCS_BUILD_TYPE_UPPER)
-string(STRIP "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${MRCS_BUILD_TYPE_UPPER}} ${MRCS_ARCH_FLAGS}" MRCS_BUILD_FLAGS)
+list(JOIN MRCS_ARCH_FLAGS " " MRCS_ARCH_TEXT)
+string(STRIP "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${MRCS_BUILD_TYPE_UPPER}} ${MRCS_ARCH_TEXT}" MRCS_BUILD_FLAGS)
 set_source_files_properties(src/report.cpp PROPERTIES COMPILE_DEFINITIONS
   "MRCS_BUILD_COMPILER=\"${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}\";MRCS_BUILD_FLAGS=\"${MRCS_BUILD_FLAGS}\"")
 

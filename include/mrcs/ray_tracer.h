@@ -47,7 +47,9 @@ EmbreeInfo probe_embree(const EmbreeOptions& options);
 class ShadowPacket {
 public:
     static constexpr int kLanes = 16;
-    explicit ShadowPacket(int width = kLanes) : width_(width), shift_(width == 4 ? 2 : width == 8 ? 3 : 4) {}
+    // Every lane starts dead; the fields no ray changes (tnear, time, mask, id, flags) are written
+    // here once, so set() and kill() write only origin, direction and tfar.
+    explicit ShadowPacket(int width = kLanes);
 
     int width() const { return width_; }
     void set(int lane, const vec3& origin, const vec3& dir, float tfar);
@@ -129,15 +131,21 @@ private:
     float epsilon_ = 1e-4f;
 };
 
+inline ShadowPacket::ShadowPacket(int width) : width_(width), shift_(width == 4 ? 2 : width == 8 ? 3 : 4) {
+    for (int lane = 0; lane < kLanes; ++lane) {
+        field(lane, kTnear) = 0.0f;
+        field(lane, kTime) = 0.0f;
+        set_bits(lane, kMask, ~0u);
+        set_bits(lane, kId, static_cast<unsigned>(lane));
+        set_bits(lane, kFlags, 0u);
+        kill(lane);
+    }
+}
+
 inline void ShadowPacket::set(int lane, const vec3& origin, const vec3& dir, float tfar) {
     field(lane, kOrgX) = origin.x; field(lane, kOrgY) = origin.y; field(lane, kOrgZ) = origin.z;
-    field(lane, kTnear) = 0.0f;
     field(lane, kDirX) = dir.x; field(lane, kDirY) = dir.y; field(lane, kDirZ) = dir.z;
-    field(lane, kTime) = 0.0f;
     field(lane, kTfar) = tfar;
-    set_bits(lane, kMask, ~0u);
-    set_bits(lane, kId, static_cast<unsigned>(lane));
-    set_bits(lane, kFlags, 0u);
     valid_[lane] = -1;
 }
 
