@@ -111,16 +111,16 @@ public:
 
     // The shadow ray from surface point p (geometric normal ng) to target: it leaves from the
     // offset origin and stops 1e-4 of the remaining distance short of the target, so neither
-    // end's own surface occludes it.
+    // end's own surface occludes it. The direction is the whole way there, not a unit vector
+    // (Embree takes either): t runs over [0, 1 - 1e-4], with no square root or division, which
+    // were most of the cost of setting up a shadow ray.
     struct Segment {
         vec3 origin, direction;
         float tfar;
     };
     Segment segment_to(const vec3& p, const vec3& ng, const vec3& target) const {
         const vec3 origin = offset_origin(p, ng, target - p);
-        const vec3 w = target - origin;
-        const float d = glm::length(w);
-        return {origin, w / d, d * (1.0f - 1e-4f)};
+        return {origin, target - origin, 1.0f - 1e-4f};
     }
 
 private:
