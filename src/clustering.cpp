@@ -240,33 +240,39 @@ Clustering cluster_columns(const Eigen::MatrixXf& R, const std::vector<double>& 
     }
     result.phase1_clusters = result.clusters.size();
 
-    // Phase 2: split the costliest cluster until there are c (or nothing is left to split).
+    result.phase2_clusters = split_costliest(R, norms, result.clusters, c, hash_key(options.seed, 0xc2));
+    return result;
+}
+
+size_t split_costliest(const Eigen::MatrixXf& R, const std::vector<double>& norms, std::vector<Cluster>& clusters,
+                       size_t target, uint64_t seed) {
     using Entry = std::pair<double, size_t>;  // cost, cluster index; ties go to the lower index
     auto later = [](const Entry& a, const Entry& b) { return a.first < b.first || (a.first == b.first && a.second > b.second); };
     std::priority_queue<Entry, std::vector<Entry>, decltype(later)> queue(later);
-    for (size_t i = 0; i < result.clusters.size(); ++i) queue.push({cluster_cost(R, norms, result.clusters[i]), i});
-    Rng split_rng(hash_key(options.seed, 0xc2));
-    while (result.clusters.size() < c && !queue.empty()) {
+    for (size_t i = 0; i < clusters.size(); ++i) queue.push({cluster_cost(R, norms, clusters[i]), i});
+    Rng rng(seed);
+    size_t splits = 0;
+    while (clusters.size() < target && !queue.empty()) {
         const auto [cost, index] = queue.top();
         if (!(cost > 0.0)) break;
         queue.pop();
         Eigen::VectorXd direction(R.rows());
-        for (Eigen::Index k = 0; k < direction.size(); ++k) direction[k] = gaussian(split_rng);
-        auto [left, right] = split_cluster(R, norms, result.clusters[index], direction);
-        result.clusters[index] = std::move(left);
-        result.clusters.push_back(std::move(right));
-        queue.push({cluster_cost(R, norms, result.clusters[index]), index});
-        queue.push({cluster_cost(R, norms, result.clusters.back()), result.clusters.size() - 1});
-        ++result.phase2_clusters;
+        for (Eigen::Index k = 0; k < direction.size(); ++k) direction[k] = gaussian(rng);
+        auto [left, right] = split_cluster(R, norms, clusters[index], direction);
+        clusters[index] = std::move(left);
+        clusters.push_back(std::move(right));
+        queue.push({cluster_cost(R, norms, clusters[index]), index});
+        queue.push({cluster_cost(R, norms, clusters.back()), clusters.size() - 1});
+        ++splits;
     }
-    return result;
+    return splits;
 }
 
-std::vector<Representative> pick_representatives(const Clustering& clustering, const std::vector<double>& norms,
+std::vector<Representative> pick_representatives(const std::vector<Cluster>& clusters, const std::vector<double>& norms,
                                                  uint64_t seed) {
     std::vector<Representative> reps;
-    for (size_t k = 0; k < clustering.clusters.size(); ++k) {
-        const Cluster& cluster = clustering.clusters[k];
+    for (size_t k = 0; k < clusters.size(); ++k) {
+        const Cluster& cluster = clusters[k];
         double total = 0.0;
         for (uint32_t j : cluster) total += norms[j];
         Rng rng(hash_key(seed, 0xe9, k));

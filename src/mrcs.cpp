@@ -22,7 +22,7 @@ MrcsResult render_mrcs(const RayTracer& tracer, const GatherPoints& gather, cons
     if (ranks.root()) {
         r.norms = column_norms(r.matrix.R);
         r.clustering = cluster_columns(r.matrix.R, r.norms, clustering);
-        r.representatives = pick_representatives(r.clustering, r.norms, hash_key(options.seed, 3));
+        r.representatives = pick_representatives(r.clustering.clusters, r.norms, hash_key(options.seed, 3));
     }
     ranks.broadcast(r.representatives);
     for (const Representative& rep : r.representatives) {

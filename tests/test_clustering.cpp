@@ -107,7 +107,7 @@ TEST(Clustering, RepresentativesAreDrawnInProportionToTheirNorm) {
     double mean_scale = 0.0;
     const int trials = 40000;
     for (int s = 0; s < trials; ++s) {
-        const Representative r = pick_representatives(c, norms, s)[0];
+        const Representative r = pick_representatives(c.clusters, norms, s)[0];
         ++count[r.column];
         EXPECT_NEAR(r.scale, 8.0 / norms[r.column], 1e-12);
         mean_scale += r.scale / trials;

@@ -40,7 +40,13 @@ struct Clustering {
     size_t dropped_columns = 0;                        // ||rho_j|| = 0
 };
 
-// Deterministic for a given seed, whatever the thread count.
+// Phase 2 (section 4.4): splits the costliest of `clusters` along a random direction until there
+// are `target` or none has a cost left; returns the splits made. MRCS runs it on R after phase 1,
+// LightSlice on each slice's local matrix from the global clusters.
+size_t split_costliest(const Eigen::MatrixXf& R, const std::vector<double>& norms, std::vector<Cluster>& clusters,
+                       size_t target, uint64_t seed);
+
+// Phases 1 and 2. Deterministic for a given seed, whatever the thread count.
 Clustering cluster_columns(const Eigen::MatrixXf& R, const std::vector<double>& norms, const ClusteringOptions& options);
 
 struct Representative {
@@ -48,8 +54,9 @@ struct Representative {
     double scale;  // sum over the cluster of ||rho|| / ||rho_column||
 };
 
-// One column per cluster, drawn in proportion to its norm; sorted by column.
-std::vector<Representative> pick_representatives(const Clustering& clustering, const std::vector<double>& norms,
+// One column per cluster, drawn in proportion to `norms` (MRCS: the column norms; LightSlice: a
+// slice's sampling weights); sorted by column.
+std::vector<Representative> pick_representatives(const std::vector<Cluster>& clusters, const std::vector<double>& norms,
                                                  uint64_t seed);
 
 }  // namespace mrcs
