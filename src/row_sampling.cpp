@@ -71,15 +71,15 @@ std::vector<std::vector<uint32_t>> choose_row_pixels(const std::vector<PixelBloc
     return out;
 }
 
-uint64_t pixel_row(const RayTracer& tracer, const GatherPoints& g, uint32_t pixel, const std::vector<Vpl>& vpls,
-                   float clamp2, float* out) {
+uint64_t sample_row(const RayTracer& tracer, const GatherPoints& g, RowSample sample, const std::vector<Vpl>& vpls,
+                    float clamp2, float* out) {
     constexpr size_t kStream = 256;
     ShadowRay rays[kStream];
     uint32_t which[kStream];
     Color value[kStream];
     uint64_t traced = 0;
     std::fill(out, out + 3 * vpls.size(), 0.0f);
-    const uint32_t first = g.pixel_first[pixel], last = first + g.pixel_count[pixel];
+    const uint32_t first = sample.first, last = first + sample.count;
     for (size_t j0 = 0; j0 < vpls.size(); j0 += kStream) {
         const size_t j1 = std::min(vpls.size(), j0 + kStream);
         for (uint32_t i = first; i < last; ++i) {
@@ -102,37 +102,41 @@ uint64_t pixel_row(const RayTracer& tracer, const GatherPoints& g, uint32_t pixe
     return traced;
 }
 
-ReducedMatrix sample_rows(const RayTracer& tracer, const GatherPoints& g, const std::vector<Vpl>& vpls,
-                          const RowOptions& options, bool show_progress, const Ranks& ranks) {
-    const std::vector<PixelBlock> blocks = make_row_grid(g.width, g.height, options.rows);
-    ReducedMatrix m;
-    m.pixels = choose_row_pixels(blocks, g.width, options);
-    const size_t n = vpls.size();
-    m.R.setZero(3 * static_cast<Eigen::Index>(blocks.size()), static_cast<Eigen::Index>(n));
-    const float clamp2 = options.clamp_distance * options.clamp_distance;
+uint64_t pixel_row(const RayTracer& tracer, const GatherPoints& g, uint32_t pixel, const std::vector<Vpl>& vpls,
+                   float clamp2, float* out) {
+    return sample_row(tracer, g, {g.pixel_first[pixel], g.pixel_count[pixel]}, vpls, clamp2, out);
+}
 
-    // Blocks in parallel; the pixels of a block are summed in a fixed order.
-    const std::vector<size_t> mine = ranks.owned(blocks.size());
+ReducedMatrix reduce_rows(const RayTracer& tracer, const GatherPoints& g, const std::vector<Vpl>& vpls,
+                          const std::vector<std::vector<RowSample>>& groups, float clamp_distance, bool show_progress,
+                          const Ranks& ranks) {
+    ReducedMatrix m;
+    const size_t n = vpls.size();
+    m.R.setZero(3 * static_cast<Eigen::Index>(groups.size()), static_cast<Eigen::Index>(n));
+    const float clamp2 = clamp_distance * clamp_distance;
+
+    // Groups in parallel; the samples of a group are summed in a fixed order.
+    const std::vector<size_t> mine = ranks.owned(groups.size());
     std::vector<uint64_t> rays(mine.size(), 0);
     Progress progress("rows", show_progress ? mine.size() : 0);
     tbb::parallel_for(size_t(0), mine.size(), [&](size_t k) {
         const size_t b = mine[k];
         std::vector<float> row(3 * n), sum(3 * n, 0.0f);
-        for (uint32_t pixel : m.pixels[b]) {
-            rays[k] += pixel_row(tracer, g, pixel, vpls, clamp2, row.data());
+        for (const RowSample& sample : groups[b]) {
+            rays[k] += sample_row(tracer, g, sample, vpls, clamp2, row.data());
             for (size_t i = 0; i < sum.size(); ++i) sum[i] += row[i];
         }
-        const float inv = 1.0f / static_cast<float>(m.pixels[b].size());
+        const float inv = 1.0f / static_cast<float>(groups[b].size());
         for (size_t j = 0; j < n; ++j)
             for (int c = 0; c < 3; ++c) m.R(3 * static_cast<Eigen::Index>(b) + c, static_cast<Eigen::Index>(j)) = sum[3 * j + c] * inv;
         if (show_progress) progress.advance();
     });
     for (uint64_t r : rays) m.shadow_rays += r;
     m.shadow_rays = ranks.sum(m.shadow_rays);
-    // A block's row is three rows of R, strided in its column-major storage.
+    // A group's row is three rows of R, strided in its column-major storage.
     const auto row_bytes = [&](size_t) { return 3 * n * sizeof(float); };
     ranks.gather_items(
-        blocks.size(), row_bytes,
+        groups.size(), row_bytes,
         [&](size_t b, char* out) {
             float* v = reinterpret_cast<float*>(out);
             for (size_t j = 0; j < n; ++j)
@@ -143,6 +147,18 @@ ReducedMatrix sample_rows(const RayTracer& tracer, const GatherPoints& g, const 
             for (size_t j = 0; j < n; ++j)
                 for (int c = 0; c < 3; ++c) m.R(3 * static_cast<Eigen::Index>(b) + c, static_cast<Eigen::Index>(j)) = v[3 * j + c];
         });
+    return m;
+}
+
+ReducedMatrix sample_rows(const RayTracer& tracer, const GatherPoints& g, const std::vector<Vpl>& vpls,
+                          const RowOptions& options, bool show_progress, const Ranks& ranks) {
+    const std::vector<std::vector<uint32_t>> pixels =
+        choose_row_pixels(make_row_grid(g.width, g.height, options.rows), g.width, options);
+    std::vector<std::vector<RowSample>> groups(pixels.size());
+    for (size_t b = 0; b < pixels.size(); ++b)
+        for (uint32_t p : pixels[b]) groups[b].push_back({g.pixel_first[p], g.pixel_count[p]});
+    ReducedMatrix m = reduce_rows(tracer, g, vpls, groups, options.clamp_distance, show_progress, ranks);
+    m.pixels = pixels;
     return m;
 }
 

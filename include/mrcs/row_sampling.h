@@ -39,12 +39,28 @@ struct ReducedMatrix {
     uint64_t shadow_rays = 0;
 };
 
-// Row of A for one pixel: out[3j + c] = sum over the pixel's gather points of A_ij (channel c),
-// with visibility, traced as incoherent streams (rtcOccluded1M). Returns the rays traced.
+// Gather points [first, first + count) whose rows are summed into one sample: a pixel's, or one point.
+struct RowSample {
+    uint32_t first = 0, count = 0;
+};
+
+// The sample's row of A: out[3j + c] = sum over its gather points of A_ij (channel c), with
+// visibility, traced as incoherent streams (rtcOccluded1M). Returns the rays traced.
+uint64_t sample_row(const RayTracer& tracer, const GatherPoints& gather, RowSample sample, const std::vector<Vpl>& vpls,
+                    float clamp2, float* out);
+
+// sample_row of a pixel's gather points.
 uint64_t pixel_row(const RayTracer& tracer, const GatherPoints& gather, uint32_t pixel, const std::vector<Vpl>& vpls,
                    float clamp2, float* out);
 
-// The ranks split the blocks; R is complete on the root only, the ray count on every rank.
+// R from groups of samples: group b's row (rows 3b..3b+2) is the mean of its samples' rows. MRCS's
+// groups are its blocks' pixels, LightSlice's its slices' gather points. The ranks split the
+// groups; R is complete on the root only, the ray count on every rank; `pixels` is left empty.
+ReducedMatrix reduce_rows(const RayTracer& tracer, const GatherPoints& gather, const std::vector<Vpl>& vpls,
+                          const std::vector<std::vector<RowSample>>& groups, float clamp_distance,
+                          bool show_progress = true, const Ranks& ranks = Ranks::self());
+
+// MRCS's rows: reduce_rows over the blocks' chosen pixels.
 ReducedMatrix sample_rows(const RayTracer& tracer, const GatherPoints& gather, const std::vector<Vpl>& vpls,
                           const RowOptions& options, bool show_progress = true, const Ranks& ranks = Ranks::self());
 
