@@ -165,17 +165,26 @@ uint64_t compensate_tile(const RayTracer& tracer, const Scene& scene, const Gath
 CompensationResult compensate_bias(const RayTracer& tracer, const Scene& scene, const GatherPoints& gather,
                                    const std::vector<Vpl>& lights, const CompensationOptions& options,
                                    bool show_progress, const Ranks& ranks) {
+    return compensate_bias(tracer, scene, gather, {lights}, std::vector<uint32_t>(gather.size(), 0), options,
+                           show_progress, ranks);
+}
+
+CompensationResult compensate_bias(const RayTracer& tracer, const Scene& scene, const GatherPoints& gather,
+                                   const std::vector<std::vector<Vpl>>& sets, const std::vector<uint32_t>& set_of_point,
+                                   const CompensationOptions& options, bool show_progress, const Ranks& ranks) {
     CompensationResult result;
     result.value.assign(gather.size(), dvec3(0.0));
-    // One compensator for every tile: its index of the lights by level is O(lights) to build.
-    std::optional<Compensator> compensator;
-    if (clamps(lights, options)) compensator.emplace(tracer, scene, lights, options);
+    // One compensator per set for every tile: its index of the lights by level is O(lights) to build.
+    std::vector<std::optional<Compensator>> compensators(sets.size());
+    for (size_t s = 0; s < sets.size(); ++s)
+        if (clamps(sets[s], options)) compensators[s].emplace(tracer, scene, sets[s], options);
     const std::vector<size_t> tiles = ranks.owned(gather.tiles());
     std::vector<uint64_t> tile_rays(tiles.size(), 0);
     Progress progress("bias compensation", show_progress ? tiles.size() : 0);
     tbb::parallel_for(size_t(0), tiles.size(), [&](size_t k) {
-        const uint32_t begin = gather.tile_begin[tiles[k]], end = gather.tile_begin[tiles[k] + 1];
-        if (compensator) tile_rays[k] = compensate_range(*compensator, gather, begin, end, result.value.data() + begin);
+        for (uint32_t i = gather.tile_begin[tiles[k]]; i < gather.tile_begin[tiles[k] + 1]; ++i)
+            if (const std::optional<Compensator>& c = compensators[set_of_point[i]])
+                tile_rays[k] += compensate_range(*c, gather, i, i + 1, result.value.data() + i);
         if (show_progress) progress.advance();
     });
     for (uint64_t r : tile_rays) result.rays += r;

@@ -4,14 +4,16 @@
 
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
+#include <numeric>
 
 namespace mrcs {
 
-int build_shadow_packet(const RayTracer& tracer, const GatherPoints& g, uint32_t first, uint32_t lanes,
+int build_shadow_packet(const RayTracer& tracer, const GatherPoints& g, const uint32_t* points, uint32_t lanes,
                         const Vpl& vpl, float clamp2, ShadowPacket& packet, Color contribution[ShadowPacket::kLanes]) {
     int active = 0;
     for (uint32_t l = 0; l < ShadowPacket::kLanes; ++l) {
-        const uint32_t i = first + l;
+        const uint32_t i = l < lanes ? points[l] : 0;
         if (l < lanes) contribution[l] = unshadowed_contribution(vpl, g.position[i], g.shading_normal[i], g.weight[i], clamp2);
         if (l >= lanes || is_black(contribution[l])) {
             packet.kill(static_cast<int>(l));
@@ -26,6 +28,12 @@ int build_shadow_packet(const RayTracer& tracer, const GatherPoints& g, uint32_t
 
 FullRenderResult render_full(const RayTracer& tracer, const GatherPoints& g, const std::vector<Vpl>& vpls,
                              const ShadingOptions& options, bool show_progress, const Ranks& ranks) {
+    return render_light_sets(tracer, g, {vpls}, std::vector<uint32_t>(g.size(), 0), options, show_progress, ranks);
+}
+
+FullRenderResult render_light_sets(const RayTracer& tracer, const GatherPoints& g, const std::vector<std::vector<Vpl>>& sets,
+                                   const std::vector<uint32_t>& set_of_point, const ShadingOptions& options,
+                                   bool show_progress, const Ranks& ranks) {
     const float clamp2 = options.clamp_distance * options.clamp_distance;
     const std::vector<size_t> tiles = ranks.owned(g.tiles());
     std::vector<dvec3> point_sum(g.size(), dvec3(0.0));  // per gather point, in tile order
@@ -34,19 +42,30 @@ FullRenderResult render_full(const RayTracer& tracer, const GatherPoints& g, con
 
     tbb::parallel_for(size_t(0), tiles.size(), [&](size_t k) {
         const uint32_t begin = g.tile_begin[tiles[k]], end = g.tile_begin[tiles[k] + 1];
+        // The tile's points grouped by set, in gather order within each: one set keeps the tile's order.
+        std::vector<uint32_t> points(end - begin);
+        std::iota(points.begin(), points.end(), begin);
+        std::stable_sort(points.begin(), points.end(),
+                         [&](uint32_t a, uint32_t b) { return set_of_point[a] < set_of_point[b]; });
         ShadowPacket packet(tracer.packet_width());
         Color contribution[ShadowPacket::kLanes];
         uint64_t rays = 0;
-        for (const Vpl& vpl : vpls) {
-            for (uint32_t p0 = begin; p0 < end; p0 += ShadowPacket::kLanes) {
-                const uint32_t lanes = std::min<uint32_t>(ShadowPacket::kLanes, end - p0);
-                const int active = build_shadow_packet(tracer, g, p0, lanes, vpl, clamp2, packet, contribution);
-                if (active == 0) continue;
-                rays += active;
-                tracer.occluded(packet);
-                for (uint32_t l = 0; l < lanes; ++l)
-                    if (packet.active(l) && !packet.occluded(l)) point_sum[p0 + l] += dvec3(contribution[l]);
+        for (size_t run = 0; run < points.size();) {
+            size_t run_end = run;
+            while (run_end < points.size() && set_of_point[points[run_end]] == set_of_point[points[run]]) ++run_end;
+            for (const Vpl& vpl : sets[set_of_point[points[run]]]) {
+                for (size_t p0 = run; p0 < run_end; p0 += ShadowPacket::kLanes) {
+                    const uint32_t lanes = static_cast<uint32_t>(std::min<size_t>(ShadowPacket::kLanes, run_end - p0));
+                    const uint32_t* lane_points = points.data() + p0;
+                    const int active = build_shadow_packet(tracer, g, lane_points, lanes, vpl, clamp2, packet, contribution);
+                    if (active == 0) continue;
+                    rays += active;
+                    tracer.occluded(packet);
+                    for (uint32_t l = 0; l < lanes; ++l)
+                        if (packet.active(l) && !packet.occluded(l)) point_sum[lane_points[l]] += dvec3(contribution[l]);
+                }
             }
+            run = run_end;
         }
         tile_rays[k] = rays;
         if (show_progress) progress.advance();

@@ -1,5 +1,6 @@
 #include "mrcs/overlay.h"
 
+#include <cmath>
 #include <cstdlib>
 
 namespace mrcs {
@@ -24,9 +25,25 @@ std::optional<vec2> marker_position(const ImageCamera& camera, const Vpl& vpl) {
 
 }  // namespace
 
+glm::u8vec3 region_colour(uint32_t region) {
+    // Hues by the golden ratio, so that neighbouring numbers differ.
+    const float h = std::fmod(static_cast<float>(region) * 0.618034f, 1.0f) * 6.0f;
+    const float x = 1.0f - std::abs(std::fmod(h, 2.0f) - 1.0f);
+    const int sector = static_cast<int>(h);
+    const vec3 c = sector == 0 ? vec3(1, x, 0) : sector == 1 ? vec3(x, 1, 0) : sector == 2 ? vec3(0, 1, x)
+                 : sector == 3 ? vec3(0, x, 1) : sector == 4 ? vec3(x, 0, 1) : vec3(1, 0, x);
+    return glm::u8vec3(55.0f + 200.0f * c);
+}
+
 std::vector<uint8_t> draw_vpl_overlay(const Image& image, float exposure, const ImageCamera& camera,
-                                      const std::vector<Vpl>& vpls, const std::vector<uint32_t>& representatives) {
+                                      const std::vector<Vpl>& vpls, const std::vector<uint32_t>& representatives,
+                                      const std::vector<int32_t>& regions) {
     std::vector<uint8_t> rgb = to_srgb8(image, exposure);
+    for (size_t p = 0; p < regions.size(); ++p)
+        if (regions[p] >= 0) {
+            const glm::u8vec3 c = region_colour(static_cast<uint32_t>(regions[p]));
+            for (int k = 0; k < 3; ++k) rgb[3 * p + k] = static_cast<uint8_t>((rgb[3 * p + k] + c[k]) / 2);
+        }
     auto put = [&](int x, int y, glm::u8vec3 c) {
         if (x < 0 || y < 0 || x >= image.width || y >= image.height) return;
         uint8_t* p = &rgb[3 * (static_cast<size_t>(y) * image.width + x)];

@@ -91,7 +91,7 @@ nlohmann::json run_render(const RenderSettings& settings, const RenderOutputs& o
     write_preview_png(png, image, out.exposure);
     if (!out.overlay.empty())
         write_png(out.overlay, width, height,
-                  draw_vpl_overlay(image, out.exposure, in.camera, in.vpls->vpls, result.marked));
+                  draw_vpl_overlay(image, out.exposure, in.camera, in.vpls->vpls, result.marked, result.regions));
     timings.total = total.seconds();
 
     report["threads"] = active_threads();

@@ -35,10 +35,10 @@ inline RayTracer::Segment shadow_segment(const RayTracer& tracer, const vec3& x,
     return tracer.segment_to(x, ng, vpl.position);
 }
 
-// Fills `packet` with the shadow rays of gather points [first, first + lanes) towards one VPL and
+// Fills `packet` with the shadow rays of gather points points[0..lanes) towards one VPL and
 // `contribution` with their unshadowed entries; lanes with nothing to trace hold dead rays.
 // Returns the number of active lanes. The renderer and the benchmark build packets with it.
-int build_shadow_packet(const RayTracer& tracer, const GatherPoints& gather, uint32_t first, uint32_t lanes,
+int build_shadow_packet(const RayTracer& tracer, const GatherPoints& gather, const uint32_t* points, uint32_t lanes,
                         const Vpl& vpl, float clamp2, ShadowPacket& packet, Color contribution[ShadowPacket::kLanes]);
 
 struct FullRenderResult {
@@ -52,6 +52,15 @@ struct FullRenderResult {
 FullRenderResult render_full(const RayTracer& tracer, const GatherPoints& gather, const std::vector<Vpl>& vpls,
                              const ShadingOptions& options, bool show_progress = true,
                              const Ranks& ranks = Ranks::self());
+
+// Each gather point i shaded by the lights of its set, sets[set_of_point[i]], in their order
+// (LightSlice: a set per slice, its representatives); render_full is the case of one set. A tile's
+// points of one set make the packets. The same for any thread count and any number of ranks (they
+// split the tiles); the radiance is complete on the root only, the ray count on every rank.
+FullRenderResult render_light_sets(const RayTracer& tracer, const GatherPoints& gather,
+                                   const std::vector<std::vector<Vpl>>& sets, const std::vector<uint32_t>& set_of_point,
+                                   const ShadingOptions& options, bool show_progress = true,
+                                   const Ranks& ranks = Ranks::self());
 
 // Each pixel's sum of its gather points' values, added in gather point order (so that the image
 // does not depend on how the points were shared out).

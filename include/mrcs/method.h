@@ -22,6 +22,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -42,6 +43,7 @@ struct MethodResult {
     Timings timings;               // the phases it ran (rows, clustering, columns, compensation)
     nlohmann::json report = nlohmann::json::object();  // its own part of the report (`mrcs`, `random`, `seeds`)
     std::vector<uint32_t> marked;  // VPLs the overlay rings (MRCS's representatives)
+    std::vector<int32_t> regions;  // per pixel, the region the overlay tints it as (LightSlice's slices), -1 none
     bool measured = false;         // it measured itself against --reference (MRCS's seeds): no `error` block
 };
 
@@ -98,5 +100,16 @@ std::unique_ptr<Method> make_method(const RenderSettings& settings, const Render
 // radiance, in gather point order; then the image (the root's) with the emission seen directly.
 void finish_vpl_render(const PreparedInput& input, const std::vector<Vpl>& lights, std::vector<dvec3>& radiance,
                        MethodResult& result);
+// The same for gather points shaded by sets of lights (render_light_sets): each compensated for its own set.
+void finish_vpl_render(const PreparedInput& input, const std::vector<std::vector<Vpl>>& sets,
+                       const std::vector<uint32_t>& set_of_point, std::vector<dvec3>& radiance, MethodResult& result);
+
+// --seeds K (docs/DESIGN.md section 4.8) for a random VPL method: K estimates on the same VPLs, the
+// method's seeds first_seed..first_seed+K-1, the first already rendered as `first` (the root's
+// image), each `estimate(seed)` the VPL radiance of another (complete on the root), every one's
+// relative RMSE against --reference or the full render. Every rank calls it alike; the report's
+// `seeds` block on the root, null elsewhere.
+nlohmann::json seed_study(const PreparedInput& input, const RenderOutputs& outputs, uint64_t first_seed, int seeds,
+                          const Image& first, const std::function<std::vector<dvec3>(uint64_t seed)>& estimate);
 
 }  // namespace mrcs

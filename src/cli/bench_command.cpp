@@ -14,6 +14,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <numeric>
 
 namespace mrcs::cli {
 
@@ -50,10 +51,13 @@ RawLoopResult raw_packet_loop(const RayTracer& tracer, const GatherPoints& g, co
         tbb::parallel_for(size_t(0), g.tiles(), [&](size_t t) {
             Color contribution[ShadowPacket::kLanes];
             ShadowPacket packet(tracer.packet_width());
+            std::vector<uint32_t> points(g.tile_begin[t + 1] - g.tile_begin[t]);
+            std::iota(points.begin(), points.end(), g.tile_begin[t]);
             for (size_t j = v0; j < v1; ++j)
-                for (uint32_t p0 = g.tile_begin[t]; p0 < g.tile_begin[t + 1]; p0 += ShadowPacket::kLanes) {
-                    const uint32_t lanes = std::min<uint32_t>(ShadowPacket::kLanes, g.tile_begin[t + 1] - p0);
-                    const int active = build_shadow_packet(tracer, g, p0, lanes, vpls[j], clamp2, packet, contribution);
+                for (uint32_t p0 = 0; p0 < points.size(); p0 += ShadowPacket::kLanes) {
+                    const uint32_t lanes = std::min<uint32_t>(ShadowPacket::kLanes, static_cast<uint32_t>(points.size()) - p0);
+                    const int active =
+                        build_shadow_packet(tracer, g, points.data() + p0, lanes, vpls[j], clamp2, packet, contribution);
                     if (active == 0) continue;
                     tile_rays[t] += active;
                     per_tile[t].push_back(packet);

@@ -33,41 +33,95 @@ uint64_t mrcs_seed(const RenderSettings& s) {
                                                   : s.seed;
 }
 
+const MethodFlag& phase1_flag() {
+    static const MethodFlag flag{"phase1", "clusters made by phase 1 (default round(2c/3)); phase 2 splits up to c", "",
+                                 whole_range(0, 1 << 26)};
+    return flag;
+}
+
+const MethodFlag& phase1_method_flag() {
+    static const MethodFlag flag{"phase1-method",
+                                 "phase 1: sampling (the paper), farthest (the report) or uniform (the report's "
+                                 "simplified one)",
+                                 "sampling", one_of({"sampling", "farthest", "uniform"})};
+    return flag;
+}
+
+const MethodFlag& row_estimator_flag() {
+    static const MethodFlag flag{"row-estimator",
+                                 "rows: point (one random pixel per block or gather point per slice, the paper) or "
+                                 "block (mean of --block-samples of them)",
+                                 "point", one_of({"point", "block"})};
+    return flag;
+}
+
+// "all" (every pixel of the block, every gather point of the slice) or a count.
+const MethodFlag& block_samples_flag() {
+    static const MethodFlag flag{
+        "block-samples", "block estimator: stratified pixels (gather points) averaged per block (slice), or 'all'", "4",
+        FlagCheck{[](std::string& value) -> std::string {
+                      if (value == "all") return {};
+                      if (!whole_range(1, 1 << 20).check(value).empty())
+                          return "'" + value + "' is neither a whole number in [1, 1048576] nor 'all'";
+                      return {};
+                  },
+                  "K|all"}};
+    return flag;
+}
+
+const MethodFlag& seeds_flag() {
+    static const MethodFlag flag{"seeds",
+                                 "render K estimates (mrcs seeds S..S+K-1) on the same VPLs and report the relative "
+                                 "RMSE of each against the full render (or --reference), with mean and std",
+                                 "1", whole_range(1, 100000), true};
+    return flag;
+}
+
 namespace {
 
-const MethodFlag kRows{"rows", "rows r, one per near-square pixel block", "300", whole_range(1, 1 << 20)};
-const MethodFlag kPhase1{"phase1", "clusters made by phase 1 (default round(2c/3)); phase 2 splits up to c", "",
-                         whole_range(0, 1 << 26)};
 const std::map<std::string, Phase1Method> kPhase1Methods = {
     {"sampling", Phase1Method::Sampling}, {"farthest", Phase1Method::Farthest}, {"uniform", Phase1Method::Uniform}};
-const MethodFlag kPhase1Method{"phase1-method",
-                               "phase 1: sampling (the paper), farthest (the report) or uniform (the report's "
-                               "simplified one)",
-                               "sampling", one_of({"sampling", "farthest", "uniform"})};
-const std::map<std::string, RowEstimator> kRowEstimators = {{"point", RowEstimator::Point},
-                                                            {"block", RowEstimator::Block}};
-const MethodFlag kRowEstimator{"row-estimator",
-                               "rows: point (one random pixel per block, the paper) or block (mean of "
-                               "--block-samples pixels)",
-                               "point", one_of({"point", "block"})};
-// "all" (every pixel of the block) or a count.
-const MethodFlag kBlockSamples{
-    "block-samples", "block estimator: stratified pixels averaged per block, or 'all' for every pixel", "4",
-    FlagCheck{[](std::string& value) -> std::string {
-                  if (value == "all") return {};
-                  if (!whole_range(1, 1 << 20).check(value).empty())
-                      return "'" + value + "' is neither a whole number in [1, 1048576] nor 'all'";
-                  return {};
-              },
-              "K|all"}};
-const MethodFlag kSeeds{"seeds",
-                        "render K estimates (mrcs seeds S..S+K-1) on the same VPLs and report the relative RMSE "
-                        "of each against the full render (or --reference), with mean and std",
-                        "1", whole_range(1, 100000), true};
 
 const char* phase1_name(Phase1Method m) {
     return m == Phase1Method::Farthest ? "farthest" : m == Phase1Method::Uniform ? "uniform" : "sampling";
 }
+
+}  // namespace
+
+ClusteringOptions clustering_options(const RenderSettings& s) {
+    const MethodFlagValues& f = s.method_flags;
+    ClusteringOptions o;
+    o.columns = static_cast<int>(f.whole(columns_flag()));
+    o.phase1 = f.given(phase1_flag()) ? static_cast<int>(f.whole(phase1_flag())) : -1;
+    o.phase1_method = kPhase1Methods.at(f.text(phase1_method_flag()));
+    return o;
+}
+
+RowChoice row_choice(const RenderSettings& s) {
+    const MethodFlagValues& f = s.method_flags;
+    return {f.text(row_estimator_flag()) == "block" ? RowEstimator::Block : RowEstimator::Point,
+            f.text(block_samples_flag()) == "all" ? 0 : static_cast<int>(f.whole(block_samples_flag()))};
+}
+
+int seed_count(const RenderSettings& s) {
+    const int seeds = static_cast<int>(s.method_flags.whole(seeds_flag()));
+    if (s.bias_compensation && seeds > 1)
+        throw Error("--seeds does not take --bias-compensation: the seeds' estimates are measured without it");
+    return seeds;
+}
+
+nlohmann::json shared_parameters(const ClusteringOptions& c, const RowChoice& rows, uint64_t seed) {
+    return {{"columns", c.columns},
+            {"mrcs-seed", seed},
+            {"phase1", c.phase1_clusters()},
+            {"phase1-method", phase1_name(c.phase1_method)},
+            {"row-estimator", rows.estimator == RowEstimator::Block ? "block" : "point"},
+            {"block-samples", rows.block_samples == 0 ? nlohmann::json("all") : nlohmann::json(rows.block_samples)}};
+}
+
+namespace {
+
+const MethodFlag kRows{"rows", "rows r, one per near-square pixel block", "300", whole_range(1, 1 << 20)};
 
 // Where the representatives lie: by the material of their surface, and by level.
 nlohmann::json representative_summary(const Scene& scene, const std::vector<Vpl>& vpls, const MrcsResult& m) {
@@ -114,72 +168,22 @@ void write_mrcs_data(const RenderOutputs& out, const MrcsResult& m) {
     }
 }
 
-// K independent MRCS estimates on the same VPLs (mrcs seeds S..S+K-1, the first already rendered
-// as `first`), each against the reference. The image is the root's; the other ranks only help render.
-nlohmann::json seed_study(const RenderOutputs& out, const PreparedInput& in, const MrcsOptions& options, int seeds,
-                          const Image& first) {
-    const GatherPoints& g = *in.gather;
-    const std::vector<Vpl>& vpls = in.vpls->vpls;
-    const Ranks& ranks = in.ranks;
-    Stopwatch time;
-    Reference reference;
-    if (out.reference.empty()) {
-        const FullRenderResult full = render_full(*in.scene->tracer, g, vpls, ShadingOptions{in.clamp}, true, ranks);
-        if (ranks.root()) reference.image = to_image(g.width, g.height, full.radiance, &g.emission);
-        if (!out.include_emitters) {
-            reference.emission = Image(g.width, g.height);
-            reference.emission->pixels = g.emission;
-        }
-    } else if (ranks.root()) {
-        reference = read_reference(out.reference, out.include_emitters, g.width, g.height);
-    }
-    std::vector<double> errors;
-    if (ranks.root()) errors.push_back(compare_images(first, reference.image, reference.mask()).relative_rmse);
-    std::vector<uint64_t> used{options.seed};
-    for (int k = 1; k < seeds; ++k) {
-        MrcsOptions o = options;
-        o.seed = options.seed + static_cast<uint64_t>(k);
-        const MrcsResult m = render_mrcs(*in.scene->tracer, g, vpls, o, in.clamp, false, ranks);
-        if (ranks.root())
-            errors.push_back(compare_images(to_image(g.width, g.height, m.render.radiance, &g.emission),
-                                            reference.image, reference.mask())
-                                 .relative_rmse);
-        used.push_back(o.seed);
-    }
-    if (!ranks.root()) return nullptr;
-    double mean = 0.0, var = 0.0;
-    for (double e : errors) mean += e / errors.size();
-    for (double e : errors) var += (e - mean) * (e - mean) / std::max<size_t>(1, errors.size() - 1);
-    std::printf("relative RMSE over %d MRCS seeds: %.4f +- %.4f\n", seeds, mean, std::sqrt(var));
-    return {{"mrcs_seeds", used}, {"relative_rmse", errors}, {"mean", mean}, {"std", std::sqrt(var)},
-            {"seconds", time.seconds()}};
-}
-
 class MrcsMethod final : public Method {
 public:
     explicit MrcsMethod(const RenderSettings& s) : Method(mrcs_method()) {
-        const MethodFlagValues& f = s.method_flags;
-        o_.rows.rows = static_cast<int>(f.whole(kRows));
-        o_.rows.estimator = kRowEstimators.at(f.text(kRowEstimator));
-        o_.rows.block_samples = f.text(kBlockSamples) == "all" ? 0 : static_cast<int>(f.whole(kBlockSamples));
-        o_.clustering.columns = static_cast<int>(f.whole(columns_flag()));
-        o_.clustering.phase1 = f.given(kPhase1) ? static_cast<int>(f.whole(kPhase1)) : -1;
-        o_.clustering.phase1_method = kPhase1Methods.at(f.text(kPhase1Method));
+        o_.rows.rows = static_cast<int>(s.method_flags.whole(kRows));
+        const RowChoice rows = row_choice(s);
+        o_.rows.estimator = rows.estimator;
+        o_.rows.block_samples = rows.block_samples;
+        o_.clustering = clustering_options(s);
         o_.seed = mrcs_seed(s);
-        seeds_ = static_cast<int>(f.whole(kSeeds));
-        if (s.bias_compensation && seeds_ > 1)
-            throw Error("--seeds does not take --bias-compensation: the seeds' estimates are measured without it");
+        seeds_ = seed_count(s);
     }
 
     nlohmann::json parameters() const override {
-        const int k = o_.rows.block_samples;
-        return {{"columns", o_.clustering.columns},
-                {"mrcs-seed", o_.seed},
-                {"rows", o_.rows.rows},
-                {"phase1", o_.clustering.phase1_clusters()},
-                {"phase1-method", phase1_name(o_.clustering.phase1_method)},
-                {"row-estimator", o_.rows.estimator == RowEstimator::Block ? "block" : "point"},
-                {"block-samples", k == 0 ? nlohmann::json("all") : nlohmann::json(k)}};
+        nlohmann::json p = shared_parameters(o_.clustering, {o_.rows.estimator, o_.rows.block_samples}, o_.seed);
+        p["rows"] = o_.rows.rows;
+        return p;
     }
 
     void add_memory(const RunSize& size, MemoryEstimate& memory) const override {
@@ -216,7 +220,12 @@ public:
                                  {"representatives", representative_summary(in.scene->scene, in.vpls->vpls, m)}};
         if (in.ranks.root()) write_mrcs_data(out, m);
         if (seeds_ > 1) {
-            result.report["seeds"] = seed_study(out, in, o_, seeds_, result.image);
+            result.report["seeds"] = seed_study(in, out, o_.seed, seeds_, result.image, [&](uint64_t seed) {
+                MrcsOptions o = o_;
+                o.seed = seed;
+                return render_mrcs(*in.scene->tracer, *in.gather, in.vpls->vpls, o, in.clamp, false, in.ranks)
+                    .render.radiance;
+            });
             result.measured = true;
         }
         return result;
@@ -232,7 +241,8 @@ private:
 const MethodEntry& mrcs_method() {
     static const MethodEntry entry{
         "mrcs", "Matrix Row-Column Sampling (point or block rows, clustered columns)", MethodInput::Vpls,
-        {kRows, columns_flag(), kPhase1, kPhase1Method, kRowEstimator, kBlockSamples, mrcs_seed_flag(), kSeeds},
+        {kRows, columns_flag(), phase1_flag(), phase1_method_flag(), row_estimator_flag(), block_samples_flag(),
+         mrcs_seed_flag(), seeds_flag()},
         [](const RenderSettings& s, const RenderOutputs&) -> std::unique_ptr<Method> {
             return std::make_unique<MrcsMethod>(s);
         }};

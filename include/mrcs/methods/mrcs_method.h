@@ -2,7 +2,9 @@
 // same VPLs measured against the full render.
 #pragma once
 
+#include "mrcs/clustering.h"
 #include "mrcs/method.h"
+#include "mrcs/row_sampling.h"
 
 namespace mrcs {
 
@@ -13,5 +15,24 @@ const MethodFlag& columns_flag();
 const MethodFlag& mrcs_seed_flag();
 // --mrcs-seed, else --seed.
 uint64_t mrcs_seed(const RenderSettings& settings);
+
+// The flags LightSlice (docs/DESIGN.md section 14) takes from MRCS: phase 1, the row estimator and --seeds.
+const MethodFlag& phase1_flag();
+const MethodFlag& phase1_method_flag();
+const MethodFlag& row_estimator_flag();
+const MethodFlag& block_samples_flag();
+const MethodFlag& seeds_flag();
+
+// --columns, --phase1 and --phase1-method (the seed is the caller's).
+ClusteringOptions clustering_options(const RenderSettings& settings);
+struct RowChoice {
+    RowEstimator estimator = RowEstimator::Point;
+    int block_samples = 4;  // block estimator: samples per row, 0 = all
+};
+RowChoice row_choice(const RenderSettings& settings);
+// --seeds, refused with --bias-compensation.
+int seed_count(const RenderSettings& settings);
+// Those flags, resolved, for Method::parameters.
+nlohmann::json shared_parameters(const ClusteringOptions& clustering, const RowChoice& rows, uint64_t seed);
 
 }  // namespace mrcs
