@@ -50,11 +50,13 @@ add_library(mrcs_core
   src/image_io.cpp
   src/interrupt.cpp
   src/lightcuts.cpp
+  src/lightslice.cpp
   src/method.cpp
   src/method_flags.cpp
   src/method_registry.cpp
   src/methods/full_method.cpp
   src/methods/lightcuts_method.cpp
+  src/methods/lightslice_method.cpp
   src/methods/mrcs_method.cpp
   src/methods/path_method.cpp
   src/methods/random_method.cpp

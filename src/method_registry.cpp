@@ -5,6 +5,7 @@
 #include "mrcs/common.h"
 #include "mrcs/methods/full_method.h"
 #include "mrcs/methods/lightcuts_method.h"
+#include "mrcs/methods/lightslice_method.h"
 #include "mrcs/methods/mrcs_method.h"
 #include "mrcs/methods/path_method.h"
 #include "mrcs/methods/random_method.h"
@@ -20,6 +21,7 @@ const std::vector<const MethodEntry*>& methods() {
         &random_method(),
         &path_method(),
         &lightcuts_method(),
+        &lightslice_method(),
     };
     return registry;
 }

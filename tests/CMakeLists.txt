@@ -15,6 +15,7 @@ add_executable(mrcs_tests
   test_interrupt.cpp
   test_lightcuts.cpp
   test_lightcuts_method.cpp
+  test_lightslice.cpp
   test_method_registry.cpp
   test_mrcs.cpp
   test_random_lights.cpp

@@ -71,7 +71,7 @@ TEST(MethodRegistry, AFlagOfOneMethodIsRefusedByAnotherOnlyWhereItSaysSo) {
     s.method_flags.set("seeds", "1");  // the default
     EXPECT_EQ(refusal(s), "");
     s.method_flags.set("seeds", "3");
-    EXPECT_EQ(refusal(s), "--seeds needs --method mrcs");
+    EXPECT_EQ(refusal(s), "--seeds needs --method mrcs or lightslice");
     s.method = "path";
     s.method_flags = {};
     RenderOutputs aovs;

@@ -1,0 +1,132 @@
+#include "mrcs/methods/lightslice_method.h"
+
+#include "mrcs/lightslice.h"
+#include "mrcs/methods/mrcs_method.h"
+
+#include <algorithm>
+
+namespace mrcs {
+
+namespace {
+
+const MethodFlag kSlices{"slices", "S: slices of nearby gather points (position and normal), one row each", "256",
+                         whole_range(1, 1 << 20), true};
+const MethodFlag kNeighbours{"slice-neighbours",
+                             "k: nearest slices whose rows join a slice's own to refine its clusters", "8",
+                             whole_range(0, 1 << 20), true};
+const MethodFlag kSliceColumns{"slice-columns",
+                               "c_s: clusters per slice after refinement, one representative each (default 2c; "
+                               "at most c: no refinement)",
+                               "", whole_range(1, 1 << 26), true};
+const MethodFlag kOverlaySlice{"overlay-slice", "the slice whose representatives --overlay rings", "0",
+                               whole_range(0, 1 << 20), true};
+
+// {min, median, max} of a list of counts.
+nlohmann::json spread(std::vector<size_t> values) {
+    if (values.empty()) return nullptr;
+    std::sort(values.begin(), values.end());
+    return {{"min", values.front()}, {"median", values[values.size() / 2]}, {"max", values.back()}};
+}
+
+class LightSliceMethod final : public Method {
+public:
+    explicit LightSliceMethod(const RenderSettings& s) : Method(lightslice_method()) {
+        const MethodFlagValues& f = s.method_flags;
+        o_.slices = static_cast<int>(f.whole(kSlices));
+        o_.neighbours = static_cast<int>(f.whole(kNeighbours));
+        o_.clustering = clustering_options(s);
+        o_.slice_columns = f.given(kSliceColumns) ? static_cast<int>(f.whole(kSliceColumns)) : 2 * o_.clustering.columns;
+        const RowChoice rows = row_choice(s);
+        o_.estimator = rows.estimator;
+        o_.block_samples = rows.block_samples;
+        o_.seed = mrcs_seed(s);
+        seeds_ = seed_count(s);
+        overlay_slice_ = static_cast<int>(f.whole(kOverlaySlice));
+        if (overlay_slice_ >= o_.slices)
+            throw Error("--overlay-slice " + std::to_string(overlay_slice_) + " is not one of the " +
+                        std::to_string(o_.slices) + " slices");
+    }
+
+    nlohmann::json parameters() const override {
+        nlohmann::json p = shared_parameters(o_.clustering, {o_.estimator, o_.block_samples}, o_.seed);
+        p["slices"] = o_.slices;
+        p["slice-neighbours"] = o_.neighbours;
+        p["slice-columns"] = o_.slice_columns;
+        return p;
+    }
+
+    void add_memory(const RunSize& size, MemoryEstimate& memory) const override {
+        const double rows = o_.slices, vpls = size.vpls, local = 3.0 * (o_.neighbours + 1);
+        // R (3S x n floats), its norms and clusters; each thread's local matrix and norms and row
+        // sums; the slice of every gather point.
+        memory.add("reduced matrix R", 3.0 * rows * vpls * sizeof(float) + vpls * 32.0 +
+                                           size.threads * (local * sizeof(float) + 16.0 + 6.0 * sizeof(float)) * vpls +
+                                           size.pixels * 8.0,
+                   "--slices, --slice-neighbours, " + std::string(kVplFlags));
+        memory.add("representatives", rows * o_.slice_columns * (sizeof(Vpl) + sizeof(Representative)),
+                   "--slices, --slice-columns");
+    }
+
+    MethodResult render(const PreparedInput& in, const RenderOutputs& out) const override {
+        MethodResult result;
+        LightSliceResult r = run(in, o_.seed, true);
+        result.timings.rows = r.rows_seconds;
+        result.timings.clustering = r.clustering_seconds + r.refinement_seconds;
+        result.timings.columns = r.columns_seconds;
+        result.rays.rows = r.matrix.shadow_rays;
+        result.rays.columns = r.render.shadow_rays;
+        finish_vpl_render(in, r.scaled_vpls, r.slicing.slice_of_point, r.render.radiance, result);
+        for (const Representative& rep : r.representatives[overlay_slice_]) result.marked.push_back(rep.column);
+        const GatherPoints& g = *in.gather;
+        result.regions.assign(static_cast<size_t>(g.width) * g.height, -1);
+        for (size_t p = 0; p < result.regions.size(); ++p)
+            if (g.pixel_count[p] > 0) result.regions[p] = static_cast<int32_t>(r.slicing.slice_of_point[g.pixel_first[p]]);
+        std::vector<size_t> sizes;
+        for (const std::vector<uint32_t>& points : r.slicing.points) sizes.push_back(points.size());
+        result.report["lightslice"] = {{"slices", r.slicing.points.size()},
+                                       {"gather_points_per_slice", spread(sizes)},
+                                       {"clusters_per_slice", spread(r.slice_clusters)},
+                                       {"global_clusters", r.clustering.clusters.size()},
+                                       {"dropped_columns", r.clustering.dropped_columns},
+                                       {"row_points_per_slice", r.row_points.empty() ? 0 : r.row_points[0].size()},
+                                       {"rows_seconds", r.rows_seconds},
+                                       {"clustering_seconds", r.clustering_seconds},
+                                       {"refinement_seconds", r.refinement_seconds}};
+        if (seeds_ > 1) {
+            result.report["seeds"] = seed_study(in, out, o_.seed, seeds_, result.image,
+                                                [&](uint64_t seed) { return run(in, seed, false).render.radiance; });
+            result.measured = true;
+        }
+        return result;
+    }
+
+private:
+    LightSliceResult run(const PreparedInput& in, uint64_t seed, bool show_progress) const {
+        LightSliceOptions o = o_;
+        o.seed = seed;
+        return render_lightslice(*in.scene->tracer, *in.gather, in.vpls->vpls, o, in.clamp, in.scene->diagonal,
+                                 show_progress, in.ranks);
+    }
+
+    LightSliceOptions o_;
+    int seeds_ = 1;
+    int overlay_slice_ = 0;
+};
+
+}  // namespace
+
+const MethodEntry& lightslice_method() {
+    static const MethodEntry entry{
+        "lightslice",
+        "LightSlice (Ou and Pellacini 2011): MRCS on one row per slice of nearby gather points, the clusters "
+        "refined per slice on its nearest slices' rows, each slice shaded by its own representatives",
+        MethodInput::Vpls,
+        {kSlices, kNeighbours, kSliceColumns, columns_flag(), phase1_flag(), phase1_method_flag(), row_estimator_flag(),
+         block_samples_flag(), mrcs_seed_flag(), seeds_flag(), kOverlaySlice},
+        [](const RenderSettings& s, const RenderOutputs&) -> std::unique_ptr<Method> {
+            return std::make_unique<LightSliceMethod>(s);
+        }};
+    return entry;
+}
+
+}  // namespace mrcs
