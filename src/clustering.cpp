@@ -194,8 +194,9 @@ std::pair<Cluster, Cluster> split_cluster(const Eigen::MatrixXf& R, const std::v
     double left_norm = 0.0, left_sq = 0.0, total_dot_left = 0.0;
     double best = std::numeric_limits<double>::infinity();
     size_t cut = 1;
+    Eigen::VectorXd x(R.rows());  // one buffer: this sweep runs for every split of every slice
     for (size_t k = 1; k < m; ++k) {
-        const Eigen::VectorXd x = R.col(order[k - 1].second).cast<double>();
+        x = R.col(order[k - 1].second).cast<double>();
         left_sq += 2.0 * left.dot(x) + x.squaredNorm();
         total_dot_left += total.dot(x);
         left += x;
