@@ -221,6 +221,20 @@ TEST(LightSliceMethod, ReportsItsSlicesAndDrawsThemInTheOverlay) {
     EXPECT_GT(test::bytes(d + "/slices.png").size(), 100u);
 }
 
+TEST(LightSliceMethod, WithOneClusterPerVplASunAndSkySunsGiveTheFullRendersImage) {
+    // The sunroom's glTF sun and a constant sky's suns, shaded per slice.
+    const std::string d = out_dir(), scene = test::scene_path("sunroom");
+    const std::string flags = " --width 24 --height 16 --area-samples 4 --sun-grid 8 --env-color 0.5,0.6,0.9 --env-lights 8 ";
+    ASSERT_EQ(mrcs("render " + scene + flags + "--method full -o " + d + "/sun_full.exr").status, 0);
+    const test::RunResult ls = mrcs("render " + scene + flags +
+                                    "--method lightslice --slices 5 --slice-neighbours 1 --columns 100000 "
+                                    "--slice-columns 100000 --row-estimator block --block-samples all -o " + d +
+                                    "/sun_ls.exr");
+    ASSERT_EQ(ls.status, 0) << ls.err;
+    EXPECT_GT(report(d + "/sun_full.json")["lights"]["directional"].get<int>(), 0);
+    EXPECT_EQ(test::bytes(d + "/sun_ls.exr"), test::bytes(d + "/sun_full.exr"));
+}
+
 TEST(LightSliceMethod, TakesSeedsAndBiasCompensationAndRefusesBadInput) {
     const std::string d = out_dir(), scene = test::scene_path("cornell_box");
     const test::RunResult seeds = mrcs("render " + scene + kCornell +
