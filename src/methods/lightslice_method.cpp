@@ -56,12 +56,13 @@ public:
     }
 
     void add_memory(const RunSize& size, MemoryEstimate& memory) const override {
-        const double rows = o_.slices, vpls = size.vpls, local = 3.0 * (o_.neighbours + 1);
-        // R (3S x n floats), its norms and clusters; each thread's local matrix and norms and row
-        // sums; the slice of every gather point.
-        memory.add("reduced matrix R", 3.0 * rows * vpls * sizeof(float) + vpls * 32.0 +
-                                           size.threads * (local * sizeof(float) + 16.0 + 6.0 * sizeof(float)) * vpls +
-                                           size.pixels * 8.0,
+        const double rows = o_.slices, vpls = size.vpls, local_rows = 3.0 * (o_.neighbours + 1);
+        // R (3S x n floats) with its norms, clusters and sort entries; per thread a slice's local
+        // matrix, its norms, weights and clusters; per gather point its 6-D point and slice.
+        memory.add("reduced matrix R",
+                   3.0 * rows * vpls * sizeof(float) + vpls * 32.0 +
+                       size.threads * (local_rows * sizeof(float) + 2.0 * sizeof(double) + sizeof(uint32_t)) * vpls +
+                       size.pixels * (6.0 * sizeof(float) + 2.0 * sizeof(uint32_t)),
                    "--slices, --slice-neighbours, " + std::string(kVplFlags));
         memory.add("representatives", rows * o_.slice_columns * (sizeof(Vpl) + sizeof(Representative)),
                    "--slices, --slice-columns");
@@ -83,12 +84,14 @@ public:
             if (g.pixel_count[p] > 0) result.regions[p] = static_cast<int32_t>(r.slicing.slice_of_point[g.pixel_first[p]]);
         std::vector<size_t> sizes;
         for (const std::vector<uint32_t>& points : r.slicing.points) sizes.push_back(points.size());
+        std::vector<size_t> row_sizes;
+        for (const std::vector<uint32_t>& points : r.row_points) row_sizes.push_back(points.size());
         result.report["lightslice"] = {{"slices", r.slicing.points.size()},
                                        {"gather_points_per_slice", spread(sizes)},
                                        {"clusters_per_slice", spread(r.slice_clusters)},
                                        {"global_clusters", r.clustering.clusters.size()},
                                        {"dropped_columns", r.clustering.dropped_columns},
-                                       {"row_points_per_slice", r.row_points.empty() ? 0 : r.row_points[0].size()},
+                                       {"row_points_per_slice", spread(row_sizes)},
                                        {"rows_seconds", r.rows_seconds},
                                        {"clustering_seconds", r.clustering_seconds},
                                        {"refinement_seconds", r.refinement_seconds}};
