@@ -235,6 +235,22 @@ TEST(LightSliceMethod, WithOneClusterPerVplASunAndSkySunsGiveTheFullRendersImage
     EXPECT_EQ(test::bytes(d + "/sun_ls.exr"), test::bytes(d + "/sun_full.exr"));
 }
 
+TEST(LightSliceMethod, WithOneClusterPerVplItsBiasCompensationIsTheFullRenders) {
+    // Every slice's set is every VPL that lights a gather point, so each point is compensated
+    // for the same lights as in the full render (none of the Cornell box's VPLs lights nothing).
+    const std::string d = out_dir(), scene = test::scene_path("cornell_box");
+    const std::string flags = kCornell + "--bias-compensation --clamp-distance 0.1 ";
+    ASSERT_EQ(mrcs("render " + scene + flags + "--method full -o " + d + "/bc_full.exr").status, 0);
+    ASSERT_EQ(mrcs("render " + scene + flags +
+                   "--method lightslice --slices 6 --columns 100000 --slice-columns 100000 --row-estimator block "
+                   "--block-samples all -o " + d + "/bc_ls.exr")
+                  .status,
+              0);
+    EXPECT_EQ(report(d + "/bc_ls.json")["lightslice"]["dropped_columns"], 0);
+    EXPECT_GT(report(d + "/bc_ls.json")["shadow_rays"]["compensation"].get<double>(), 0.0);
+    EXPECT_EQ(test::bytes(d + "/bc_ls.exr"), test::bytes(d + "/bc_full.exr"));
+}
+
 TEST(LightSliceMethod, TakesSeedsAndBiasCompensationAndRefusesBadInput) {
     const std::string d = out_dir(), scene = test::scene_path("cornell_box");
     const test::RunResult seeds = mrcs("render " + scene + kCornell +
