@@ -162,6 +162,9 @@ LightSliceResult render_lightslice(const RayTracer& tracer, const GatherPoints& 
 
         Stopwatch refine_time;
         const std::vector<std::vector<uint32_t>> neighbourhoods = slice_neighbourhoods(r.slicing, options.neighbours);
+        // R row-major for the local matrices' copies: a slice's rows are contiguous there, strided
+        // (a cache miss an element) in R.
+        const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> by_rows = r.matrix.R;
         r.representatives.resize(slices);
         r.slice_clusters.resize(slices);
         tbb::parallel_for(size_t(0), slices, [&](size_t s) {
@@ -170,9 +173,9 @@ LightSliceResult render_lightslice(const RayTracer& tracer, const GatherPoints& 
             const bool whole = rows.size() == slices;
             Eigen::MatrixXf local;
             if (!whole) {
-                local.resize(3 * static_cast<Eigen::Index>(rows.size()), r.matrix.R.cols());
+                local.resize(3 * static_cast<Eigen::Index>(rows.size()), by_rows.cols());
                 for (size_t t = 0; t < rows.size(); ++t)
-                    local.middleRows(3 * static_cast<Eigen::Index>(t), 3) = r.matrix.R.middleRows(3 * rows[t], 3);
+                    local.middleRows(3 * static_cast<Eigen::Index>(t), 3) = by_rows.middleRows(3 * rows[t], 3);
             }
             const Eigen::MatrixXf& L = whole ? r.matrix.R : local;
             const std::vector<double> local_norms = whole ? r.norms : column_norms(L);

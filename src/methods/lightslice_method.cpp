@@ -57,10 +57,11 @@ public:
 
     void add_memory(const RunSize& size, MemoryEstimate& memory) const override {
         const double rows = o_.slices, vpls = size.vpls, local_rows = 3.0 * (o_.neighbours + 1);
-        // R (3S x n floats) with its norms, clusters and sort entries; per thread a slice's local
-        // matrix, its norms, weights and clusters; per gather point its 6-D point and slice.
+        // R (3S x n floats) and its row-major copy, with its norms, clusters and sort entries; per
+        // thread a slice's local matrix, its norms, weights and clusters; per gather point its 6-D
+        // point and slice.
         memory.add("reduced matrix R",
-                   3.0 * rows * vpls * sizeof(float) + vpls * 32.0 +
+                   2.0 * 3.0 * rows * vpls * sizeof(float) + vpls * 32.0 +
                        size.threads * (local_rows * sizeof(float) + 2.0 * sizeof(double) + sizeof(uint32_t)) * vpls +
                        size.pixels * (6.0 * sizeof(float) + 2.0 * sizeof(uint32_t)),
                    "--slices, --slice-neighbours, " + std::string(kVplFlags));
