@@ -1,14 +1,10 @@
 #include "mrcs/methods/mrcs_method.h"
 
 #include "mrcs/common.h"
-#include "mrcs/compare.h"
-#include "mrcs/full_renderer.h"
 #include "mrcs/image_io.h"
 #include "mrcs/mrcs.h"
 #include "mrcs/npy.h"
 
-#include <cmath>
-#include <cstdio>
 #include <map>
 
 namespace mrcs {
