@@ -32,7 +32,7 @@ std::vector<std::vector<uint32_t>> slice_neighbourhoods(const Slicing& slicing, 
 struct LightSliceOptions {
     int slices = 256;         // S
     int neighbours = 8;       // k
-    int slice_columns = 900;  // c_s: each slice's clusters after refinement (no refinement when <= c)
+    int slice_columns = 1800; // c_s: each slice's clusters after refinement, 2c by default (none when <= c)
     RowEstimator estimator = RowEstimator::Point;
     int block_samples = 4;    // block rows: gather points averaged per slice, 0 = all
     ClusteringOptions clustering;  // c and phase 1 of the global clustering
