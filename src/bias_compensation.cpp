@@ -165,19 +165,19 @@ uint64_t compensate_tile(const RayTracer& tracer, const Scene& scene, const Gath
 CompensationResult compensate_bias(const RayTracer& tracer, const Scene& scene, const GatherPoints& gather,
                                    const std::vector<Vpl>& lights, const CompensationOptions& options,
                                    bool show_progress, const Ranks& ranks) {
-    return compensate_bias(tracer, scene, gather, {lights}, std::vector<uint32_t>(gather.size(), 0), options,
+    return compensate_bias(tracer, scene, gather, {&lights}, std::vector<uint32_t>(gather.size(), 0), options,
                            show_progress, ranks);
 }
 
 CompensationResult compensate_bias(const RayTracer& tracer, const Scene& scene, const GatherPoints& gather,
-                                   const std::vector<std::vector<Vpl>>& sets, const std::vector<uint32_t>& set_of_point,
+                                   const LightSets& sets, const std::vector<uint32_t>& set_of_point,
                                    const CompensationOptions& options, bool show_progress, const Ranks& ranks) {
     CompensationResult result;
     result.value.assign(gather.size(), dvec3(0.0));
     // One compensator per set for every tile: its index of the lights by level is O(lights) to build.
     std::vector<std::optional<Compensator>> compensators(sets.size());
     for (size_t s = 0; s < sets.size(); ++s)
-        if (clamps(sets[s], options)) compensators[s].emplace(tracer, scene, sets[s], options);
+        if (clamps(*sets[s], options)) compensators[s].emplace(tracer, scene, *sets[s], options);
     const std::vector<size_t> tiles = ranks.owned(gather.tiles());
     std::vector<uint64_t> tile_rays(tiles.size(), 0);
     Progress progress("bias compensation", show_progress ? tiles.size() : 0);

@@ -28,10 +28,10 @@ int build_shadow_packet(const RayTracer& tracer, const GatherPoints& g, const ui
 
 FullRenderResult render_full(const RayTracer& tracer, const GatherPoints& g, const std::vector<Vpl>& vpls,
                              const ShadingOptions& options, bool show_progress, const Ranks& ranks) {
-    return render_light_sets(tracer, g, {vpls}, std::vector<uint32_t>(g.size(), 0), options, show_progress, ranks);
+    return render_light_sets(tracer, g, {&vpls}, std::vector<uint32_t>(g.size(), 0), options, show_progress, ranks);
 }
 
-FullRenderResult render_light_sets(const RayTracer& tracer, const GatherPoints& g, const std::vector<std::vector<Vpl>>& sets,
+FullRenderResult render_light_sets(const RayTracer& tracer, const GatherPoints& g, const LightSets& sets,
                                    const std::vector<uint32_t>& set_of_point, const ShadingOptions& options,
                                    bool show_progress, const Ranks& ranks) {
     const float clamp2 = options.clamp_distance * options.clamp_distance;
@@ -53,7 +53,7 @@ FullRenderResult render_light_sets(const RayTracer& tracer, const GatherPoints& 
         for (size_t run = 0; run < points.size();) {
             size_t run_end = run;
             while (run_end < points.size() && set_of_point[points[run_end]] == set_of_point[points[run]]) ++run_end;
-            for (const Vpl& vpl : sets[set_of_point[points[run]]]) {
+            for (const Vpl& vpl : *sets[set_of_point[points[run]]]) {
                 for (size_t p0 = run; p0 < run_end; p0 += ShadowPacket::kLanes) {
                     const uint32_t lanes = static_cast<uint32_t>(std::min<size_t>(ShadowPacket::kLanes, run_end - p0));
                     const uint32_t* lane_points = points.data() + p0;

@@ -209,7 +209,7 @@ LightSliceResult render_lightslice(const RayTracer& tracer, const GatherPoints& 
         }
 
     Stopwatch column_time;
-    r.render = render_light_sets(tracer, gather, r.scaled_vpls, r.slicing.slice_of_point, ShadingOptions{clamp_distance},
+    r.render = render_light_sets(tracer, gather, light_sets(r.scaled_vpls), r.slicing.slice_of_point, ShadingOptions{clamp_distance},
                                  show_progress, ranks);
     r.columns_seconds = column_time.seconds();
     return r;

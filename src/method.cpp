@@ -12,10 +12,10 @@ namespace mrcs {
 
 void finish_vpl_render(const PreparedInput& in, const std::vector<Vpl>& lights, std::vector<dvec3>& radiance,
                        MethodResult& result) {
-    finish_vpl_render(in, {lights}, std::vector<uint32_t>(in.gather->size(), 0), radiance, result);
+    finish_vpl_render(in, {&lights}, std::vector<uint32_t>(in.gather->size(), 0), radiance, result);
 }
 
-void finish_vpl_render(const PreparedInput& in, const std::vector<std::vector<Vpl>>& sets,
+void finish_vpl_render(const PreparedInput& in, const LightSets& sets,
                        const std::vector<uint32_t>& set_of_point, std::vector<dvec3>& radiance, MethodResult& result) {
     const GatherPoints& g = *in.gather;
     if (in.settings.bias_compensation) {

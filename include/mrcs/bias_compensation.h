@@ -36,10 +36,10 @@ struct CompensationResult {
 CompensationResult compensate_bias(const RayTracer& tracer, const Scene& scene, const GatherPoints& gather,
                                    const std::vector<Vpl>& lights, const CompensationOptions& options,
                                    bool show_progress = true, const Ranks& ranks = Ranks::self());
-// The same with each gather point i compensated for the lights of its set, sets[set_of_point[i]]
+// The same with each gather point i compensated for the lights of its set, *sets[set_of_point[i]]
 // (LightSlice's slices; render_light_sets in full_renderer.h).
 CompensationResult compensate_bias(const RayTracer& tracer, const Scene& scene, const GatherPoints& gather,
-                                   const std::vector<std::vector<Vpl>>& sets, const std::vector<uint32_t>& set_of_point,
+                                   const LightSets& sets, const std::vector<uint32_t>& set_of_point,
                                    const CompensationOptions& options, bool show_progress = true,
                                    const Ranks& ranks = Ranks::self());
 

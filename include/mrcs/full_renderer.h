@@ -53,12 +53,12 @@ FullRenderResult render_full(const RayTracer& tracer, const GatherPoints& gather
                              const ShadingOptions& options, bool show_progress = true,
                              const Ranks& ranks = Ranks::self());
 
-// Each gather point i shaded by the lights of its set, sets[set_of_point[i]], in their order
+// Each gather point i shaded by the lights of its set, *sets[set_of_point[i]], in their order
 // (LightSlice: a set per slice, its representatives); render_full is the case of one set. A tile's
 // points of one set make the packets. The same for any thread count and any number of ranks (they
 // split the tiles); the radiance is complete on the root only, the ray count on every rank.
 FullRenderResult render_light_sets(const RayTracer& tracer, const GatherPoints& gather,
-                                   const std::vector<std::vector<Vpl>>& sets, const std::vector<uint32_t>& set_of_point,
+                                   const LightSets& sets, const std::vector<uint32_t>& set_of_point,
                                    const ShadingOptions& options, bool show_progress = true,
                                    const Ranks& ranks = Ranks::self());
 

@@ -101,7 +101,7 @@ std::unique_ptr<Method> make_method(const RenderSettings& settings, const Render
 void finish_vpl_render(const PreparedInput& input, const std::vector<Vpl>& lights, std::vector<dvec3>& radiance,
                        MethodResult& result);
 // The same for gather points shaded by sets of lights (render_light_sets): each compensated for its own set.
-void finish_vpl_render(const PreparedInput& input, const std::vector<std::vector<Vpl>>& sets,
+void finish_vpl_render(const PreparedInput& input, const LightSets& sets,
                        const std::vector<uint32_t>& set_of_point, std::vector<dvec3>& radiance, MethodResult& result);
 
 // --seeds K (docs/DESIGN.md section 4.8) for a random VPL method: K estimates on the same VPLs, the

@@ -83,4 +83,13 @@ float scene_radius(const Scene& scene);
 // irradiance over the scene's cross-section pi R^2.
 Color emitted_power(const Vpl& vpl, float scene_radius);
 
+// Sets of lights by reference: LightSlice's set per slice, or every other method's one set (the
+// VPL set itself or its representatives), never copied.
+using LightSets = std::vector<const std::vector<Vpl>*>;
+inline LightSets light_sets(const std::vector<std::vector<Vpl>>& sets) {
+    LightSets refs;
+    for (const auto& set : sets) refs.push_back(&set);
+    return refs;
+}
+
 }  // namespace mrcs

@@ -77,7 +77,7 @@ public:
         result.timings.columns = r.columns_seconds;
         result.rays.rows = r.matrix.shadow_rays;
         result.rays.columns = r.render.shadow_rays;
-        finish_vpl_render(in, r.scaled_vpls, r.slicing.slice_of_point, r.render.radiance, result);
+        finish_vpl_render(in, light_sets(r.scaled_vpls), r.slicing.slice_of_point, r.render.radiance, result);
         for (const Representative& rep : r.representatives[overlay_slice_]) result.marked.push_back(rep.column);
         const GatherPoints& g = *in.gather;
         result.regions.assign(static_cast<size_t>(g.width) * g.height, -1);
