@@ -183,7 +183,7 @@ TEST(LightSlice, UnbiasedOverSeedsWhereATenPercentBiasIsNot) {
     std::vector<std::vector<double>> estimates;
     size_t dropped = 0;
     for (uint64_t seed = 0; seed < 64; ++seed) {
-        const LightSliceResult ls = r.lightslice(options(8, 2, 10, 20, 100 + seed));  // refined: c_s = 2c
+        const LightSliceResult ls = r.lightslice(options(32, 2, 10, 20, 100 + seed));  // refined: c_s = 2c
         dropped += ls.clustering.dropped_columns;
         estimates.push_back(quadrant_sums(ls.render.radiance, 16, 16));
     }
