@@ -3,6 +3,7 @@
 #include "mrcs/compare.h"
 #include "mrcs/image_io.h"
 #include "mrcs/overlay.h"
+#include "mrcs/progress.h"
 #include "mrcs/threading.h"
 
 #include <filesystem>
@@ -52,31 +53,30 @@ std::vector<ImageLayer> aov_layers(const GatherPoints& g) {
 
 }  // namespace
 
-nlohmann::json run_render(const RenderSettings& settings, const RenderOutputs& out, RenderCache& cache,
-                          const Ranks& ranks) {
+RenderResult render(const RenderSettings& settings, const RenderOutputs& out, RenderCache& cache, const Ranks& ranks) {
     const std::unique_ptr<Method> method = make_method(settings, out);
-    Stopwatch total;
+    RenderResult r;
     const Ranks::Traffic traffic_before = ranks.traffic();
     PreparedInput in = prepare(
         settings, method->entry().input == MethodInput::Vpls,
         [&](const Scene& scene, const ImageCamera& camera) { check_render_resources(scene, camera, settings, *method, out); },
         cache, ranks);
     const int width = in.width(), height = in.height();
-    nlohmann::json report = {{"scene", settings.scene}, {"width", width}, {"height", height},
-                             {"method", method->entry().name}, {"parameters", settings.to_json(*method)}};
-    std::vector<ImageLayer> layers;
-    if (out.aovs && in.gather) layers = aov_layers(*in.gather);
+    nlohmann::json& report = r.report;
+    report = {{"scene", settings.scene}, {"width", width}, {"height", height},
+              {"method", method->entry().name}, {"parameters", settings.to_json(*method)}};
     MethodResult result = method->render(in, out);
     report.update(result.report);
-    Timings timings = in.timings;
-    timings += result.timings;
+    r.timings = in.timings;
+    r.timings += result.timings;
     // What the ranks spent passing work and results (the last collective of the run).
     const Ranks::Traffic traffic = ranks.traffic();
     report["ranks"] = ranks.size();
     report["communication"] = {{"seconds", ranks.max(traffic.seconds - traffic_before.seconds)},
                                {"bytes_sent", ranks.sum(traffic.bytes_sent - traffic_before.bytes_sent)}};
-    if (!ranks.root()) return report;  // the root writes every output
-    const Image& image = result.image;
+    if (!ranks.root()) return r;  // the root holds the image
+    r.image = std::move(result.image);
+    const Image& image = r.image;
     if (!image.all_finite()) throw Error("internal: the image has NaN or infinite pixels; nothing written");
     if (!out.reference.empty() && !result.measured) {
         const Reference reference = read_reference(out.reference, out.include_emitters, width, height);
@@ -84,15 +84,10 @@ nlohmann::json run_render(const RenderSettings& settings, const RenderOutputs& o
         report["error"]["reference"] = out.reference;
         report["error"]["emitters_excluded"] = reference.emission.has_value();
     }
-
-    layers.insert(layers.begin(), rgb_layer("emission", result.emission));
-    write_exr(out.exr, image, layers);
-    const std::string png = out.png.empty() ? sibling(out.exr, ".png") : out.png;
-    write_preview_png(png, image, out.exposure);
-    if (!out.overlay.empty())
-        write_png(out.overlay, width, height,
-                  draw_vpl_overlay(image, out.exposure, in.camera, in.vpls->vpls, result.marked));
-    timings.total = total.seconds();
+    r.layers.push_back(rgb_layer("emission", result.emission));
+    if (out.aovs && in.gather)
+        for (ImageLayer& layer : aov_layers(*in.gather)) r.layers.push_back(std::move(layer));
+    if (!out.overlay.empty()) r.overlay = draw_vpl_overlay(image, out.exposure, in.camera, in.vpls->vpls, result.marked);
 
     report["threads"] = active_threads();
     report.update(platform_json(in.scene->tracer->embree()));
@@ -101,18 +96,38 @@ nlohmann::json run_render(const RenderSettings& settings, const RenderOutputs& o
     report["vpls"] = in.vpls->vpls.size();
     report["vpls_per_level"] = in.vpls->per_level;
     report["shadow_rays"] = result.rays.to_json();
-    report["timings"] = timings.to_json();
+    r.timings.total = r.total.seconds();
+    report["timings"] = r.timings.to_json();
     report["reused"] = in.reused;
-    report["mrays_per_s"] = mrays_per_second(result.rays, timings);
+    report["mrays_per_s"] = mrays_per_second(result.rays, r.timings);
     const dvec3 mean = image.mean();
     report["mean_radiance"] = {mean.x, mean.y, mean.z};
+    report.update(out.extra_report);
+    return r;
+}
+
+nlohmann::json write_render(RenderResult& r, const RenderOutputs& out) {
+    throw_if_stopped();  // a render stopped after its last loop writes nothing either
+    nlohmann::json& report = r.report;
+    write_exr(out.exr, r.image, r.layers);
+    const std::string png = out.png.empty() ? sibling(out.exr, ".png") : out.png;
+    write_preview_png(png, r.image, out.exposure);
+    if (!out.overlay.empty()) write_png(out.overlay, r.image.width, r.image.height, r.overlay);
+    r.timings.total = r.total.seconds();
+    report["timings"] = r.timings.to_json();
     report["outputs"] = {{"exr", out.exr}, {"png", png}};
     if (!out.overlay.empty()) report["outputs"]["overlay"] = out.overlay;
     const std::string report_path = out.report.empty() ? sibling(out.exr, ".json") : out.report;
     report["outputs"]["report"] = report_path;
-    report.update(out.extra_report);
     write_json(report_path, report);  // last: a report on disk means every other output is complete
     return report;
+}
+
+nlohmann::json run_render(const RenderSettings& settings, const RenderOutputs& out, RenderCache& cache,
+                          const Ranks& ranks) {
+    RenderResult r = render(settings, out, cache, ranks);
+    if (!ranks.root()) return r.report;  // the root writes every output
+    return write_render(r, out);
 }
 
 }  // namespace mrcs

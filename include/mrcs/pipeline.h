@@ -2,6 +2,7 @@
 // settings -> method (the registry) -> prepared input -> image, report and files.
 #pragma once
 
+#include "mrcs/image_io.h"
 #include "mrcs/method.h"
 #include "mrcs/prepare.h"
 #include "mrcs/ranks.h"
@@ -16,9 +17,28 @@ namespace mrcs {
 void check_render_resources(const Scene& scene, const ImageCamera& camera, const RenderSettings& settings,
                             const Method& method, const RenderOutputs& outputs);
 
-// Renders, writes every output atomically and returns the report as written (docs/DESIGN.md section 7).
-// Throws Error on bad input. Every rank calls it alike: they share the work, the root writes the
-// files and returns the whole report (the others return theirs, unwritten and partial).
+// A render held in memory: everything run_render writes, before it is written.
+struct RenderResult {
+    Image image;
+    std::vector<ImageLayer> layers;  // the EXR's extra layers: emission, then albedo, normal and depth with --aovs
+    std::vector<uint8_t> overlay;    // the --overlay PNG's pixels; empty without it
+    Timings timings;                 // total: up to now
+    Stopwatch total;                 // since the render started
+    nlohmann::json report;           // as written, but for `outputs` and the total time
+};
+
+// Renders (with --reference, measures the image) and writes nothing but what the method itself
+// writes (--rows-out, --clusters-out). Throws Error on bad input. Every rank calls it alike: they
+// share the work, and the root's result holds the image and the whole report (the others' hold
+// their partial reports alone).
+RenderResult render(const RenderSettings& settings, const RenderOutputs& outputs, RenderCache& cache,
+                    const Ranks& ranks = Ranks::world());
+
+// Writes the EXR, the PNG, the overlay and, last, the report, each atomically (docs/DESIGN.md section 7),
+// and returns the report as written: the result's, with `outputs` and the total time.
+nlohmann::json write_render(RenderResult& result, const RenderOutputs& outputs);
+
+// render() and, on the root, write_render(); the report as written (the other ranks': theirs).
 nlohmann::json run_render(const RenderSettings& settings, const RenderOutputs& outputs, RenderCache& cache,
                           const Ranks& ranks = Ranks::world());
 
