@@ -9,21 +9,48 @@ namespace mrcs {
 namespace {
 constexpr double kQuietSeconds = 2.0;
 std::atomic<bool> silenced{false};
+std::atomic<bool> stop_requested{false};
+std::mutex current_mutex;  // guards `current` and the loops' links to the one before
+Progress* current = nullptr;
 }  // namespace
+
+std::optional<ProgressState> current_progress() {
+    const std::lock_guard<std::mutex> lock(current_mutex);
+    if (!current) return std::nullopt;
+    return current->state();
+}
+
+void request_stop() { stop_requested = true; }
+void clear_stop() { stop_requested = false; }
+
+void throw_if_stopped() {
+    if (stop_requested) throw Interrupted();
+}
 
 void Progress::silence() { silenced = true; }
 
 Progress::Progress(std::string label, uint64_t total)
-    : label_(std::move(label)), total_(total), start_(Clock::now()), tty_(isatty(STDERR_FILENO)) {}
+    : label_(std::move(label)), total_(total), start_(Clock::now()), tty_(isatty(STDERR_FILENO)) {
+    const std::lock_guard<std::mutex> lock(current_mutex);
+    previous_ = current;
+    current = this;
+}
 
 Progress::~Progress() {
+    {
+        const std::lock_guard<std::mutex> lock(current_mutex);
+        if (current == this) current = previous_;
+    }
     if (printed_) {
         const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
         std::fprintf(stderr, "%s%s: done in %.1f s\n", tty_ ? "\r\033[K" : "", label_.c_str(), elapsed);
     }
 }
 
+ProgressState Progress::state() const { return {label_, done_.load(), total_}; }
+
 void Progress::advance(uint64_t amount) {
+    throw_if_stopped();
     const uint64_t done = done_.fetch_add(amount) + amount;
     if (silenced) return;
     const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
