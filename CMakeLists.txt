@@ -50,6 +50,7 @@ add_library(mrcs_core
   src/image_io.cpp
   src/interrupt.cpp
   src/lightcuts.cpp
+  src/matrix.cpp
   src/method.cpp
   src/method_flags.cpp
   src/method_registry.cpp
