@@ -81,6 +81,8 @@ add_library(mrcs_core
   src/vpl.cpp
 )
 target_include_directories(mrcs_core PUBLIC include)
+# The Python module (python/) links it into a shared object: the same objects serve both.
+set_target_properties(mrcs_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(mrcs_core
   PUBLIC nlohmann_json::nlohmann_json Eigen3::Eigen TBB::tbb CLI11::CLI11
   PRIVATE embree PkgConfig::OIIO PkgConfig::TINYGLTF)
@@ -128,6 +130,10 @@ if(MRCS_BUILD_TESTS)
 endif()
 if(MRCS_FUZZ)
   add_subdirectory(fuzz)
+endif()
+# `pip install .` (scikit-build-core, pyproject.toml) configures this project with SKBUILD set.
+if(SKBUILD)
+  add_subdirectory(python)
 endif()
 
 # GCC 12 reports Eigen's AVX-512 kernels as maybe-uninitialized (a known false positive).

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs every dependency of mrcs from Debian 12 packages and builds it (Release) into build/;
+# Installs every dependency of mrcs from Debian 12 packages and builds it (Release) into build/,
+# then the Python module into .venv (pip, over the same build/: the core library is compiled once);
 # --no-build installs only. Run as root on a fresh machine; safe to run again (apt-get and cmake
 # skip what is done).
 set -euo pipefail
@@ -10,6 +11,7 @@ packages=(
   libembree-dev libtbb-dev libopenimageio-dev openimageio-tools libopenexr-dev
   libtinygltf-dev libglm-dev libgtest-dev libcli11-dev nlohmann-json3-dev libeigen3-dev
   python3 python3-numpy python3-matplotlib
+  python3-venv python3-dev  # .venv and the module's build (docs/DESIGN.md section 16)
   clang-14 libclang-rt-14-dev libfuzzer-14-dev  # scripts/fuzz.sh: clang, its sanitizer runtimes, libFuzzer
   libopenmpi-dev openmpi-bin  # mpirun -np P mrcs ... (docs/DESIGN.md section 10; the build works without)
 )
@@ -27,3 +29,8 @@ fi
 [ "${1:-}" = "--no-build" ] && exit 0
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build
+# The Python module (docs/DESIGN.md section 16): pip builds it with the venv's nanobind and
+# scikit-build-core in build/ (pyproject.toml), where only the module itself is left to compile.
+[ -x .venv/bin/python ] || /usr/bin/python3 -m venv .venv
+.venv/bin/pip install -q -r python/requirements.txt
+.venv/bin/pip install -q --no-build-isolation .

@@ -1,0 +1,114 @@
+"""mrcs from Python (docs/DESIGN.md section 16): renders as numpy arrays, the library's metrics and studies.
+
+    import mrcs
+    r = mrcs.render("scenes/cornell_box.gltf", method="mrcs", width=64)
+    r.image            # H x W x 3 float32
+    r.report["vpls"]
+    r.save("out/cornell.exr")  # the EXR, PNG and report as `mrcs render` writes them
+"""
+import json
+import os
+import tempfile
+
+from ._mrcs import Error, Render, Scene, load, methods
+from . import _mrcs
+
+__all__ = ["Error", "Render", "Scene", "load", "methods", "render", "compare", "matrix", "reduced_matrix", "batch"]
+
+
+class _TqdmProgress:
+    """One tqdm bar per loop (full render, rows, ...), as the library reports them."""
+
+    def __init__(self, tqdm):
+        self._tqdm, self._bar, self._label = tqdm, None, None
+
+    def __call__(self, label, done, total):
+        if label != self._label:
+            self.close()
+            self._bar, self._label = self._tqdm(total=total, desc=label), label
+        self._bar.update(done - self._bar.n)
+
+    def close(self):
+        if self._bar is not None:
+            self._bar.close()
+
+
+def _progress(progress):
+    """The callback(label, done, total) to give the library: the caller's, else tqdm's where installed."""
+    if progress is not None:
+        return progress or None
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:
+        return None
+    return _TqdmProgress(tqdm)
+
+
+def _watched(run, progress):
+    callback = _progress(progress)
+    try:
+        return run(callback)
+    finally:
+        if isinstance(callback, _TqdmProgress):
+            callback.close()
+
+
+def render(scene, method="full", progress=None, **flags):
+    """Renders `scene` (a path, or a Scene from load() to reuse its BVH, VPL sets and gather points).
+
+    flags are `mrcs render`'s, `_` for `-` (width=64, area_samples=16, hemicube=[8, 4], jitter=True),
+    checked as the command line checks them: mrcs.Error with the same message. With output=PATH the
+    files are written as the command line writes them; else nothing is until Render.save().
+    progress: a callable(label, done, total), False for none; default tqdm where installed.
+    Ctrl-C stops the render (KeyboardInterrupt) and leaves no file.
+    """
+    return _watched(lambda callback: _mrcs._render(_scene(scene), method, callback, flags), progress)
+
+
+def _scene(scene):
+    return scene if isinstance(scene, Scene) else Scene._fresh(os.fspath(scene))
+
+
+def matrix(scene, progress=None, **flags):
+    """The full matrix A of the scene's VPL set as `mrcs matrix` writes it: a (pixels, VPLs, 3)
+    float32 array, pixel = y * width + x. flags: `mrcs matrix`'s (the scene, VPL and resource
+    flags, max_matrix_bytes)."""
+    return _watched(lambda callback: _mrcs._matrix(_scene(scene), callback, flags), progress)
+
+
+def reduced_matrix(scene, progress=None, **flags):
+    """MRCS's reduced matrix R and its clustering, as --rows-out and --clusters-out write them:
+    (R as a (rows, VPLs, 3) float32 array, {cluster_of_vpl, representatives, row_pixels,
+    column_norms}, the Render). flags: `mrcs render --method mrcs`'s."""
+    with tempfile.TemporaryDirectory() as folder:
+        rows, clusters = os.path.join(folder, "rows.npy"), os.path.join(folder, "clusters.json")
+        r = render(scene, method="mrcs", progress=progress, rows_out=rows, clusters_out=clusters, **flags)
+        import numpy as np
+
+        with open(clusters) as f:
+            return np.load(rows), json.load(f), r
+
+
+def _image(x):
+    import numpy as np
+
+    return np.ascontiguousarray(x.image if isinstance(x, Render) else x, dtype=np.float32)
+
+
+def compare(test, ref, emission=None):
+    """The error of `test` against `ref` (docs/DESIGN.md section 5): a dict of relative_rmse, relmse,
+    mean_relative_error, max_abs_error, mean_test, mean_reference, pixels_compared, pixels_excluded.
+
+    test, ref: Renders or H x W x 3 arrays. The pixels where `emission` (H x W x 3; default: ref's
+    emission when ref is a Render) is non-zero see an emitter directly and are left out.
+    """
+    if emission is None and isinstance(ref, Render):
+        emission = ref.emission
+    return _mrcs._compare(_image(test), _image(ref), None if emission is None else _image(emission))
+
+
+def batch(path, force=False, threads=0, progress=None):
+    """Runs the study `path` as `mrcs batch` does (resuming unless force) and returns its results.json rows."""
+    output = _watched(lambda callback: _mrcs._batch(os.fspath(path), force, threads, callback), progress)
+    with open(os.path.join(output, "results.json")) as f:
+        return json.load(f)
