@@ -22,6 +22,8 @@ else
   # a fault of one kernel family or packet width cannot hide behind the machine's best.
   for config in $(bash scripts/lower_isas.sh); do
     echo "test.sh: the suite again with MRCS_EMBREE_CONFIG=$config"
-    MRCS_EMBREE_CONFIG="$config" ctest --test-dir build --output-on-failure -j 2 -E plot_study
+    MRCS_EMBREE_CONFIG="$config" ctest --test-dir build --output-on-failure -j 2
   done
+  # The Python module and analysis (python/tests, examples/), in the venv setup.sh made.
+  .venv/bin/python -m pytest -q python/tests
 fi
