@@ -7,7 +7,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
-py=/usr/bin/python3
+py=.venv/bin/python  # the venv of scripts/setup.sh, with the mrcs module
 out=out/studies
 docs=docs/studies
 for study in table1 figures estimators results; do

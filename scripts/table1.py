@@ -1,4 +1,4 @@
-#!/usr/bin/python3
+#!/usr/bin/env python3
 """The report's Table 1 beside ours, as a Markdown table, from the results of studies/table1.json.
 
     scripts/table1.py out/studies/table1/results.csv > docs/studies/table1/table1.md
@@ -9,58 +9,17 @@ the speed-up of MRCS over the full render of the same VPLs and MRCS's relative R
 full render over the pixels that see no emitter. Each row is several runs (ID-s1, ID-s2, ...: MRCS
 seeds, or repeats of the full render): its time is their median, which a busy machine disturbs
 least, its error their mean +- std. Our extra rows with the paper's phase 1
-(`sampling`) follow the report's.
+(`sampling`) follow the report's. Runs in the venv of scripts/setup.sh (mrcs.analysis does the work).
 """
-import csv
-import re
-import statistics
 import sys
 
-# The report's Table 1: (total VPLs, sampled VPLs or None for "render all", phase 1, simplified, ms).
-REPORT = [
-    (331, None, None, False, 0.29), (331, 50, 15, False, 0.24), (331, 50, 45, False, 0.22),
-    (331, 50, 45, True, 0.21), (331, 150, 35, False, 0.32), (331, 150, 135, False, 0.28),
-    (331, 150, 135, True, 0.28), (1327, None, None, False, 1.17), (1327, 50, 15, False, 5.84),
-    (1327, 50, 45, False, 4.82), (1327, 50, 45, True, 2.67), (1327, 150, 35, False, 5.32),
-    (1327, 150, 135, False, 3.68), (1327, 150, 135, True, 2.17), (1327, 600, 140, False, 3.93),
-    (1327, 600, 540, False, 1.46), (1327, 600, 540, True, 1.50),
-]
-PAPER = [(1327, c, p) for c, p in [(50, 15), (50, 45), (150, 35), (150, 135), (600, 140), (600, 540)]]
+from mrcs import analysis
 
 
 def main():
     if len(sys.argv) != 2:
         sys.exit(__doc__)
-    runs = {r["id"]: r for r in csv.DictReader(open(sys.argv[1]))}
-
-    def line(run_id, total, columns, phase1, method, report_ms):
-        seeds = [r for i, r in runs.items() if i == run_id or re.fullmatch(re.escape(run_id) + r"-s\d+", i)]
-        seconds = statistics.median(float(r["time_render"]) for r in seeds)
-        full_seconds = statistics.median(float(r["time_render"]) for i, r in runs.items()
-                                         if re.fullmatch(r"%d-full-s\d+" % total, i))
-        cells = [str(total), seeds[0]["vpls"], "all" if columns is None else str(columns),
-                 "" if phase1 is None else str(phase1), method, report_ms, "%.3f" % seconds]
-        if columns is None:
-            cells += ["1", ""]
-        else:
-            errors = [100 * float(r["relative_rmse"]) for r in seeds]
-            spread = " ± %.2f" % statistics.stdev(errors) if len(errors) > 1 else ""
-            cells += ["%.1f" % (full_seconds / seconds),
-                      "%.2f%%%s (%d seeds)" % (statistics.mean(errors), spread, len(errors))]
-        print("| " + " | ".join(cells) + " |")
-
-    print("| total VPLs (report) | our VPLs | columns | phase 1 | phase-1 method | report (ms) "
-          "| our seconds | speed-up | relative RMSE |")
-    print("| ---: | ---: | ---: | ---: | --- | ---: | ---: | ---: | ---: |")
-    for total, columns, phase1, simplified, ms in REPORT:
-        if columns is None:
-            line("%d-full" % total, total, None, None, "render all", "%.2f" % ms)
-        else:
-            suffix = "-simplified" if simplified else ""
-            line("%d-c%d-p%d%s" % (total, columns, phase1, suffix), total, columns, phase1,
-                 "uniform (simplified)" if simplified else "farthest", "%.2f" % ms)
-    for total, columns, phase1 in PAPER:
-        line("%d-c%d-p%d-paper" % (total, columns, phase1), total, columns, phase1, "sampling (paper)", "")
+    print("\n".join(analysis.table1(analysis.read_results(sys.argv[1])[1])))
 
 
 if __name__ == "__main__":

@@ -32,8 +32,6 @@ target_compile_definitions(mrcs_tests PRIVATE
 add_dependencies(mrcs_tests mrcs)
 include(GoogleTest)
 gtest_discover_tests(mrcs_tests DISCOVERY_TIMEOUT 60)
-# Debian's interpreter, the one scripts/setup.sh installs numpy and matplotlib for.
-add_test(NAME plot_study COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_plot_study.py)
 
 # Under mpirun -np 2 when built with MPI; without it, the binary must refuse to run as ranks.
 if(MPI_CXX_FOUND)

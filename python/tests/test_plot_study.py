@@ -1,5 +1,4 @@
-#!/usr/bin/python3
-"""Tests scripts/plot_study.py on a synthetic results.csv: python3 tests/test_plot_study.py"""
+"""Tests scripts/plot_study.py (over mrcs.analysis) on a synthetic results.csv."""
 import csv
 import os
 import subprocess
@@ -9,7 +8,7 @@ import unittest
 
 import numpy as np
 
-SCRIPT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scripts", "plot_study.py")
+SCRIPT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts", "plot_study.py")
 COLUMNS = ["id", "method", "rows", "mrcs-seed", "scene", "vpls", "relative_rmse", "time_total"]
 METHODS = ["mrcs", "lightcuts"]
 ROWS = [400, 25, 100]  # not in numeric (nor text) order
@@ -109,7 +108,3 @@ class PlotStudyTest(unittest.TestCase):
                             "-o", os.path.join(self.dir, "p.png"))
         self.assertEqual(r.returncode, 2)
         self.assertIn("nothing to plot", r.stderr)
-
-
-if __name__ == "__main__":
-    unittest.main()
