@@ -162,3 +162,25 @@ def test_analysis_errors_of_exrs_are_the_reports(tmp_path):
     assert {k: e[k] for k in r.report["error"] if k in e} == {k: v for k, v in r.report["error"].items() if k in e}
     assert 0 < e["hdr_flip"] < 1
     assert analysis.hdr_flip(full.image, full.image) == 0
+
+
+def test_batch_runs_a_study_as_the_cli_does(tmp_path):
+    study = {"output": str(tmp_path / "py"), "defaults": {"scene": CORNELL, "width": 24, "area-samples": 8, "hemicube": 4},
+             "runs": [{"id": "full", "method": "full"},
+                      {"id": "random-{columns}", "method": "random", "reference": "full", "sweep": {"columns": [20, 200]}}]}
+    (tmp_path / "py.json").write_text(json.dumps(study))
+    (tmp_path / "cli.json").write_text(json.dumps({**study, "output": str(tmp_path / "cli")}))
+    rows = mrcs.batch(tmp_path / "py.json")
+    assert run_cli("batch", tmp_path / "cli.json").returncode == 0
+    cli_rows = json.loads((tmp_path / "cli" / "results.json").read_text())
+    assert [r["id"] for r in rows] == ["full", "random-20", "random-200"]
+    untimed = lambda rs: [{k: v for k, v in r.items() if not k.startswith("time_")} for r in rs]
+    assert untimed(rows) == untimed(cli_rows)
+    assert rows[1]["relative_rmse"] > rows[2]["relative_rmse"] > 0
+    full_exr = tmp_path / "py" / "full.exr"
+    stamp = full_exr.stat().st_mtime_ns
+    assert mrcs.batch(tmp_path / "py.json") == rows  # resumed: nothing rendered again
+    assert full_exr.stat().st_mtime_ns == stamp
+    (tmp_path / "bad.json").write_text(json.dumps({**study, "defaults": {**study["defaults"], "nope": 1}}))
+    with pytest.raises(mrcs.Error, match="unknown key 'nope'"):
+        mrcs.batch(tmp_path / "bad.json")
