@@ -27,7 +27,8 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 
 [ "${1:-}" = "--no-build" ] && exit 0
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+# pip's configure below (SKBUILD) adds the module to build/; this one leaves it to pip.
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release '-USKBUILD*' >/dev/null
 cmake --build build
 # The Python module (docs/DESIGN.md section 16): pip builds it with the venv's nanobind and
 # scikit-build-core in build/ (pyproject.toml), where only the module itself is left to compile.
