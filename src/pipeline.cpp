@@ -87,7 +87,8 @@ RenderResult render(const RenderSettings& settings, const RenderOutputs& out, Re
     r.layers.push_back(rgb_layer("emission", result.emission));
     if (out.aovs && in.gather)
         for (ImageLayer& layer : aov_layers(*in.gather)) r.layers.push_back(std::move(layer));
-    if (!out.overlay.empty()) r.overlay = draw_vpl_overlay(image, out.exposure, in.camera, in.vpls->vpls, result.marked);
+    if (!out.overlay.empty())
+        r.overlay = draw_vpl_overlay(image, out.exposure, in.camera, in.vpls->vpls, result.marked, result.regions);
 
     report["threads"] = active_threads();
     report.update(platform_json(in.scene->tracer->embree()));

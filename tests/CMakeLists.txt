@@ -15,6 +15,7 @@ add_executable(mrcs_tests
   test_interrupt.cpp
   test_lightcuts.cpp
   test_lightcuts_method.cpp
+  test_lightslice.cpp
   test_method_registry.cpp
   test_mrcs.cpp
   test_random_lights.cpp
@@ -24,7 +25,8 @@ add_executable(mrcs_tests
   test_study.cpp
   test_vpl.cpp
 )
-target_link_libraries(mrcs_tests PRIVATE mrcs_core GTest::gtest_main)
+# OpenImageIO: the image tests write files in formats and layouts mrcs itself does not.
+target_link_libraries(mrcs_tests PRIVATE mrcs_core GTest::gtest_main PkgConfig::OIIO)
 target_compile_definitions(mrcs_tests PRIVATE
   MRCS_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
   MRCS_FUZZ_REGRESSIONS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz_regressions"

@@ -197,11 +197,10 @@ def table1(rows):
     return lines
 
 
-# The row estimators against the random baseline at equal cost (studies/estimators.json).
-TARGETS = (0.02, 0.01)
-
-
+# The methods at equal cost (studies/estimators.json, studies/lightcuts.json).
 def method_label(row):
+    if row["method"] == "lightcuts":
+        return "Lightcuts (max cut %s)" % row["max-cut"]
     if row["method"] == "random":
         return "random (flux-proportional, no rows)"
     if row["row-estimator"] == "block":
@@ -209,10 +208,18 @@ def method_label(row):
     return "point rows, r=%s" % row["rows"]
 
 
+def setting(row):
+    """What sets a run's cost, as (sort key, text): more columns cost more, a smaller epsilon too."""
+    if row["method"] == "lightcuts":
+        epsilon = float(row["lightcuts-error"])
+        return -epsilon, "ε %g" % epsilon
+    return int(row["columns"]), row["columns"]
+
+
 def cost_to(points, target, form):
     """The cost at which the mean error first falls to target, interpolated log-log between
-    consecutive (cost, error) points in column order, as text: "<= cost" where the fewest columns
-    are already below it, "" where it never falls to it."""
+    consecutive (cost, error) points in the order of their settings, as text: "<= cost" where the
+    cheapest setting is already below it, "" where it never falls to it."""
     if points and points[0][1] <= target:
         return "≤ " + form % points[0][0]
     for (t0, e0), (t1, e1) in zip(points, points[1:]):
@@ -222,38 +229,40 @@ def cost_to(points, target, form):
     return ""
 
 
-def estimators_summary(rows):
+def estimators_summary(rows, targets=(0.02, 0.01)):
     """The Markdown lines of scripts/estimators_summary.py's summary.md, and the curves
-    {(scene, method): [(columns, median seconds, mean shadow rays, mean error, std), ...]}."""
+    {(scene, method): [(setting order, median seconds, mean shadow rays, mean error, std), ...]}."""
     groups = defaultdict(list)
     for row in rows:
         if row["relative_rmse"]:
-            groups[(row["id"].split("-")[0], method_label(row), int(row["columns"]))].append(row)
+            groups[(row["id"].split("-")[0], method_label(row), setting(row))].append(row)
     lines = ["| scene | method | columns | runs | relative RMSE (mean ± std) | render seconds (median) | shadow rays |",
              "| --- | --- | ---: | ---: | ---: | ---: | ---: |"]
     curves = defaultdict(list)
-    for (scene, method, columns), runs in sorted(groups.items()):
+    for (scene, method, (order, text)), runs in sorted(groups.items()):
         errors = [float(r["relative_rmse"]) for r in runs]
         seconds = statistics.median(float(r["time_render"]) for r in runs)
         rays = statistics.mean(float(r["shadow_rays"]) for r in runs)
         std = statistics.stdev(errors) if len(errors) > 1 else 0.0
-        curves[(scene, method)].append((columns, seconds, rays, statistics.mean(errors), std))
-        lines.append("| %s | %s | %d | %d | %.2f%% ± %.2f | %.3f | %.3g |" % (
-            scene, method, columns, len(runs), 100 * statistics.mean(errors), 100 * std, seconds, rays))
-    lines += ["", "| scene | method | seconds to 2% | seconds to 1% | shadow rays to 2% | shadow rays to 1% |",
-              "| --- | --- | ---: | ---: | ---: | ---: |"]
+        curves[(scene, method)].append((order, seconds, rays, statistics.mean(errors), std))
+        lines.append("| %s | %s | %s | %d | %.2f%% ± %.2f | %.3f | %.3g |" % (
+            scene, method, text, len(runs), 100 * statistics.mean(errors), 100 * std, seconds, rays))
+    percent = ["%g%%" % (100 * t) for t in targets]
+    lines += ["", "| scene | method | " + " | ".join("seconds to " + t for t in percent) + " | " +
+              " | ".join("shadow rays to " + t for t in percent) + " |",
+              "| --- | --- | " + " | ".join(["---:"] * 2 * len(targets)) + " |"]
     for (scene, method), points in sorted(curves.items()):
         points.sort()
         best = "not reached (best %.2f%%)" % (100 * min(p[3] for p in points))
         cells = []
         for index, form in ((1, "%.2f"), (2, "%.3g")):
-            for target in TARGETS:
+            for target in targets:
                 cells.append(cost_to([(p[index], p[3]) for p in points], target, form) or best)
         lines.append("| %s | %s | %s |" % (scene, method, " | ".join(cells)))
     return lines, curves
 
 
-def plot_error_vs_time(curves, scene):
+def plot_error_vs_time(curves, scene, targets=(0.02, 0.01)):
     """Error against render seconds in one scene of estimators_summary(), a line per method."""
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(7, 4.5))
@@ -263,13 +272,13 @@ def plot_error_vs_time(curves, scene):
         points.sort()
         ax.errorbar([p[1] for p in points], [100 * p[3] for p in points],
                     yerr=[100 * p[4] for p in points], marker="o", capsize=3, label=method)
-    for target in TARGETS:
+    for target in targets:
         ax.axhline(100 * target, color="grey", lw=0.5, ls="--")
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.set_xlabel("render seconds (rows + clustering + columns)")
+    ax.set_xlabel("render seconds (rows + clustering + columns; Lightcuts: trees + cuts)")
     ax.set_ylabel("relative RMSE against the full render (%)")
-    ax.set_title("%s: error against time, mean ± std over MRCS seeds" % scene)
+    ax.set_title("%s: error against time, mean ± std over seeds" % scene)
     ax.legend(fontsize=8)
     fig.tight_layout()
     return fig
