@@ -71,14 +71,15 @@ SCENES = {
 TARGETS = (0.10, 0.05, 0.02)
 # The methods' labels in plots and tables; which methods render from VPLs and which flags are a
 # method's own come from the binary's registry (read_registry).
-LABELS = {"path": "path tracer", "full": "full VPL render", "mrcs": "MRCS", "random": "random VPLs"}
+LABELS = {"path": "path tracer", "full": "full VPL render", "mrcs": "MRCS", "random": "random VPLs",
+          "lightcuts": "Lightcuts"}
 VPL_METHODS, METHOD_FLAGS = set(), set()
 # What makes a VPL set and a set of gather points (src/pipeline.cpp's cache keys).
 VPL_KEYS = ("levels", "area-samples", "hemicube", "jitter", "vpl-weights", "vpl-sampling", "seed", "sun-grid",
             "env", "env-color", "env-scale", "env-lights", "env-grid")
 GATHER_KEYS = ("camera", "width", "height", "spp", "seed", "env", "env-color", "env-scale")
-METHODS = ["path tracer", "full VPL render", "MRCS, point rows", "MRCS, block rows", "random VPLs"]
-COLOURS = {"path tracer": "black", "full VPL render": "tab:green", "MRCS, point rows": "tab:blue",
+METHODS = ["path tracer", "full VPL render", "MRCS, point rows", "MRCS, block rows", "random VPLs", "Lightcuts"]
+COLOURS = {"path tracer": "black", "full VPL render": "tab:green", "MRCS, point rows": "tab:blue", "Lightcuts": "tab:red",
            "MRCS, block rows": "tab:purple", "random VPLs": "tab:orange"}
 VARIANT_COLOURS = {"full VPL render, unclamped": "olive", "full VPL render + bias comp.": "lime",
                    "MRCS, point rows + bias comp.": "deepskyblue", "MRCS, block rows + bias comp.": "orchid",
@@ -168,7 +169,7 @@ class Run:
         return json.dumps({k: v for k, v in sorted(self.params.items()) if k not in METHOD_FLAGS and k != "method"})
 
     def label(self):
-        base = LABELS[self.method]
+        base = label_of(self.method)
         if self.method == "mrcs":
             base += ", %s rows" % self.estimator
         if self.params.get("bias-compensation"):
@@ -182,9 +183,16 @@ class Run:
         if self.method == "path":
             return "%d spp" % self.spp
         parts = ["%s VPLs" % f"{self.vpls:,}", "spp %d" % self.spp]
+        if "lightcuts-error" in self.params:
+            parts.append("ε %g" % self.params["lightcuts-error"])
         if self.columns is not None:
             parts.append("%d columns" % self.columns)
         return ", ".join(parts)
+
+
+def label_of(method):
+    """A method's name in plots and tables: its registry name where it has no label of its own."""
+    return LABELS.get(method, method)
 
 
 def read_registry(mrcs):
@@ -576,7 +584,7 @@ def analyse_scene(scene, mrcs):
 
     timing = {"references": sum(r.timings["total"] for r in runs if r.id in ("ref", "ref-twin"))}
     for r in swept:
-        group = "sweep: " + LABELS[r.method]
+        group = "sweep: " + label_of(r.method)
         timing[group] = timing.get(group, 0.0) + r.timings["total"]
     return {"scene": scene, "reference": ref, "methods": methods, "spp": spp_rows, "crossings": cross, "edges": edges,
             "crop_time": crop_time, "crops": [{"method": l, "run": r.id, "seconds": r.seconds, "error": r.error}
