@@ -47,6 +47,24 @@ TEST(ImageIo, AnExrWithChannelsOfDifferentFormatsReadsBackExactly) {
         for (int c = 0; c < 3; ++c) EXPECT_EQ(image.pixels[p][c], values[3 * p + c]) << "pixel " << p << ", channel " << c;
 }
 
+// A tiled file whose edge tiles stick out of the image, read in one call over the whole of it.
+TEST(ImageIo, ATiledExrWithPartialEdgeTilesReadsBackExactly) {
+    const std::string path = test_path("tiled.exr");
+    OIIO::ImageSpec spec(37, 23, 3, OIIO::TypeDesc::HALF);
+    spec.tile_width = spec.tile_height = 16;
+    std::vector<float> values(37 * 23 * 3);
+    for (size_t k = 0; k < values.size(); ++k) values[k] = static_cast<float>(k % 97) / 32.0f;  // exact in half
+    auto out = OIIO::ImageOutput::create(path);
+    ASSERT_TRUE(out && out->open(path, spec)) << OIIO::geterror();
+    ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, values.data())) << out->geterror();
+    out->close();
+    const Image image = read_image(path);
+    ASSERT_EQ(image.width, 37);
+    ASSERT_EQ(image.height, 23);
+    for (size_t p = 0; p < image.pixels.size(); ++p)
+        for (int c = 0; c < 3; ++c) EXPECT_EQ(image.pixels[p][c], values[3 * p + c]) << "pixel " << p << ", channel " << c;
+}
+
 // TIFF allows RowsPerStrip above the height (one strip holds the image). OpenImageIO 2.4 reads in
 // chunks of it and decodes into a strip's buffer: at 2^31 - 1, as a fuzzed file had it, its
 // read_image loops for ever and its converting read allocates 25 GB. Named .exr, the file is read
