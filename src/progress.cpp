@@ -38,8 +38,11 @@ Progress::Progress(std::string label, uint64_t total)
 
 Progress::~Progress() {
     {
+        // Unlinked wherever it is in the chain: loops on other threads may end in any order.
         const std::lock_guard<std::mutex> lock(current_mutex);
-        if (current == this) current = previous_;
+        Progress** link = &current;
+        while (*link && *link != this) link = &(*link)->previous_;
+        if (*link) *link = previous_;
     }
     if (printed_) {
         const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();

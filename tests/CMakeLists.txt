@@ -17,6 +17,7 @@ add_executable(mrcs_tests
   test_lightcuts_method.cpp
   test_lightslice.cpp
   test_method_registry.cpp
+  test_progress.cpp
   test_mrcs.cpp
   test_random_lights.cpp
   test_ray_tracer.cpp
