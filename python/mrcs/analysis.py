@@ -1,5 +1,6 @@
-"""The analysis of studies (docs/DESIGN.md section 16): what scripts/plot_study.py, scripts/table1.py
-and scripts/estimators_summary.py make, as functions over an `mrcs batch` results.csv."""
+"""The analysis of studies (docs/DESIGN.md section 16): what scripts/plot_study.py, scripts/table1.py,
+scripts/estimators_summary.py and scripts/lightslice_summary.py make, as functions over an
+`mrcs batch` results.csv."""
 import csv
 import math
 import os
@@ -260,6 +261,49 @@ def estimators_summary(rows, targets=(0.02, 0.01)):
                 cells.append(cost_to([(p[index], p[3]) for p in points], target, form) or best)
         lines.append("| %s | %s | %s |" % (scene, method, " | ".join(cells)))
     return lines, curves
+
+
+def lightslice_parameters(row):
+    """A run's own settings as short text, for the LightSlice summary."""
+    method = row["method"]
+    if method == "lightslice":
+        return "S %s, k %s, c %s, c_s %s" % (row["slices"], row["slice-neighbours"], row["columns"], row["slice-columns"])
+    if method == "mrcs":
+        return "r %s, c %s" % (row["rows"], row["columns"])
+    if method == "random":
+        return "c %s" % row["columns"]
+    return "ε %s" % row["lightcuts-error"]
+
+
+def rows_label(row):
+    if row["method"] not in ("lightslice", "mrcs"):
+        return "-"
+    return "block (K=%s)" % row["block-samples"] if row["row-estimator"] == "block" else "point"
+
+
+def lightslice_summary(rows):
+    """The Markdown lines of docs/studies/lightslice/summary.md: the runs grouped by their id without
+    the MRCS seed (a run without one is its own group), in study order, with the mean and std over
+    the seeds of the relative RMSE against the full render, the mean shadow rays and the median
+    render seconds."""
+    groups = {}
+    for row in rows:
+        if row["method"] == "full":
+            continue
+        key = row["id"].rsplit("-s", 1)[0] if row["mrcs-seed"] else row["id"]
+        groups.setdefault(key, []).append(row)
+    lines = ["| scene | method | rows | parameters | runs | relative RMSE (mean ± std) | shadow rays (mean) | "
+             "render seconds (median) |",
+             "| --- | --- | --- | --- | ---: | ---: | ---: | ---: |"]
+    for key, runs in groups.items():
+        first = runs[0]
+        errors = [100.0 * float(r["relative_rmse"]) for r in runs]
+        spread = statistics.stdev(errors) if len(errors) > 1 else 0.0
+        lines.append("| %s | %s | %s | %s | %d | %.2f%% ± %.2f | %.3g | %.1f |" % (
+            key.split("-")[0], first["method"], rows_label(first), lightslice_parameters(first), len(runs),
+            statistics.mean(errors), spread, statistics.mean(float(r["shadow_rays"]) for r in runs),
+            statistics.median(float(r["time_render"]) for r in runs)))
+    return lines
 
 
 def plot_error_vs_time(curves, scene, targets=(0.02, 0.01)):
