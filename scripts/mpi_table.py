@@ -2,9 +2,9 @@
 """Measures mrcs under MPI on this machine for docs/CLUSTER.md: the same renders as 1 rank x 2
 threads and as 2 ranks x 1 thread (byte-identical EXRs checked), the communication per gather
 point, and `mrcs batch --distribute render|runs` on a study of many small runs and one of few large
-ones. Writes docs/cluster/mpi_table.md and .json.
+ones. Writes docs/cluster/mpi_table.md (mrcs.analysis.mpi_table) and .json.
 
-    /usr/bin/python3 scripts/mpi_table.py [--mrcs build/mrcs] [--out docs/cluster]
+    .venv/bin/python scripts/mpi_table.py [--mrcs build/mrcs] [--out docs/cluster]
 """
 import argparse
 import filecmp
@@ -13,6 +13,8 @@ import os
 import subprocess
 import tempfile
 import time
+
+from mrcs import analysis
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CORNELL = os.path.join(ROOT, "scenes", "cornell_box.gltf")
@@ -82,20 +84,6 @@ def batches(mrcs, work):
     return rows
 
 
-def markdown(render_rows, batch_rows):
-    lines = ["| render | 1 rank × 2 threads | 2 ranks × 1 thread | of which communicating | sent | bytes per pixel | EXR identical |",
-             "| --- | ---: | ---: | ---: | ---: | ---: | :---: |"]
-    for r in render_rows:
-        one, two = r["1x2"], r["2x1"]
-        lines.append(f"| {r['case']} | {one['total']:.2f} s | {two['total']:.2f} s | {two['communication_seconds']:.3f} s | "
-                     f"{two['bytes_sent'] / 1e6:.2f} MB | {r['bytes_per_pixel']:.1f} | {'yes' if r['identical'] else 'NO'} |")
-    lines += ["", "| study (wall seconds) | one process × 2 threads | `--distribute render`, 2 ranks × 1 | `--distribute runs`, 2 ranks × 1 |",
-              "| --- | ---: | ---: | ---: |"]
-    for b in batch_rows:
-        lines.append(f"| {b['study']} | {b['one process']:.1f} | {b['render']:.1f} | {b['runs']:.1f} |")
-    return "\n".join(lines) + "\n"
-
-
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--mrcs", default=os.path.join(ROOT, "build", "mrcs"))
@@ -108,8 +96,8 @@ def main():
     with open(os.path.join(args.out, "mpi_table.json"), "w") as f:
         json.dump({"renders": render_rows, "batches": batch_rows}, f, indent=1)
     with open(os.path.join(args.out, "mpi_table.md"), "w") as f:
-        f.write(markdown(render_rows, batch_rows))
-    print(markdown(render_rows, batch_rows))
+        f.write(analysis.mpi_table(render_rows, batch_rows))
+    print(analysis.mpi_table(render_rows, batch_rows))
 
 
 if __name__ == "__main__":

@@ -1,6 +1,6 @@
 """The analysis of studies (docs/DESIGN.md section 16): what scripts/plot_study.py, scripts/table1.py,
 scripts/estimators_summary.py and scripts/lightslice_summary.py make, as functions over an
-`mrcs batch` results.csv."""
+`mrcs batch` results.csv, and the table of scripts/mpi_table.py's measurements."""
 import csv
 import math
 import os
@@ -304,6 +304,21 @@ def lightslice_summary(rows):
             statistics.mean(errors), spread, statistics.mean(float(r["shadow_rays"]) for r in runs),
             statistics.median(float(r["time_render"]) for r in runs)))
     return lines
+
+
+def mpi_table(render_rows, batch_rows):
+    """docs/cluster/mpi_table.md from the renders and batches scripts/mpi_table.py measured (its .json)."""
+    lines = ["| render | 1 rank × 2 threads | 2 ranks × 1 thread | of which communicating | sent | bytes per pixel | EXR identical |",
+             "| --- | ---: | ---: | ---: | ---: | ---: | :---: |"]
+    for r in render_rows:
+        one, two = r["1x2"], r["2x1"]
+        lines.append(f"| {r['case']} | {one['total']:.2f} s | {two['total']:.2f} s | {two['communication_seconds']:.3f} s | "
+                     f"{two['bytes_sent'] / 1e6:.2f} MB | {r['bytes_per_pixel']:.1f} | {'yes' if r['identical'] else 'NO'} |")
+    lines += ["", "| study (wall seconds) | one process × 2 threads | `--distribute render`, 2 ranks × 1 | `--distribute runs`, 2 ranks × 1 |",
+              "| --- | ---: | ---: | ---: |"]
+    for b in batch_rows:
+        lines.append(f"| {b['study']} | {b['one process']:.1f} | {b['render']:.1f} | {b['runs']:.1f} |")
+    return "\n".join(lines) + "\n"
 
 
 def plot_error_vs_time(curves, scene, targets=(0.02, 0.01)):
