@@ -19,10 +19,12 @@ inline Color unshadowed_contribution(const Vpl& vpl, const vec3& x, const vec3& 
     if (vpl.kind == Vpl::Kind::Directional) return weight * vpl.flux * glm::max(0.0f, -glm::dot(n_x, vpl.normal));
     const vec3 w = x - vpl.position;
     const float d2 = glm::dot(w, w);
-    const vec3 omega = w / std::sqrt(d2);
-    const float cos_x = -glm::dot(n_x, omega);
-    if (!(cos_x > 0.0f) || !(d2 > 0.0f)) return Color(0.0f);
-    return weight * vpl.intensity(omega) * (cos_x / glm::max(d2, clamp2));
+    // The facing test needs no normalising; one reciprocal then serves the direction and the cosine
+    // (the division per component was most of a packet's set-up).
+    const float facing = -glm::dot(n_x, w);
+    if (!(facing > 0.0f) || !(d2 > 0.0f)) return Color(0.0f);
+    const float inv_d = 1.0f / std::sqrt(d2);
+    return weight * vpl.intensity(w * inv_d) * (facing * inv_d / glm::max(d2, clamp2));
 }
 
 // The shadow ray from gather point x (geometric normal ng) to a VPL: up to its position, or for a
