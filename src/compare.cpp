@@ -16,12 +16,19 @@ void check_sizes(const Image& a, const Image& b) {
 
 }  // namespace
 
-ErrorMetrics compare_images(const Image& test, const Image& reference, const Image* reference_emission) {
+ErrorMetrics compare_images(const Image& test, const Image& reference, const Image* reference_emission,
+                            const Image* pixels) {
     check_sizes(test, reference);
     if (reference_emission) check_sizes(*reference_emission, reference);
-    std::vector<uint8_t> compared(reference.pixels.size(), 1);
-    if (reference_emission)
-        for (size_t i = 0; i < compared.size(); ++i) compared[i] = is_black(reference_emission->pixels[i]);
+    if (pixels) check_sizes(*pixels, reference);
+    // A pixel is compared where it is selected and, given the emission layer, sees no emitter.
+    std::vector<uint8_t> compared(reference.pixels.size());
+    size_t selected = 0;
+    for (size_t i = 0; i < compared.size(); ++i) {
+        const bool in_selection = !pixels || pixels->pixels[i] != Color(0.0f);
+        selected += in_selection;
+        compared[i] = in_selection && (!reference_emission || is_black(reference_emission->pixels[i]));
+    }
     ErrorMetrics m;
     // Near-black reference pixels would make the relative error meaningless: skip those below
     // 1e-3 of the mean reference.
@@ -54,7 +61,7 @@ ErrorMetrics compare_images(const Image& test, const Image& reference, const Ima
         }
     }
     m.pixels_compared = n;
-    m.pixels_excluded = reference.pixels.size() - n;
+    m.pixels_excluded = selected - n;
     if (n) {
         m.mean_test /= static_cast<double>(n);
         m.mean_reference /= static_cast<double>(n);

@@ -43,6 +43,45 @@ TEST(Compare, PixelsThatSeeAnEmitterAreLeftOutGivenTheEmissionLayer) {
     EXPECT_EQ(all.pixels_excluded, 0u);
 }
 
+// A selection of every pixel is no selection; a selection of a block is that block compared alone,
+// its emitter pixels still left out.
+TEST(Compare, OnlyTheSelectedPixelsAreCompared) {
+    Image reference(6, 4), test(6, 4), emission(6, 4);
+    for (int y = 0; y < 4; ++y)
+        for (int x = 0; x < 6; ++x) {
+            reference.at(x, y) = Color(0.1f * (1 + x), 0.2f, 0.05f * (1 + y));
+            test.at(x, y) = reference.at(x, y) * (1.0f + 0.01f * (x + 2 * y)) + Color(0.0f, 0.003f * x, 0.0f);
+        }
+    emission.at(1, 1) = emission.at(5, 3) = Color(1.0f);
+    const ErrorMetrics unselected = compare_images(test, reference, &emission);
+    const Image everything(6, 4, Color(0.0f, 0.0f, 2.0f));  // any non-zero channel selects
+    const ErrorMetrics all = compare_images(test, reference, &emission, &everything);
+    EXPECT_EQ(all.relative_rmse, unselected.relative_rmse);
+    EXPECT_EQ(all.relmse, unselected.relmse);
+    EXPECT_EQ(all.pixels_compared, 22u);
+    EXPECT_EQ(all.pixels_excluded, 2u);
+
+    // The block x in [0, 3), y in [0, 2), which holds the emitter pixel (1, 1).
+    Image block_mask(6, 4), block_test(3, 2), block_reference(3, 2), block_emission(3, 2);
+    for (int y = 0; y < 2; ++y)
+        for (int x = 0; x < 3; ++x) {
+            block_mask.at(x, y) = Color(0.0f, 1.0f, 0.0f);
+            block_test.at(x, y) = test.at(x, y);
+            block_reference.at(x, y) = reference.at(x, y);
+            block_emission.at(x, y) = emission.at(x, y);
+        }
+    const ErrorMetrics block = compare_images(test, reference, &emission, &block_mask);
+    const ErrorMetrics cropped = compare_images(block_test, block_reference, &block_emission);
+    EXPECT_DOUBLE_EQ(block.relative_rmse, cropped.relative_rmse);
+    EXPECT_DOUBLE_EQ(block.relmse, cropped.relmse);
+    EXPECT_DOUBLE_EQ(block.mean_relative_error, cropped.mean_relative_error);
+    EXPECT_EQ(block.max_abs_error, cropped.max_abs_error);
+    EXPECT_EQ(block.pixels_compared, 5u);
+    EXPECT_EQ(block.pixels_excluded, 1u);
+    EXPECT_GT(block.relative_rmse, 0.0);
+    EXPECT_THROW(compare_images(test, reference, nullptr, &block_test), Error);
+}
+
 TEST(Compare, ErrorMapScalesTheNinetyNinthPercentileToTheTop) {
     Image reference(10, 10, Color(1.0f)), test = reference;
     for (int i = 0; i < 10; ++i) test.at(i, 0) = Color(1.5f);  // 10% of the pixels off by 0.5 per channel

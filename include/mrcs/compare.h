@@ -18,11 +18,16 @@ struct ErrorMetrics {
                                        // whose sum_c |y| is below 1e-3 of its mean (near-black)
     double max_abs_error = 0.0;        // largest |x-y| of any channel
     dvec3 mean_test{0.0}, mean_reference{0.0};  // over the compared pixels
+    // Of the pixels selected (every pixel without a selection): those compared, and those left out
+    // because they see an emitter; the two add up to the pixels selected.
     size_t pixels_compared = 0, pixels_excluded = 0;
 };
 
-// Compares every pixel, except, given the reference's emission layer, those where it is non-zero.
-ErrorMetrics compare_images(const Image& test, const Image& reference, const Image* reference_emission = nullptr);
+// Compares the pixels selected: every pixel, or given `pixels` (an RGB image of the same size) those
+// where any of its channels is non-zero. Of those, given the reference's emission layer, the
+// pixels where it is non-zero are left out.
+ErrorMetrics compare_images(const Image& test, const Image& reference, const Image* reference_emission = nullptr,
+                            const Image* pixels = nullptr);
 nlohmann::json to_json(const ErrorMetrics& m);
 
 // A reference to measure a render against: its image and, unless emitters are included, its

@@ -95,16 +95,32 @@ def _image(x):
     return np.ascontiguousarray(x.image if isinstance(x, Render) else x, dtype=np.float32)
 
 
-def compare(test, ref, emission=None):
+def compare(test, ref, emission=None, pixels=None):
     """The error of `test` against `ref` (docs/DESIGN.md section 5): a dict of relative_rmse, relmse,
     mean_relative_error, max_abs_error, mean_test, mean_reference, pixels_compared, pixels_excluded.
 
     test, ref: Renders or H x W x 3 arrays. The pixels where `emission` (H x W x 3; default: ref's
-    emission when ref is a Render) is non-zero see an emitter directly and are left out.
+    emission when ref is a Render) is non-zero see an emitter directly and are left out. With
+    `pixels` (H x W, H x W x 1 or H x W x 3) only the pixels where it is non-zero (in any channel)
+    are compared. pixels_compared counts the pixels compared, pixels_excluded those of the selection
+    (every pixel without one) left out as emitters.
     """
     if emission is None and isinstance(ref, Render):
         emission = ref.emission
-    return _mrcs._compare(_image(test), _image(ref), None if emission is None else _image(emission))
+    return _mrcs._compare(_image(test), _image(ref), None if emission is None else _image(emission),
+                          None if pixels is None else _selection(pixels))
+
+
+def _selection(pixels):
+    """An H x W (x 1 or 3) selection as the H x W x 3 image the library takes."""
+    import numpy as np
+
+    pixels = np.asarray(pixels)
+    if pixels.ndim == 2:
+        pixels = pixels[:, :, None]
+    if pixels.ndim != 3 or pixels.shape[2] not in (1, 3):
+        raise Error("pixels: an H x W, H x W x 1 or H x W x 3 array, not %s" % (pixels.shape,))
+    return np.ascontiguousarray(np.broadcast_to(pixels != 0, pixels.shape[:2] + (3,)), dtype=np.float32)
 
 
 def batch(path, force=False, threads=0, progress=None):

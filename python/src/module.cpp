@@ -268,10 +268,12 @@ NB_MODULE(_mrcs, m) {
         return nb::ndarray<nb::numpy, float>(owned->data(), 3, shape, owner);
     }, "scene"_a, "progress"_a.none(), "flags"_a);
 
-    m.def("_compare", [](const ImageArray& test, const ImageArray& reference, const std::optional<ImageArray>& emission) {
-        const Image mask = emission ? to_image(*emission) : Image();
-        return to_python(to_json(compare_images(to_image(test), to_image(reference), emission ? &mask : nullptr)));
-    }, "test"_a, "reference"_a, "emission"_a = nb::none());
+    m.def("_compare", [](const ImageArray& test, const ImageArray& reference, const std::optional<ImageArray>& emission,
+                         const std::optional<ImageArray>& pixels) {
+        const Image mask = emission ? to_image(*emission) : Image(), selection = pixels ? to_image(*pixels) : Image();
+        return to_python(to_json(compare_images(to_image(test), to_image(reference), emission ? &mask : nullptr,
+                                                pixels ? &selection : nullptr)));
+    }, "test"_a, "reference"_a, "emission"_a = nb::none(), "pixels"_a = nb::none());
 
     m.def("_batch", [](const std::string& path, bool force, int threads, const nb::object& progress) {
         const ParsedStudy study = parse_study(path);
