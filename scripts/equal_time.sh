@@ -14,5 +14,5 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 start=$(date +%s)
 bash scripts/setup.sh  # the dependencies and an up-to-date build/mrcs (fast when both are there)
-/usr/bin/python3 scripts/equal_time.py all "$@"
+.venv/bin/python scripts/equal_time.py all "$@"
 echo "equal_time.sh: everything in $(( $(date +%s) - start )) s"

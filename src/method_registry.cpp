@@ -26,6 +26,21 @@ const std::vector<const MethodEntry*>& methods() {
     return registry;
 }
 
+nlohmann::json registry_json() {
+    nlohmann::json list = nlohmann::json::array();
+    for (const MethodEntry* m : methods()) {
+        nlohmann::json flags = nlohmann::json::array();
+        for (const MethodFlag& f : m->flags)
+            flags.push_back({{"name", f.name}, {"default", f.default_text}, {"allowed", f.check.description},
+                             {"help", f.help}});
+        list.push_back({{"name", m->name},
+                        {"summary", m->summary},
+                        {"input", m->input == MethodInput::Vpls ? "vpls" : "camera"},
+                        {"flags", flags}});
+    }
+    return list;
+}
+
 namespace {
 
 // "a", "a or b", "a, b or c".

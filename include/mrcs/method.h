@@ -88,6 +88,9 @@ struct MethodEntry {
 
 // Every method, in the registry's order.
 const std::vector<const MethodEntry*>& methods();
+// The registry as JSON, for scripts (`mrcs methods --json`, `mrcs.registry()`): each method's name,
+// summary, input ("vpls" or "camera") and flags (name, default, allowed, help).
+nlohmann::json registry_json();
 // The method of that name, or an Error listing the names.
 const MethodEntry& find_method(const std::string& name);
 // "full, mrcs or random": the names of the methods that render from `input`, for messages.

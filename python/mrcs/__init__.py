@@ -10,10 +10,10 @@ import json
 import os
 import tempfile
 
-from ._mrcs import Error, Render, Scene, load, methods
+from ._mrcs import Error, Render, Scene, load, methods, registry
 from . import _mrcs
 
-__all__ = ["Error", "Render", "Scene", "load", "methods", "render", "compare", "matrix", "reduced_matrix", "batch"]
+__all__ = ["Error", "Render", "Scene", "load", "methods", "registry", "render", "compare", "matrix", "reduced_matrix", "batch"]
 
 
 class _TqdmProgress:

@@ -1,6 +1,7 @@
 """The analysis of studies (docs/DESIGN.md section 16): what scripts/plot_study.py, scripts/table1.py,
 scripts/estimators_summary.py and scripts/lightslice_summary.py make, as functions over an
-`mrcs batch` results.csv, and the table of scripts/mpi_table.py's measurements."""
+`mrcs batch` results.csv, and the table of scripts/mpi_table.py's measurements. The equal-time
+analysis (scripts/equal_time.py) is mrcs.equal_time, over this module's EXRs and metrics."""
 import csv
 import math
 import os
@@ -32,11 +33,16 @@ def hdr_flip(test, reference):
 def errors(test_exr, reference_exr):
     """mrcs.compare()'s keys for two EXRs (the reference's emission layer leaves out the pixels
     that see an emitter), and HDR-FLIP over the whole images beside them."""
+    return layer_errors(read_exr(test_exr), read_exr(reference_exr))
+
+
+def layer_errors(test, reference, flip=True):
+    """errors() of two EXRs' read_exr() layers; HDR-FLIP only with flip."""
     from . import compare
 
-    test, reference = read_exr(test_exr), read_exr(reference_exr)
     result = compare(test["RGB"], reference["RGB"], reference.get("emission"))
-    result["hdr_flip"] = hdr_flip(test["RGB"], reference["RGB"])
+    if flip:
+        result["hdr_flip"] = hdr_flip(test["RGB"], reference["RGB"])
     return result
 
 

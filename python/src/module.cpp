@@ -204,6 +204,8 @@ NB_MODULE(_mrcs, m) {
         for (const MethodEntry* e : mrcs::methods()) names.push_back(e->name);
         return names;
     }, "The registry's method names, in its order.");
+    m.def("registry", [] { return to_python(registry_json()); },
+          "The registry as `mrcs methods --json` prints it: [{name, summary, input (vpls|camera), flags}].");
 
     nb::class_<PyScene>(m, "Scene")
         .def_ro("path", &PyScene::path)

@@ -2,32 +2,10 @@
 
 #include "mrcs/method.h"
 
-#include <nlohmann/json.hpp>
-
 #include <cstdio>
 #include <memory>
 
 namespace mrcs::cli {
-
-namespace {
-
-// The registry as JSON, for scripts: each method's name, summary, input and flags.
-nlohmann::json registry_json() {
-    nlohmann::json list = nlohmann::json::array();
-    for (const MethodEntry* m : methods()) {
-        nlohmann::json flags = nlohmann::json::array();
-        for (const MethodFlag& f : m->flags)
-            flags.push_back({{"name", f.name}, {"default", f.default_text}, {"allowed", f.check.description},
-                             {"help", f.help}});
-        list.push_back({{"name", m->name},
-                        {"summary", m->summary},
-                        {"input", m->input == MethodInput::Vpls ? "vpls" : "camera"},
-                        {"flags", flags}});
-    }
-    return list;
-}
-
-}  // namespace
 
 Action add_methods_command(CLI::App& app) {
     auto json = std::make_shared<bool>(false);

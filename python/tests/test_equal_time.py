@@ -1,0 +1,97 @@
+"""The equal-time analysis (mrcs.equal_time, scripts/equal_time.py) end to end on a tiny study:
+rendered by mrcs.batch, analysed, its errors mrcs.compare's against the mean of the two halves."""
+import csv
+import json
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import mrcs
+from mrcs import equal_time
+from mrcs.analysis import read_exr
+from conftest import ROOT
+
+STUDY = {
+    "output": "../out/equal_time/cornell_box",
+    "defaults": {"scene": os.path.join(ROOT, "scenes", "cornell_box.gltf"), "width": 24, "height": 16},
+    "runs": [
+        {"id": "ref", "method": "path", "max-bounces": 1, "spp": 256, "seed": 11},
+        {"id": "ref-twin", "method": "path", "max-bounces": 1, "spp": 256, "seed": 12, "reference": "ref"},
+        {"id": "path-{spp}spp", "method": "path", "max-bounces": 1, "seed": 3, "reference": "ref",
+         "sweep": {"spp": [4, 16, 64]}},
+        {"id": "full-as4-spp{spp}", "method": "full", "reference": "ref", "area-samples": 4, "sweep": {"spp": [1, 4]}},
+        {"id": "mrcs-point-as4-spp{spp}-c{columns}", "method": "mrcs", "reference": "ref", "row-estimator": "point",
+         "area-samples": 4, "sweep": {"spp": [1, 4], "columns": [10, 40]}},
+        {"id": "random-as4-spp1-c{columns}", "method": "random", "reference": "ref", "area-samples": 4,
+         "sweep": {"columns": [10, 40]}},
+    ],
+}
+DOC = "# Equal time\n\n<!-- generated:cornell_box -->\nold\n<!-- end:cornell_box -->\n\n<!-- generated:stages -->\n<!-- end:stages -->\n"
+
+
+@pytest.fixture(scope="module")
+def study(tmp_path_factory):
+    root = tmp_path_factory.mktemp("equal_time")
+    for folder in ("studies", "docs"):
+        (root / folder).mkdir()
+    (root / "studies" / "equal_time_cornell_box.json").write_text(json.dumps(STUDY))
+    (root / "docs" / "EQUAL_TIME.md").write_text(DOC)
+    layout = equal_time.Layout(str(root))
+    mrcs.batch(layout.study("cornell_box"), progress=False)
+    return layout
+
+
+def points(layout):
+    with open(os.path.join(layout.docs, "cornell_box_points.csv"), newline="") as f:
+        return {row["id"]: row for row in csv.DictReader(f)}
+
+
+def test_the_analysis_writes_its_tables_from_the_librarys_errors(study):
+    results = equal_time.analyse(study, ["cornell_box"])
+    assert len(results) == 1 and results[0]["reference"]["compares_run"] > 0
+    written = sorted(os.listdir(study.docs))
+    assert written == ["cornell_box_crops.png", "cornell_box_error_vs_time.png", "cornell_box_points.csv",
+                       "crossings.csv", "spp.csv", "summary.csv", "summary.json", "summary.md"]
+    rows = points(study)
+    assert len(rows) == 3 + 2 + 4 + 2 and "hdr_flip" not in rows["path-4spp"]
+    # A run's error is mrcs.compare's against the mean of the reference's halves.
+    folder = study.output("cornell_box")
+    halves = [read_exr(os.path.join(folder, name + ".exr")) for name in ("ref", "ref-twin")]
+    reference = {k: (halves[0][k] + halves[1][k]) * np.float32(0.5) for k in halves[0]}
+    test = read_exr(os.path.join(folder, "full-as4-spp4.exr"))["RGB"]
+    expected = mrcs.compare(test, reference["RGB"], reference["emission"])["relative_rmse"]
+    assert float(rows["full-as4-spp4"]["relative_rmse"]) == pytest.approx(expected, abs=1e-6)
+    assert rows["mrcs-point-as4-spp4-c40"]["full_render"] == "full-as4-spp4"
+    # The edge analysis: the library's error over every compared pixel, split at the edges.
+    edges = results[0]["edges"]
+    full = edges["runs"]["full-as4-spp4"]
+    assert full["relative_rmse"] == pytest.approx(expected, rel=1e-12)
+    assert 0 < full["edge_share"] < 1 and 0 < edges["edge_pixels"] < edges["pixels_compared"]
+    assert "path-64spp" in edges["runs"]
+    doc = open(study.doc).read()
+    assert "\nold\n" not in doc and "| method | runs | best error" in doc and "Verdict from the numbers: " in doc
+    # Run again: every compare comes from the caches, and the same tables.
+    summary = open(os.path.join(study.docs, "summary.md")).read()
+    assert equal_time.analyse(study, ["cornell_box"])[0]["reference"]["compares_run"] == 0
+    assert open(os.path.join(study.docs, "summary.md")).read() == summary
+
+
+def test_hdr_flip_is_an_extra_column(study):
+    before = points(study) if os.path.exists(os.path.join(study.docs, "cornell_box_points.csv")) else None
+    run = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "equal_time.py"), "analyse", "cornell_box",
+                          "--root", study.root, "--hdr-flip"], capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    rows = points(study)
+    flips = {i: float(r["hdr_flip"]) for i, r in rows.items()}
+    assert all(0 < f < 1 for f in flips.values())
+    assert flips["path-64spp"] < flips["path-4spp"]  # more samples, closer to the reference
+    if before:  # the other columns as they were
+        assert all({k: v for k, v in rows[i].items() if k != "hdr_flip"} == before[i] for i in rows)
+    with open(os.path.join(study.docs, "summary.csv"), newline="") as f:
+        summary = list(csv.DictReader(f))
+    assert all(math.isfinite(float(r["best_hdr_flip"])) for r in summary)
+    assert "HDR-FLIP of the best error's run |" in open(study.doc).read()
