@@ -236,15 +236,30 @@ def cost_to(points, target, form):
     return ""
 
 
-def estimators_summary(rows, targets=(0.02, 0.01)):
+def run_flips(rows, folder):
+    """{id: HDR-FLIP against its reference run} of the study's runs that have a reference, from their
+    EXRs in folder (the study's output)."""
+    images = {}
+
+    def image(run_id):
+        if run_id not in images:
+            images[run_id] = read_exr(os.path.join(folder, run_id + ".exr"))["RGB"]
+        return images[run_id]
+
+    return {r["id"]: hdr_flip(image(r["id"]), image(r["reference"])) for r in rows if r.get("reference")}
+
+
+def estimators_summary(rows, targets=(0.02, 0.01), flips=None):
     """The Markdown lines of scripts/estimators_summary.py's summary.md, and the curves
-    {(scene, method): [(setting order, median seconds, mean shadow rays, mean error, std), ...]}."""
+    {(scene, method): [(setting order, median seconds, mean shadow rays, mean error, std), ...]}.
+    With flips (run_flips()) the first table has their mean ± std as a last column."""
     groups = defaultdict(list)
     for row in rows:
         if row["relative_rmse"]:
             groups[(row["id"].split("-")[0], method_label(row), setting(row))].append(row)
-    lines = ["| scene | method | columns | runs | relative RMSE (mean ± std) | render seconds (median) | shadow rays |",
-             "| --- | --- | ---: | ---: | ---: | ---: | ---: |"]
+    lines = ["| scene | method | columns | runs | relative RMSE (mean ± std) | render seconds (median) | shadow rays |" +
+             (" HDR-FLIP (mean ± std) |" if flips else ""),
+             "| --- | --- | ---: | ---: | ---: | ---: | ---: |" + (" ---: |" if flips else "")]
     curves = defaultdict(list)
     for (scene, method, (order, text)), runs in sorted(groups.items()):
         errors = [float(r["relative_rmse"]) for r in runs]
@@ -252,8 +267,12 @@ def estimators_summary(rows, targets=(0.02, 0.01)):
         rays = statistics.mean(float(r["shadow_rays"]) for r in runs)
         std = statistics.stdev(errors) if len(errors) > 1 else 0.0
         curves[(scene, method)].append((order, seconds, rays, statistics.mean(errors), std))
-        lines.append("| %s | %s | %s | %d | %.2f%% ± %.2f | %.3f | %.3g |" % (
-            scene, method, text, len(runs), 100 * statistics.mean(errors), 100 * std, seconds, rays))
+        line = "| %s | %s | %s | %d | %.2f%% ± %.2f | %.3f | %.3g |" % (
+            scene, method, text, len(runs), 100 * statistics.mean(errors), 100 * std, seconds, rays)
+        if flips:
+            flip = [flips[r["id"]] for r in runs]
+            line += " %.4f ± %.4f |" % (statistics.mean(flip), statistics.stdev(flip) if len(flip) > 1 else 0.0)
+        lines.append(line)
     percent = ["%g%%" % (100 * t) for t in targets]
     lines += ["", "| scene | method | " + " | ".join("seconds to " + t for t in percent) + " | " +
               " | ".join("shadow rays to " + t for t in percent) + " |",
