@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -43,11 +44,20 @@ struct RenderSettings {
     nlohmann::json to_json(const Method& method) const;
 };
 
+// MRCS's reduced matrix and clustering in memory (Python's reduced_matrix): what --rows-out and
+// --clusters-out write.
+struct ReducedMatrixData {
+    size_t blocks = 0, vpls = 0;
+    std::vector<float> rows;   // blocks x VPLs x RGB, the layout of A
+    nlohmann::json clusters;  // cluster_of_vpl, representatives, row_pixels, column_norms
+};
+
 // Where a render's files go and what extras it computes.
 struct RenderOutputs {
     std::string exr = "render.exr";
     std::string png, report;  // default: the EXR's name with .png / .json
     std::string overlay, rows_out, clusters_out;
+    std::shared_ptr<ReducedMatrixData> reduced_matrix;  // where MRCS keeps them in memory, if given
     float exposure = 0.0f;
     bool aovs = false;
     std::string reference;  // an EXR to measure the image against (docs/DESIGN.md section 5)

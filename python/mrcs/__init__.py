@@ -8,7 +8,6 @@
 """
 import json
 import os
-import tempfile
 
 from ._mrcs import Error, Render, Scene, load, methods, registry
 from . import _mrcs
@@ -79,14 +78,8 @@ def matrix(scene, progress=None, **flags):
 def reduced_matrix(scene, progress=None, **flags):
     """MRCS's reduced matrix R and its clustering, as --rows-out and --clusters-out write them:
     (R as a (rows, VPLs, 3) float32 array, {cluster_of_vpl, representatives, row_pixels,
-    column_norms}, the Render). flags: `mrcs render --method mrcs`'s."""
-    with tempfile.TemporaryDirectory() as folder:
-        rows, clusters = os.path.join(folder, "rows.npy"), os.path.join(folder, "clusters.json")
-        r = render(scene, method="mrcs", progress=progress, rows_out=rows, clusters_out=clusters, **flags)
-        import numpy as np
-
-        with open(clusters) as f:
-            return np.load(rows), json.load(f), r
+    column_norms}, the Render), kept in memory by the render. flags: `mrcs render --method mrcs`'s."""
+    return _watched(lambda callback: _mrcs._reduced_matrix(_scene(scene), callback, flags), progress)
 
 
 def _image(x):

@@ -164,11 +164,13 @@ Image to_image(const ImageArray& a) {
     return image;
 }
 
+// With `reduced`, an MRCS render keeps its reduced matrix and clustering there.
 PyRender render_scene(const PyScene& scene, const std::string& method, const nb::object& progress,
-                      const nb::dict& flags) {
+                      const nb::dict& flags, const std::shared_ptr<ReducedMatrixData>& reduced = nullptr) {
     std::vector<std::string> tokens = command_line(scene.path, flags);
     tokens.insert(tokens.begin() + 1, {"--method", method});
     RenderArgs args = parse<RenderArgs>(tokens, add_render_flags);
+    args.outputs.reduced_matrix = reduced;
     const bool write = flags.contains("output");
     std::shared_ptr<RenderCache> cache = scene.cache;
     PyRender r = run_watched(
@@ -179,7 +181,15 @@ PyRender render_scene(const PyScene& scene, const std::string& method, const nb:
             return made;
         },
         progress);
+    r.outputs.reduced_matrix.reset();
     return r;
+}
+
+// A float32 numpy array of `shape` over `values`, which it owns from now on.
+nb::ndarray<nb::numpy, float> owned_array(std::vector<float> values, const std::vector<size_t>& shape) {
+    auto* owned = new std::vector<float>(std::move(values));
+    const nb::capsule owner(owned, [](void* p) noexcept { delete static_cast<std::vector<float>*>(p); });
+    return nb::ndarray<nb::numpy, float>(owned->data(), shape.size(), shape.data(), owner);
 }
 
 }  // namespace
@@ -249,7 +259,9 @@ NB_MODULE(_mrcs, m) {
         }, "path"_a, "png"_a = nb::none(), "report"_a = nb::none(),
            "Writes the EXR, the PNG (default: PATH with .png) and the report (PATH with .json) as `mrcs render` does.");
 
-    m.def("_render", &render_scene, "scene"_a, "method"_a, "progress"_a.none(), "flags"_a);
+    m.def("_render", [](const PyScene& scene, const std::string& method, const nb::object& progress, const nb::dict& flags) {
+        return render_scene(scene, method, progress, flags);
+    }, "scene"_a, "method"_a, "progress"_a.none(), "flags"_a);
 
     m.def("_matrix", [](const PyScene& scene, const nb::object& progress, const nb::dict& flags) {
         const MatrixArgs args = parse<MatrixArgs>(command_line(scene.path, flags), add_matrix_flags);
@@ -258,16 +270,20 @@ NB_MODULE(_mrcs, m) {
             [&] {
                 ThreadScope threads(args.threads);
                 const PreparedMatrix m = prepare_matrix(args, *cache);
-                auto a = std::make_unique<std::vector<float>>();
-                a->reserve(m.pixels * m.vpls * 3);
-                compute_matrix(m, [&](const float* v, size_t count) { a->insert(a->end(), v, v + count); });
+                std::vector<float> a;
+                a.reserve(m.pixels * m.vpls * 3);
+                compute_matrix(m, [&](const float* v, size_t count) { a.insert(a.end(), v, v + count); });
                 return std::make_tuple(std::move(a), m.pixels, m.vpls);
             },
             progress);
-        std::vector<float>* owned = values.release();
-        const nb::capsule owner(owned, [](void* p) noexcept { delete static_cast<std::vector<float>*>(p); });
-        const size_t shape[3] = {pixels, vpls, 3};
-        return nb::ndarray<nb::numpy, float>(owned->data(), 3, shape, owner);
+        return owned_array(std::move(values), {pixels, vpls, 3});
+    }, "scene"_a, "progress"_a.none(), "flags"_a);
+
+    m.def("_reduced_matrix", [](const PyScene& scene, const nb::object& progress, const nb::dict& flags) {
+        const auto kept = std::make_shared<ReducedMatrixData>();
+        PyRender r = render_scene(scene, "mrcs", progress, flags, kept);
+        return nb::make_tuple(owned_array(std::move(kept->rows), {kept->blocks, kept->vpls, 3}),
+                              to_python(kept->clusters), std::move(r));
     }, "scene"_a, "progress"_a.none(), "flags"_a);
 
     m.def("_compare", [](const ImageArray& test, const ImageArray& reference, const std::optional<ImageArray>& emission,

@@ -149,6 +149,18 @@ def test_reduced_matrix_rows_are_rows_of_a():
     assert len(clusters["cluster_of_vpl"]) == a.shape[1]
 
 
+def test_reduced_matrix_is_what_rows_out_and_clusters_out_write(tmp_path):
+    flags = dict(width=16, area_samples=8, hemicube=[4], levels=1, rows=20, columns=30)
+    cli = run_cli("render", CORNELL, "--method", "mrcs", *cli_flags(flags), "-o", tmp_path / "cli.exr",
+                  "--rows-out", tmp_path / "rows.npy", "--clusters-out", tmp_path / "clusters.json")
+    assert cli.returncode == 0, cli.stderr
+    r, clusters, render = mrcs.reduced_matrix(CORNELL, **flags)
+    rows = np.load(tmp_path / "rows.npy")
+    assert r.dtype == rows.dtype and np.array_equal(r, rows)
+    assert clusters == json.loads((tmp_path / "clusters.json").read_text())
+    assert np.array_equal(render.image, read_exr(tmp_path / "cli.exr")["RGB"])
+
+
 def test_analysis_errors_of_exrs_are_the_reports(tmp_path):
     from mrcs import analysis
 

@@ -135,32 +135,46 @@ nlohmann::json representative_summary(const Scene& scene, const std::vector<Vpl>
     return {{"per_material", by_material}, {"per_level", by_level}};
 }
 
-// --rows-out and --clusters-out.
-void write_mrcs_data(const RenderOutputs& out, const MrcsResult& m) {
-    if (!out.rows_out.empty()) {
-        const Eigen::MatrixXf& R = m.matrix.R;
-        // R as (blocks x VPLs x RGB), the layout of A.
-        const size_t blocks = static_cast<size_t>(R.rows() / 3), n = static_cast<size_t>(R.cols());
-        write_npy(out.rows_out, {blocks, n, 3}, [&](const auto& sink) {
-            std::vector<float> row(3 * n);
-            for (size_t b = 0; b < blocks; ++b) {
-                for (size_t j = 0; j < n; ++j)
-                    for (int c = 0; c < 3; ++c) row[3 * j + c] = R(3 * b + c, j);
-                sink(row.data(), row.size());
-            }
-        });
+// R's rows as (blocks x VPLs x RGB), the layout of A, one block at a time.
+template <class Sink>
+void for_each_block(const Eigen::MatrixXf& R, const Sink& sink) {
+    const size_t blocks = static_cast<size_t>(R.rows() / 3), n = static_cast<size_t>(R.cols());
+    std::vector<float> row(3 * n);
+    for (size_t b = 0; b < blocks; ++b) {
+        for (size_t j = 0; j < n; ++j)
+            for (int c = 0; c < 3; ++c) row[3 * j + c] = R(3 * b + c, j);
+        sink(row.data(), row.size());
     }
-    if (!out.clusters_out.empty()) {
-        std::vector<int64_t> cluster_of(m.norms.size(), -1);
-        for (size_t k = 0; k < m.clustering.clusters.size(); ++k)
-            for (uint32_t j : m.clustering.clusters[k]) cluster_of[j] = static_cast<int64_t>(k);
-        nlohmann::json reps = nlohmann::json::array();
-        for (const Representative& r : m.representatives)
-            reps.push_back({{"vpl", r.column}, {"cluster", cluster_of[r.column]}, {"scale", r.scale}});
-        write_json(out.clusters_out, {{"cluster_of_vpl", cluster_of},
-                                      {"representatives", reps},
-                                      {"row_pixels", m.matrix.pixels},
-                                      {"column_norms", m.norms}});
+}
+
+nlohmann::json clusters_json(const MrcsResult& m) {
+    std::vector<int64_t> cluster_of(m.norms.size(), -1);
+    for (size_t k = 0; k < m.clustering.clusters.size(); ++k)
+        for (uint32_t j : m.clustering.clusters[k]) cluster_of[j] = static_cast<int64_t>(k);
+    nlohmann::json reps = nlohmann::json::array();
+    for (const Representative& r : m.representatives)
+        reps.push_back({{"vpl", r.column}, {"cluster", cluster_of[r.column]}, {"scale", r.scale}});
+    return {{"cluster_of_vpl", cluster_of},
+            {"representatives", reps},
+            {"row_pixels", m.matrix.pixels},
+            {"column_norms", m.norms}};
+}
+
+// --rows-out and --clusters-out, and the same in memory where outputs asks.
+void write_mrcs_data(const RenderOutputs& out, const MrcsResult& m) {
+    const Eigen::MatrixXf& R = m.matrix.R;
+    const size_t blocks = static_cast<size_t>(R.rows() / 3), n = static_cast<size_t>(R.cols());
+    if (!out.rows_out.empty())
+        write_npy(out.rows_out, {blocks, n, 3}, [&](const auto& sink) { for_each_block(R, sink); });
+    if (!out.clusters_out.empty()) write_json(out.clusters_out, clusters_json(m));
+    if (out.reduced_matrix) {
+        ReducedMatrixData& kept = *out.reduced_matrix;
+        kept.blocks = blocks;
+        kept.vpls = n;
+        kept.rows.clear();
+        kept.rows.reserve(blocks * n * 3);
+        for_each_block(R, [&](const float* v, size_t count) { kept.rows.insert(kept.rows.end(), v, v + count); });
+        kept.clusters = clusters_json(m);
     }
 }
 
