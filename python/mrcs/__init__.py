@@ -16,20 +16,26 @@ __all__ = ["Error", "Render", "Scene", "load", "methods", "registry", "render", 
 
 
 class _TqdmProgress:
-    """One tqdm bar per loop (full render, rows, ...), as the library reports them."""
+    """One tqdm bar per loop (full render, rows, ...), as the library reports them. The library's
+    loops run one after another and are polled, so a loop's last steps may go unseen: its bar is
+    filled when the next loop starts or the render ends."""
 
     def __init__(self, tqdm):
         self._tqdm, self._bar, self._label = tqdm, None, None
 
     def __call__(self, label, done, total):
         if label != self._label:
-            self.close()
+            self.close(finished=True)
             self._bar, self._label = self._tqdm(total=total, desc=label), label
         self._bar.update(done - self._bar.n)
 
-    def close(self):
+    def close(self, finished):
+        """Closes the current bar, filled to its total if its loop finished (not at Ctrl-C)."""
         if self._bar is not None:
+            if finished:
+                self._bar.update(self._bar.total - self._bar.n)
             self._bar.close()
+            self._bar = None
 
 
 def _progress(progress):
@@ -45,11 +51,14 @@ def _progress(progress):
 
 def _watched(run, progress):
     callback = _progress(progress)
+    finished = False
     try:
-        return run(callback)
+        result = run(callback)
+        finished = True
+        return result
     finally:
         if isinstance(callback, _TqdmProgress):
-            callback.close()
+            callback.close(finished)
 
 
 def render(scene, method="full", progress=None, **flags):
