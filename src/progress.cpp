@@ -9,7 +9,7 @@ namespace mrcs {
 namespace {
 constexpr double kQuietSeconds = 2.0;
 std::atomic<bool> silenced{false};
-std::atomic<bool> stop_requested{false};
+thread_local const StopFlag* this_thread_stop = nullptr;  // the StopScope's
 std::mutex current_mutex;  // guards `current` and the loops' links to the one before
 Progress* current = nullptr;
 }  // namespace
@@ -20,17 +20,18 @@ std::optional<ProgressState> current_progress() {
     return current->state();
 }
 
-void request_stop() { stop_requested = true; }
-void clear_stop() { stop_requested = false; }
+StopScope::StopScope(const StopFlag& stop) : previous_(this_thread_stop) { this_thread_stop = &stop; }
+StopScope::~StopScope() { this_thread_stop = previous_; }
 
 void throw_if_stopped() {
-    if (stop_requested) throw Interrupted();
+    if (this_thread_stop && *this_thread_stop) throw Interrupted();
 }
 
 void Progress::silence() { silenced = true; }
 
 Progress::Progress(std::string label, uint64_t total)
-    : label_(std::move(label)), total_(total), start_(Clock::now()), tty_(isatty(STDERR_FILENO)) {
+    : label_(std::move(label)), total_(total), start_(Clock::now()), tty_(isatty(STDERR_FILENO)),
+      stop_(this_thread_stop) {
     const std::lock_guard<std::mutex> lock(current_mutex);
     previous_ = current;
     current = this;
@@ -53,7 +54,7 @@ Progress::~Progress() {
 ProgressState Progress::state() const { return {label_, done_.load(), total_}; }
 
 void Progress::advance(uint64_t amount) {
-    throw_if_stopped();
+    if (stop_ && *stop_) throw Interrupted();
     const uint64_t done = done_.fetch_add(amount) + amount;
     if (silenced) return;
     const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();

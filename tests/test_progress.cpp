@@ -1,9 +1,10 @@
-// The loop a front end sees (current_progress) and stopping loops (request_stop).
+// The loop a front end sees (current_progress) and stopping loops (StopScope).
 #include "mrcs/progress.h"
 
 #include <gtest/gtest.h>
 
 #include <memory>
+#include <thread>
 
 namespace mrcs {
 namespace {
@@ -29,14 +30,31 @@ TEST(Progress, TheCurrentLoopIsTheNewestStillRunningWhateverOrderTheyEndIn) {
     EXPECT_FALSE(current_progress());
 }
 
-TEST(Progress, AStopRequestEndsEveryLoopAtItsNextStepUntilCleared) {
-    Progress loop("loop", 3);
+// Two renders on two threads, each in its own scope: stopping one leaves the other running, and a
+// loop stops wherever it is advanced (TBB's threads are in no scope).
+TEST(Progress, AStopEndsTheLoopsOfItsScopeOnly) {
+    StopFlag stop{false}, other{false};
+    const StopScope scope(stop);
+    Progress loop("loop", 4);
     loop.advance();
-    request_stop();
+    std::thread theirs([&] {
+        const StopScope their_scope(other);
+        Progress their_loop("theirs", 3);
+        stop = true;
+        EXPECT_NO_THROW(their_loop.advance());
+        EXPECT_NO_THROW(throw_if_stopped());
+    });
+    theirs.join();
     EXPECT_THROW(loop.advance(), Interrupted);
     EXPECT_THROW(throw_if_stopped(), Interrupted);
-    clear_stop();
+    std::thread helper([&] { EXPECT_THROW(loop.advance(), Interrupted); });
+    helper.join();
+}
+
+TEST(Progress, AThreadInNoScopeIsNeverStopped) {
+    Progress loop("loop", 2);
     EXPECT_NO_THROW(loop.advance());
+    EXPECT_NO_THROW(throw_if_stopped());
 }
 
 }  // namespace

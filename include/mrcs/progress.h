@@ -12,7 +12,7 @@
 
 namespace mrcs {
 
-// How a run stopped by request_stop() ends: in a loop, so before the files of its render are written.
+// How a run stopped by its StopFlag ends: in a loop, so before the files of its render are written.
 class Interrupted : public Error {
 public:
     Interrupted() : Error("interrupted") {}
@@ -25,17 +25,31 @@ struct ProgressState {
     uint64_t done = 0, total = 0;
 };
 std::optional<ProgressState> current_progress();
-// From now on every loop's next advance() throws Interrupted, and so does throw_if_stopped(),
-// until clear_stop().
-void request_stop();
-void clear_stop();
+
+// A render's stop request. A front end that runs renders on threads of their own (Python) gives
+// each render its own, so stopping one leaves the others running.
+using StopFlag = std::atomic<bool>;
+
+// While it lives, the loops this thread starts (whichever threads advance them) and its
+// throw_if_stopped() throw Interrupted once `stop` is set. A thread outside any scope is never
+// stopped (the command line ends at a signal instead: interrupt.h).
+class StopScope {
+public:
+    explicit StopScope(const StopFlag& stop);
+    ~StopScope();
+    StopScope(const StopScope&) = delete;
+    StopScope& operator=(const StopScope&) = delete;
+
+private:
+    const StopFlag* previous_;
+};
 void throw_if_stopped();
 
 class Progress {
 public:
     Progress(std::string label, uint64_t total);
     ~Progress();
-    // Throws Interrupted once request_stop() was called.
+    // Throws Interrupted once the stop flag of the scope it started in is set.
     void advance(uint64_t amount = 1);
     ProgressState state() const;
     // No progress lines from this process from now on (MPI ranks other than the root).
@@ -51,6 +65,7 @@ private:
     bool printed_ = false, tty_;
     std::mutex mutex_;
     Progress* previous_;  // the loop that was current before this one
+    const StopFlag* stop_;  // its thread's at its start, or none
 };
 
 }  // namespace mrcs

@@ -37,7 +37,8 @@ constexpr auto kPoll = std::chrono::milliseconds(50);
 
 // Runs work() on a thread of its own, FTZ/DAZ set before it starts TBB, while this one (holding
 // the GIL only between waits) calls progress(label, done, total) as loops advance and, at Ctrl-C
-// or an exception from progress, stops the loops (request_stop) and raises that once work() ends.
+// or an exception from progress, stops work()'s loops (its own StopFlag: renders waited on by
+// other Python threads go on) and raises that once work() ends.
 template <class Work>
 auto run_watched(Work work, const nb::object& progress) {
     using Result = decltype(work());
@@ -46,11 +47,12 @@ auto run_watched(Work work, const nb::object& progress) {
     std::mutex mutex;
     std::condition_variable finished;
     bool done = false;
-    clear_stop();
+    StopFlag stop{false};
     {
         nb::gil_scoped_release release;
         std::thread worker([&] {
             set_flush_denormals();
+            const StopScope scope(stop);
             try {
                 result.emplace(work());
             } catch (...) {
@@ -76,7 +78,7 @@ auto run_watched(Work work, const nb::object& progress) {
                 }
             } catch (...) {
                 python_error = std::current_exception();
-                request_stop();
+                stop = true;
             }
             lock.lock();
         }
