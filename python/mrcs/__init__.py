@@ -8,29 +8,34 @@
 """
 import json
 import os
-import tempfile
 
-from ._mrcs import Error, Render, Scene, load, methods
+from ._mrcs import Error, Render, Scene, load, methods, registry
 from . import _mrcs
 
-__all__ = ["Error", "Render", "Scene", "load", "methods", "render", "compare", "matrix", "reduced_matrix", "batch"]
+__all__ = ["Error", "Render", "Scene", "load", "methods", "registry", "render", "compare", "matrix", "reduced_matrix", "batch"]
 
 
 class _TqdmProgress:
-    """One tqdm bar per loop (full render, rows, ...), as the library reports them."""
+    """One tqdm bar per loop (full render, rows, ...), as the library reports them. The library's
+    loops run one after another and are polled, so a loop's last steps may go unseen: its bar is
+    filled when the next loop starts or the render ends."""
 
     def __init__(self, tqdm):
         self._tqdm, self._bar, self._label = tqdm, None, None
 
     def __call__(self, label, done, total):
         if label != self._label:
-            self.close()
+            self.close(finished=True)
             self._bar, self._label = self._tqdm(total=total, desc=label), label
         self._bar.update(done - self._bar.n)
 
-    def close(self):
+    def close(self, finished):
+        """Closes the current bar, filled to its total if its loop finished (not at Ctrl-C)."""
         if self._bar is not None:
+            if finished:
+                self._bar.update(self._bar.total - self._bar.n)
             self._bar.close()
+            self._bar = None
 
 
 def _progress(progress):
@@ -46,11 +51,14 @@ def _progress(progress):
 
 def _watched(run, progress):
     callback = _progress(progress)
+    finished = False
     try:
-        return run(callback)
+        result = run(callback)
+        finished = True
+        return result
     finally:
         if isinstance(callback, _TqdmProgress):
-            callback.close()
+            callback.close(finished)
 
 
 def render(scene, method="full", progress=None, **flags):
@@ -79,14 +87,8 @@ def matrix(scene, progress=None, **flags):
 def reduced_matrix(scene, progress=None, **flags):
     """MRCS's reduced matrix R and its clustering, as --rows-out and --clusters-out write them:
     (R as a (rows, VPLs, 3) float32 array, {cluster_of_vpl, representatives, row_pixels,
-    column_norms}, the Render). flags: `mrcs render --method mrcs`'s."""
-    with tempfile.TemporaryDirectory() as folder:
-        rows, clusters = os.path.join(folder, "rows.npy"), os.path.join(folder, "clusters.json")
-        r = render(scene, method="mrcs", progress=progress, rows_out=rows, clusters_out=clusters, **flags)
-        import numpy as np
-
-        with open(clusters) as f:
-            return np.load(rows), json.load(f), r
+    column_norms}, the Render), kept in memory by the render. flags: `mrcs render --method mrcs`'s."""
+    return _watched(lambda callback: _mrcs._reduced_matrix(_scene(scene), callback, flags), progress)
 
 
 def _image(x):
@@ -95,16 +97,32 @@ def _image(x):
     return np.ascontiguousarray(x.image if isinstance(x, Render) else x, dtype=np.float32)
 
 
-def compare(test, ref, emission=None):
+def compare(test, ref, emission=None, pixels=None):
     """The error of `test` against `ref` (docs/DESIGN.md section 5): a dict of relative_rmse, relmse,
     mean_relative_error, max_abs_error, mean_test, mean_reference, pixels_compared, pixels_excluded.
 
     test, ref: Renders or H x W x 3 arrays. The pixels where `emission` (H x W x 3; default: ref's
-    emission when ref is a Render) is non-zero see an emitter directly and are left out.
+    emission when ref is a Render) is non-zero see an emitter directly and are left out. With
+    `pixels` (H x W, H x W x 1 or H x W x 3) only the pixels where it is non-zero (in any channel)
+    are compared. pixels_compared counts the pixels compared, pixels_excluded those of the selection
+    (every pixel without one) left out as emitters.
     """
     if emission is None and isinstance(ref, Render):
         emission = ref.emission
-    return _mrcs._compare(_image(test), _image(ref), None if emission is None else _image(emission))
+    return _mrcs._compare(_image(test), _image(ref), None if emission is None else _image(emission),
+                          None if pixels is None else _selection(pixels))
+
+
+def _selection(pixels):
+    """An H x W (x 1 or 3) selection as the H x W x 3 image the library takes."""
+    import numpy as np
+
+    pixels = np.asarray(pixels)
+    if pixels.ndim == 2:
+        pixels = pixels[:, :, None]
+    if pixels.ndim != 3 or pixels.shape[2] not in (1, 3):
+        raise Error("pixels: an H x W, H x W x 1 or H x W x 3 array, not %s" % (pixels.shape,))
+    return np.ascontiguousarray(np.broadcast_to(pixels != 0, pixels.shape[:2] + (3,)), dtype=np.float32)
 
 
 def batch(path, force=False, threads=0, progress=None):

@@ -37,7 +37,8 @@ constexpr auto kPoll = std::chrono::milliseconds(50);
 
 // Runs work() on a thread of its own, FTZ/DAZ set before it starts TBB, while this one (holding
 // the GIL only between waits) calls progress(label, done, total) as loops advance and, at Ctrl-C
-// or an exception from progress, stops the loops (request_stop) and raises that once work() ends.
+// or an exception from progress, stops work()'s loops (its own StopFlag: renders waited on by
+// other Python threads go on) and raises that once work() ends.
 template <class Work>
 auto run_watched(Work work, const nb::object& progress) {
     using Result = decltype(work());
@@ -46,11 +47,12 @@ auto run_watched(Work work, const nb::object& progress) {
     std::mutex mutex;
     std::condition_variable finished;
     bool done = false;
-    clear_stop();
+    StopFlag stop{false};
     {
         nb::gil_scoped_release release;
         std::thread worker([&] {
             set_flush_denormals();
+            const StopScope scope(stop);
             try {
                 result.emplace(work());
             } catch (...) {
@@ -76,7 +78,7 @@ auto run_watched(Work work, const nb::object& progress) {
                 }
             } catch (...) {
                 python_error = std::current_exception();
-                request_stop();
+                stop = true;
             }
             lock.lock();
         }
@@ -164,11 +166,13 @@ Image to_image(const ImageArray& a) {
     return image;
 }
 
+// With `reduced`, an MRCS render keeps its reduced matrix and clustering there.
 PyRender render_scene(const PyScene& scene, const std::string& method, const nb::object& progress,
-                      const nb::dict& flags) {
+                      const nb::dict& flags, const std::shared_ptr<ReducedMatrixData>& reduced = nullptr) {
     std::vector<std::string> tokens = command_line(scene.path, flags);
     tokens.insert(tokens.begin() + 1, {"--method", method});
     RenderArgs args = parse<RenderArgs>(tokens, add_render_flags);
+    args.outputs.reduced_matrix = reduced;
     const bool write = flags.contains("output");
     std::shared_ptr<RenderCache> cache = scene.cache;
     PyRender r = run_watched(
@@ -179,7 +183,15 @@ PyRender render_scene(const PyScene& scene, const std::string& method, const nb:
             return made;
         },
         progress);
+    r.outputs.reduced_matrix.reset();
     return r;
+}
+
+// A float32 numpy array of `shape` over `values`, which it owns from now on.
+nb::ndarray<nb::numpy, float> owned_array(std::vector<float> values, const std::vector<size_t>& shape) {
+    auto* owned = new std::vector<float>(std::move(values));
+    const nb::capsule owner(owned, [](void* p) noexcept { delete static_cast<std::vector<float>*>(p); });
+    return nb::ndarray<nb::numpy, float>(owned->data(), shape.size(), shape.data(), owner);
 }
 
 }  // namespace
@@ -204,6 +216,8 @@ NB_MODULE(_mrcs, m) {
         for (const MethodEntry* e : mrcs::methods()) names.push_back(e->name);
         return names;
     }, "The registry's method names, in its order.");
+    m.def("registry", [] { return to_python(registry_json()); },
+          "The registry as `mrcs methods --json` prints it: [{name, summary, input (vpls|camera), flags}].");
 
     nb::class_<PyScene>(m, "Scene")
         .def_ro("path", &PyScene::path)
@@ -247,7 +261,9 @@ NB_MODULE(_mrcs, m) {
         }, "path"_a, "png"_a = nb::none(), "report"_a = nb::none(),
            "Writes the EXR, the PNG (default: PATH with .png) and the report (PATH with .json) as `mrcs render` does.");
 
-    m.def("_render", &render_scene, "scene"_a, "method"_a, "progress"_a.none(), "flags"_a);
+    m.def("_render", [](const PyScene& scene, const std::string& method, const nb::object& progress, const nb::dict& flags) {
+        return render_scene(scene, method, progress, flags);
+    }, "scene"_a, "method"_a, "progress"_a.none(), "flags"_a);
 
     m.def("_matrix", [](const PyScene& scene, const nb::object& progress, const nb::dict& flags) {
         const MatrixArgs args = parse<MatrixArgs>(command_line(scene.path, flags), add_matrix_flags);
@@ -256,22 +272,28 @@ NB_MODULE(_mrcs, m) {
             [&] {
                 ThreadScope threads(args.threads);
                 const PreparedMatrix m = prepare_matrix(args, *cache);
-                auto a = std::make_unique<std::vector<float>>();
-                a->reserve(m.pixels * m.vpls * 3);
-                compute_matrix(m, [&](const float* v, size_t count) { a->insert(a->end(), v, v + count); });
+                std::vector<float> a;
+                a.reserve(m.pixels * m.vpls * 3);
+                compute_matrix(m, [&](const float* v, size_t count) { a.insert(a.end(), v, v + count); });
                 return std::make_tuple(std::move(a), m.pixels, m.vpls);
             },
             progress);
-        std::vector<float>* owned = values.release();
-        const nb::capsule owner(owned, [](void* p) noexcept { delete static_cast<std::vector<float>*>(p); });
-        const size_t shape[3] = {pixels, vpls, 3};
-        return nb::ndarray<nb::numpy, float>(owned->data(), 3, shape, owner);
+        return owned_array(std::move(values), {pixels, vpls, 3});
     }, "scene"_a, "progress"_a.none(), "flags"_a);
 
-    m.def("_compare", [](const ImageArray& test, const ImageArray& reference, const std::optional<ImageArray>& emission) {
-        const Image mask = emission ? to_image(*emission) : Image();
-        return to_python(to_json(compare_images(to_image(test), to_image(reference), emission ? &mask : nullptr)));
-    }, "test"_a, "reference"_a, "emission"_a = nb::none());
+    m.def("_reduced_matrix", [](const PyScene& scene, const nb::object& progress, const nb::dict& flags) {
+        const auto kept = std::make_shared<ReducedMatrixData>();
+        PyRender r = render_scene(scene, "mrcs", progress, flags, kept);
+        return nb::make_tuple(owned_array(std::move(kept->rows), {kept->blocks, kept->vpls, 3}),
+                              to_python(kept->clusters), std::move(r));
+    }, "scene"_a, "progress"_a.none(), "flags"_a);
+
+    m.def("_compare", [](const ImageArray& test, const ImageArray& reference, const std::optional<ImageArray>& emission,
+                         const std::optional<ImageArray>& pixels) {
+        const Image mask = emission ? to_image(*emission) : Image(), selection = pixels ? to_image(*pixels) : Image();
+        return to_python(to_json(compare_images(to_image(test), to_image(reference), emission ? &mask : nullptr,
+                                                pixels ? &selection : nullptr)));
+    }, "test"_a, "reference"_a, "emission"_a = nb::none(), "pixels"_a = nb::none());
 
     m.def("_batch", [](const std::string& path, bool force, int threads, const nb::object& progress) {
         const ParsedStudy study = parse_study(path);
