@@ -9,13 +9,13 @@ SCENE is one of cornell_box holed_wall office atrium sunroom (default: all of th
 --mrcs PATH (default build/mrcs), --force (passed to mrcs batch: render everything again),
 --hdr-flip (every run's HDR-FLIP beside its relative RMSE: a column of the points CSVs and tables).
 --root FOLDER reads studies/ and writes docs/ and out/equal_time/stages.json under FOLDER instead of
-the repository. Runs in the venv of scripts/setup.sh: mrcs.equal_time does the work, and its
+the repository. Runs in the venv of scripts/setup.sh: mrcs.analysis.equal_time does the work, and its
 docstring says what is measured and written.
 """
 import argparse
 import os
 
-from mrcs import equal_time
+from mrcs.analysis import equal_time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 

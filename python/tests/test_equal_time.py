@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import mrcs
-from mrcs import equal_time
+from mrcs.analysis import equal_time
 from mrcs.analysis import read_exr
 from conftest import ROOT
 

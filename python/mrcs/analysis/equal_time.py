@@ -45,8 +45,8 @@ import time
 
 import numpy as np
 
-from . import compare, registry
-from .analysis import layer_errors, pyplot, read_exr
+from .. import compare, registry
+from . import layer_errors, pyplot, read_exr
 
 # The scenes, in the doc's order; crop = (x0, y0, width, height) as fractions of the image.
 SCENES = {

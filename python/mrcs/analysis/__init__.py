@@ -1,7 +1,7 @@
 """The analysis of studies (docs/DESIGN.md section 16): what scripts/plot_study.py, scripts/table1.py,
 scripts/estimators_summary.py and scripts/lightslice_summary.py make, as functions over an
 `mrcs batch` results.csv, and the table of scripts/mpi_table.py's measurements. The equal-time
-analysis (scripts/equal_time.py) is mrcs.equal_time, over this module's EXRs and metrics."""
+analysis (scripts/equal_time.py) is mrcs.analysis.equal_time, over this module's EXRs and metrics."""
 import csv
 import math
 import os
@@ -38,7 +38,7 @@ def errors(test_exr, reference_exr):
 
 def layer_errors(test, reference, flip=True):
     """errors() of two EXRs' read_exr() layers; HDR-FLIP only with flip."""
-    from . import compare
+    from .. import compare
 
     result = compare(test["RGB"], reference["RGB"], reference.get("emission"))
     if flip:
