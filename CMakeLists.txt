@@ -65,6 +65,7 @@ add_library(mrcs_core
   src/npy.cpp
   src/overlay.cpp
   src/path_tracer.cpp
+  src/pixel_blocks.cpp
   src/pipeline.cpp
   src/prepare.cpp
   src/progress.cpp

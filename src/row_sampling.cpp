@@ -9,23 +9,6 @@
 
 namespace mrcs {
 
-std::vector<PixelBlock> make_row_grid(int width, int height, int rows) {
-    if (rows < 1) throw Error("--rows must be at least 1");
-    if (rows > width * height)
-        throw Error("--rows " + std::to_string(rows) + " exceeds the " + std::to_string(width * height) + " pixels");
-    int bands = static_cast<int>(std::lround(std::sqrt(static_cast<double>(rows) * height / width)));
-    bands = std::clamp(bands, 1, std::min(rows, height));
-    // Keep every block at least one pixel wide.
-    while ((rows + bands - 1) / bands > width) ++bands;
-    std::vector<PixelBlock> blocks;
-    for (int b = 0; b < bands; ++b) {
-        const int count = rows / bands + (b < rows % bands ? 1 : 0);
-        const int y0 = b * height / bands, y1 = (b + 1) * height / bands;
-        for (int i = 0; i < count; ++i) blocks.push_back({i * width / count, y0, (i + 1) * width / count, y1});
-    }
-    return blocks;
-}
-
 namespace {
 
 // The factor pair sx * sy = k whose shape is closest to the block's.
@@ -52,7 +35,7 @@ std::vector<std::vector<uint32_t>> choose_row_pixels(const std::vector<PixelBloc
         auto pixel = [&](int x, int y) { return static_cast<uint32_t>(y) * width + x; };
         const int area = b.width() * b.height();
         if (options.estimator == RowEstimator::Point) {
-            out[i].push_back(pixel(b.x0 + rng.below(b.width()), b.y0 + rng.below(b.height())));
+            out[i].push_back(b.uniform_pixel(width, rng));
         } else if (options.block_samples == 0 || options.block_samples >= area) {
             for (int y = b.y0; y < b.y1; ++y)
                 for (int x = b.x0; x < b.x1; ++x) out[i].push_back(pixel(x, y));
@@ -153,7 +136,7 @@ ReducedMatrix reduce_rows(const RayTracer& tracer, const GatherPoints& g, const 
 ReducedMatrix sample_rows(const RayTracer& tracer, const GatherPoints& g, const std::vector<Vpl>& vpls,
                           const RowOptions& options, bool show_progress, const Ranks& ranks) {
     const std::vector<std::vector<uint32_t>> pixels =
-        choose_row_pixels(make_row_grid(g.width, g.height, options.rows), g.width, options);
+        choose_row_pixels(make_block_grid(g.width, g.height, options.rows, "--rows"), g.width, options);
     std::vector<std::vector<RowSample>> groups(pixels.size());
     for (size_t b = 0; b < pixels.size(); ++b)
         for (uint32_t p : pixels[b]) groups[b].push_back({g.pixel_first[p], g.pixel_count[p]});

@@ -18,7 +18,7 @@ namespace {
 
 TEST(RowGrid, MakesExactlyRNearSquareBlocksCoveringEveryPixelOnce) {
     for (auto [w, h, r] : {std::tuple{64, 64, 300}, {100, 30, 7}, {640, 360, 300}, {5, 5, 25}, {13, 200, 40}}) {
-        const std::vector<PixelBlock> blocks = make_row_grid(w, h, r);
+        const std::vector<PixelBlock> blocks = make_block_grid(w, h, r, "--rows");
         ASSERT_EQ(blocks.size(), static_cast<size_t>(r));
         std::vector<int> covered(w * h, 0);
         for (const PixelBlock& b : blocks) {
@@ -34,11 +34,11 @@ TEST(RowGrid, MakesExactlyRNearSquareBlocksCoveringEveryPixelOnce) {
         }
         for (int c : covered) ASSERT_EQ(c, 1);
     }
-    EXPECT_THROW(make_row_grid(4, 4, 17), Error);
+    EXPECT_THROW(make_block_grid(4, 4, 17, "--rows"), Error);
 }
 
 TEST(RowGrid, BlockSamplesAreDistinctStratifiedPixelsOfTheirBlock) {
-    const std::vector<PixelBlock> blocks = make_row_grid(120, 80, 12);
+    const std::vector<PixelBlock> blocks = make_block_grid(120, 80, 12, "--rows");
     RowOptions o;
     o.rows = 12;
     o.estimator = RowEstimator::Block;

@@ -3,21 +3,13 @@
 #pragma once
 
 #include "mrcs/full_renderer.h"
+#include "mrcs/pixel_blocks.h"
 
 #include <Eigen/Core>
 
 #include <vector>
 
 namespace mrcs {
-
-struct PixelBlock {
-    int x0, y0, x1, y1;  // [x0, x1) x [y0, y1)
-    int width() const { return x1 - x0; }
-    int height() const { return y1 - y0; }
-};
-
-// Exactly r blocks: about sqrt(r H / W) bands of near-square blocks each.
-std::vector<PixelBlock> make_row_grid(int width, int height, int rows);
 
 enum class RowEstimator { Point, Block };
 
