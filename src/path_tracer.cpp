@@ -9,7 +9,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <cstring>
+#include <numeric>
 
 namespace mrcs {
 
@@ -158,42 +158,46 @@ PathTracerResult render_path_traced(const RayTracer& tracer, const ImageCamera& 
     if (options.spp < 1) throw Error("--spp must be at least 1");
     if (options.max_bounces < 0) throw Error("--max-bounces must be 0 or more");
     const PathTracer pt(tracer, options);
-    const int w = camera.width(), h = camera.height();
+    const int w = camera.width();
+    std::vector<uint32_t> every_pixel;
+    if (!options.pixels) {
+        every_pixel.resize(static_cast<size_t>(w) * camera.height());
+        std::iota(every_pixel.begin(), every_pixel.end(), 0u);
+    }
+    const std::vector<uint32_t>& pixels = options.pixels ? *options.pixels : every_pixel;
     PathTracerResult result;
-    result.radiance.assign(static_cast<size_t>(w) * h, dvec3(0.0));
-    result.emission.assign(static_cast<size_t>(w) * h, Color(0.0f));
-    const std::vector<size_t> rows = ranks.owned(static_cast<size_t>(h));
-    std::vector<uint64_t> row_rays(rows.size(), 0);
-    Progress progress("path tracing", show_progress ? rows.size() : 0);
-    tbb::parallel_for(size_t(0), rows.size(), [&](size_t k) {
-        const int y = static_cast<int>(rows[k]);
-        for (int x = 0; x < w; ++x) {
-            const uint32_t pixel = static_cast<uint32_t>(y) * w + x;
+    result.radiance.assign(pixels.size(), dvec3(0.0));
+    result.emission.assign(pixels.size(), Color(0.0f));
+    // Runs of pixels dealt to ranks and threads: short enough to share a sparse reference's few
+    // pixels among many cores.
+    constexpr uint32_t kRun = 64;
+    std::vector<uint32_t> run_first;
+    for (size_t i = 0; i < pixels.size(); i += kRun) run_first.push_back(static_cast<uint32_t>(i));
+    run_first.push_back(static_cast<uint32_t>(pixels.size()));
+    const std::vector<size_t> runs = ranks.owned(run_first.size() - 1);
+    std::vector<uint64_t> run_rays(runs.size(), 0);
+    Progress progress("path tracing", show_progress ? pixels.size() : 0);
+    tbb::parallel_for(size_t(0), runs.size(), [&](size_t k) {
+        const size_t first = run_first[runs[k]], last = run_first[runs[k] + 1];
+        for (size_t i = first; i < last; ++i) {
+            const uint32_t pixel = pixels[i];
+            const int x = static_cast<int>(pixel % w), y = static_cast<int>(pixel / w);
             Rng rng(hash_key(options.seed, 0x7a7e, pixel));
             dvec3 sum(0.0);
             for (const vec2& s : pixel_samples(options.spp, options.seed, pixel)) {
                 Color seen;
-                sum += pt.trace(camera.origin(x + s.x, y + s.y), camera.direction(x + s.x, y + s.y), rng, row_rays[k],
+                sum += pt.trace(camera.origin(x + s.x, y + s.y), camera.direction(x + s.x, y + s.y), rng, run_rays[k],
                                 seen);
-                result.emission[pixel] += seen / static_cast<float>(options.spp);
+                result.emission[i] += seen / static_cast<float>(options.spp);
             }
-            result.radiance[pixel] = sum / static_cast<double>(options.spp);
+            result.radiance[i] = sum / static_cast<double>(options.spp);
         }
-        if (show_progress) progress.advance();
+        if (show_progress) progress.advance(last - first);
     });
-    for (uint64_t r : row_rays) result.rays += r;
+    for (uint64_t r : run_rays) result.rays += r;
     result.rays = ranks.sum(result.rays);
-    const size_t width = static_cast<size_t>(w);
-    ranks.gather_items(
-        static_cast<size_t>(h), [&](size_t) { return width * (sizeof(dvec3) + sizeof(Color)); },
-        [&](size_t y, char* out) {
-            std::memcpy(out, &result.radiance[y * width], width * sizeof(dvec3));
-            std::memcpy(out + width * sizeof(dvec3), &result.emission[y * width], width * sizeof(Color));
-        },
-        [&](size_t y, const char* in) {
-            std::memcpy(&result.radiance[y * width], in, width * sizeof(dvec3));
-            std::memcpy(&result.emission[y * width], in + width * sizeof(dvec3), width * sizeof(Color));
-        });
+    ranks.gather_ranges(result.radiance, run_first);
+    ranks.gather_ranges(result.emission, run_first);
     return result;
 }
 

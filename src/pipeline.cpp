@@ -46,6 +46,14 @@ ImageLayer rgb_layer(const std::string& name, const std::vector<Color>& values) 
     return layer;
 }
 
+// 1 where a sparse reference traced a pixel, 0 elsewhere, in R, G and B alike as the emission
+// layer is stored, so that every reader of layers reads it.
+ImageLayer sampled_layer(size_t pixels, const std::vector<uint32_t>& sampled) {
+    std::vector<Color> mask(pixels, Color(0.0f));
+    for (uint32_t p : sampled) mask[p] = Color(1.0f);
+    return rgb_layer("sampled", mask);
+}
+
 std::vector<ImageLayer> aov_layers(const GatherPoints& g) {
     ImageLayer depth{"depth", 1, {g.depth.begin(), g.depth.end()}};
     return {rgb_layer("albedo", g.albedo), rgb_layer("normal", g.normal), depth};
@@ -85,6 +93,7 @@ RenderResult render(const RenderSettings& settings, const RenderOutputs& out, Re
         report["error"]["emitters_excluded"] = reference.emission.has_value();
     }
     r.layers.push_back(rgb_layer("emission", result.emission));
+    if (!result.sampled.empty()) r.layers.push_back(sampled_layer(image.pixels.size(), result.sampled));
     if (out.aovs && in.gather)
         for (ImageLayer& layer : aov_layers(*in.gather)) r.layers.push_back(std::move(layer));
     if (!out.overlay.empty())

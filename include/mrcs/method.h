@@ -39,6 +39,8 @@ enum class MethodInput {
 struct MethodResult {
     Image image;                   // the root's: the whole image, emission included
     std::vector<Color> emission;   // what the camera sees directly, per pixel (the EXR's emission layer)
+    // A sparse reference's traced pixels (docs/DESIGN.md section 15: the EXR's sampled layer); empty: every pixel.
+    std::vector<uint32_t> sampled;
     ShadowRayCounts rays;
     Timings timings;               // the phases it ran (rows, clustering, columns, compensation)
     nlohmann::json report = nlohmann::json::object();  // its own part of the report (`mrcs`, `random`, `seeds`)

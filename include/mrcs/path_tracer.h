@@ -18,16 +18,21 @@ struct PathTracerOptions {
     int max_bounces = 1;  // diffuse bounces after the first hit: 0 = direct light only
     uint64_t seed = 1;
     const Environment* sky = nullptr;  // none: black
+    // The pixels to trace, y * width + x (a sparse reference's, docs/DESIGN.md section 15); none:
+    // every pixel, row by row.
+    const std::vector<uint32_t>* pixels = nullptr;
 };
 
 struct PathTracerResult {
-    std::vector<dvec3> radiance;  // per pixel, including emission seen directly
-    std::vector<Color> emission;  // per pixel, the emission seen directly
+    // Per traced pixel, in the order of PathTracerOptions::pixels (row by row without them):
+    std::vector<dvec3> radiance;  // including emission seen directly
+    std::vector<Color> emission;  // the emission seen directly
     uint64_t rays = 0;            // primary, bounce and shadow rays
 };
 
-// The ranks split the image rows; the image is complete on the root only, the ray count on every
-// rank. Each pixel's samples are keyed by (seed, pixel): the same image for any thread or rank count.
+// The ranks split the traced pixels; the result is complete on the root only, the ray count on every
+// rank. Each pixel's samples are keyed by (seed, pixel), whichever pixels are traced with it: the
+// same value for any thread or rank count, in a sparse reference or a whole image.
 PathTracerResult render_path_traced(const RayTracer& tracer, const ImageCamera& camera,
                                     const PathTracerOptions& options, bool show_progress = true,
                                     const Ranks& ranks = Ranks::self());

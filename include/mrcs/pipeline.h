@@ -20,7 +20,8 @@ void check_render_resources(const Scene& scene, const ImageCamera& camera, const
 // A render held in memory: everything run_render writes, before it is written.
 struct RenderResult {
     Image image;
-    std::vector<ImageLayer> layers;  // the EXR's extra layers: emission, then albedo, normal and depth with --aovs
+    // The EXR's extra layers: emission, a sparse reference's sampled, albedo, normal and depth with --aovs.
+    std::vector<ImageLayer> layers;
     std::vector<uint8_t> overlay;    // the --overlay PNG's pixels; empty without it
     Timings timings;                 // total: up to now
     Stopwatch total;                 // since the render started
