@@ -149,9 +149,14 @@ FloatArray view(const float* data, int height, int width, int channels, nb::hand
     return FloatArray(data, channels == 1 ? 2 : 3, shape, owner);
 }
 
-const ImageLayer& layer(const PyRender& r, const std::string& name) {
+const ImageLayer* find_layer(const PyRender& r, const std::string& name) {
     for (const ImageLayer& l : r.result.layers)
-        if (l.name == name) return l;
+        if (l.name == name) return &l;
+    return nullptr;
+}
+
+const ImageLayer& layer(const PyRender& r, const std::string& name) {
+    if (const ImageLayer* l = find_layer(r, name)) return *l;
     throw Error("internal: no layer " + name);
 }
 
@@ -228,11 +233,18 @@ NB_MODULE(_mrcs, m) {
             const PyRender& r = nb::cast<const PyRender&>(self);
             return view(layer(r, "emission").data.data(), r.result.image.height, r.result.image.width, 3, self);
         }, "What the camera sees directly: H x W x 3 float32.")
+        .def_prop_ro("sampled", [](nb::handle self) -> nb::object {
+            const PyRender& r = nb::cast<const PyRender&>(self);
+            const ImageLayer* l = find_layer(r, "sampled");
+            if (!l) return nb::none();
+            return nb::cast(view(l->data.data(), r.result.image.height, r.result.image.width, 3, self));
+        }, "A sparse reference's (method='path', pixels=N): 1 where a pixel was traced, 0 elsewhere, H x W x 3 "
+           "float32 as the EXR's sampled layer; None for a whole image.")
         .def_prop_ro("aovs", [](nb::handle self) {
             const PyRender& r = nb::cast<const PyRender&>(self);
             nb::dict aovs;
             for (const ImageLayer& l : r.result.layers)
-                if (l.name != "emission")
+                if (l.name != "emission" && l.name != "sampled")
                     aovs[l.name.c_str()] = view(l.data.data(), r.result.image.height, r.result.image.width, l.channels, self);
             return aovs;
         }, "With aovs=True: albedo and normal (H x W x 3) and depth (H x W); else empty.")
