@@ -14,10 +14,36 @@ void check_sizes(const Image& a, const Image& b) {
                     std::to_string(b.width) + "x" + std::to_string(b.height));
 }
 
+// The standard error of the mean of v, s / sqrt(n) (NaN below two values).
+double standard_error(const std::vector<double>& v) {
+    const double n = static_cast<double>(v.size());
+    if (v.size() < 2) return NAN;
+    double mean = 0.0, sq = 0.0;
+    for (double x : v) mean += x / n;
+    for (double x : v) sq += (x - mean) * (x - mean);
+    return std::sqrt(sq / (n - 1.0) / n);
+}
+
+// Relative RMSE is sqrt(R), R = sum e_i / sum y_i a ratio estimator over the sample: by the delta
+// method SE(R) ~ sqrt(sum (e_i - R y_i)^2 / (n (n-1))) / mean(y), and SE(sqrt R) = SE(R) / (2 sqrt R).
+double relative_rmse_standard_error(const std::vector<double>& e, const std::vector<double>& y) {
+    const double n = static_cast<double>(e.size());
+    if (e.size() < 2) return NAN;
+    double sum_e = 0.0, sum_y = 0.0;
+    for (size_t i = 0; i < e.size(); ++i) sum_e += e[i], sum_y += y[i];
+    if (sum_y <= 0.0) return NAN;
+    const double r = sum_e / sum_y;
+    if (r == 0.0) return 0.0;
+    double sq = 0.0;
+    for (size_t i = 0; i < e.size(); ++i) sq += (e[i] - r * y[i]) * (e[i] - r * y[i]);
+    const double se_r = std::sqrt(sq / (n * (n - 1.0))) / (sum_y / n);
+    return se_r / (2.0 * std::sqrt(r));
+}
+
 }  // namespace
 
 ErrorMetrics compare_images(const Image& test, const Image& reference, const Image* reference_emission,
-                            const Image* pixels) {
+                            const Image* pixels, bool pixels_are_a_sample) {
     check_sizes(test, reference);
     if (reference_emission) check_sizes(*reference_emission, reference);
     if (pixels) check_sizes(*pixels, reference);
@@ -43,13 +69,23 @@ ErrorMetrics compare_images(const Image& test, const Image& reference, const Ima
     const double floor_l1 = n ? 1e-3 * mean_l1 / n : 0.0;
     double sq = 0.0, ref_sq = 0.0, rel_sum = 0.0, relmse_sum = 0.0;
     size_t rel_count = 0;
+    // Per compared pixel, for the sample's standard errors: sum_c (x-y)^2, sum_c y^2, its relMSE
+    // and (above the floor) its relative error.
+    const bool sample = pixels && pixels_are_a_sample;
+    std::vector<double> pixel_sq, pixel_ref_sq, pixel_relmse, pixel_rel;
     for (size_t i = 0; i < test.pixels.size(); ++i) {
         if (!compared[i]) continue;
         const dvec3 x(test.pixels[i]), y(reference.pixels[i]);
         const dvec3 e = x - y;
-        sq += glm::dot(e, e);
-        ref_sq += glm::dot(y, y);
-        relmse_sum += glm::dot(e * e, 1.0 / (y * y + 0.01));
+        const double e2 = glm::dot(e, e), y2 = glm::dot(y, y), relmse = glm::dot(e * e, 1.0 / (y * y + 0.01));
+        sq += e2;
+        ref_sq += y2;
+        relmse_sum += relmse;
+        if (sample) {
+            pixel_sq.push_back(e2);
+            pixel_ref_sq.push_back(y2);
+            pixel_relmse.push_back(relmse / 3.0);
+        }
         m.mean_test += x;
         m.mean_reference += y;
         const dvec3 ae = glm::abs(e);
@@ -58,6 +94,7 @@ ErrorMetrics compare_images(const Image& test, const Image& reference, const Ima
         if (ref_l1 > floor_l1 && ref_l1 > 0.0) {
             rel_sum += (ae.x + ae.y + ae.z) / ref_l1;
             ++rel_count;
+            if (sample) pixel_rel.push_back((ae.x + ae.y + ae.z) / ref_l1);
         }
     }
     m.pixels_compared = n;
@@ -69,39 +106,57 @@ ErrorMetrics compare_images(const Image& test, const Image& reference, const Ima
     }
     m.relative_rmse = ref_sq > 0.0 ? std::sqrt(sq / ref_sq) : (sq > 0.0 ? INFINITY : 0.0);
     m.mean_relative_error = rel_count ? rel_sum / rel_count : 0.0;
+    if (sample)
+        m.sample = ErrorMetrics::SampleErrors{selected, relative_rmse_standard_error(pixel_sq, pixel_ref_sq),
+                                              standard_error(pixel_relmse), standard_error(pixel_rel)};
     return m;
 }
 
 nlohmann::json to_json(const ErrorMetrics& m) {
-    return {{"relative_rmse", m.relative_rmse},
-            {"relmse", m.relmse},
-            {"mean_relative_error", m.mean_relative_error},
-            {"max_abs_error", m.max_abs_error},
-            {"pixels_compared", m.pixels_compared},
-            {"pixels_excluded", m.pixels_excluded},
-            {"mean_test", {m.mean_test.x, m.mean_test.y, m.mean_test.z}},
-            {"mean_reference", {m.mean_reference.x, m.mean_reference.y, m.mean_reference.z}}};
+    nlohmann::json j = {{"relative_rmse", m.relative_rmse},
+                        {"relmse", m.relmse},
+                        {"mean_relative_error", m.mean_relative_error},
+                        {"max_abs_error", m.max_abs_error},
+                        {"pixels_compared", m.pixels_compared},
+                        {"pixels_excluded", m.pixels_excluded},
+                        {"mean_test", {m.mean_test.x, m.mean_test.y, m.mean_test.z}},
+                        {"mean_reference", {m.mean_reference.x, m.mean_reference.y, m.mean_reference.z}}};
+    if (m.sample)
+        j.update({{"pixels_sampled", m.sample->pixels_sampled},
+                  {"relative_rmse_se", m.sample->relative_rmse_se},
+                  {"relmse_se", m.sample->relmse_se},
+                  {"mean_relative_error_se", m.sample->mean_relative_error_se}});
+    return j;
+}
+
+ErrorMetrics Reference::measure(const Image& test) const {
+    return compare_images(test, image, emission ? &*emission : nullptr, sampled ? &*sampled : nullptr, true);
+}
+
+Reference read_reference(const std::string& path, bool include_emitters) {
+    Reference r{read_image(path), std::nullopt, read_image_layer(path, "sampled")};
+    if (!include_emitters) r.emission = read_image_layer(path, "emission");
+    return r;
 }
 
 Reference read_reference(const std::string& path, bool include_emitters, int width, int height) {
-    Reference r{read_image(path), std::nullopt};
+    Reference r = read_reference(path, include_emitters);
     if (r.image.width != width || r.image.height != height)
         throw Error(path + ": the reference is " + std::to_string(r.image.width) + "x" +
                     std::to_string(r.image.height) + ", the render " + std::to_string(width) + "x" +
                     std::to_string(height));
-    if (!include_emitters) r.emission = read_image_layer(path, "emission");
     return r;
 }
 
 ErrorMetrics compare_files(const std::string& test, const std::string& reference, bool include_emitters,
                            bool* masked) {
-    const Image x = read_image(test), y = read_image(reference);
-    if (x.width != y.width || x.height != y.height)
+    const Image x = read_image(test);
+    const Reference y = read_reference(reference, include_emitters);
+    if (x.width != y.image.width || x.height != y.image.height)
         throw Error(test + " is " + std::to_string(x.width) + "x" + std::to_string(x.height) + " but " + reference +
-                    " is " + std::to_string(y.width) + "x" + std::to_string(y.height));
-    const std::optional<Image> emission = include_emitters ? std::nullopt : read_image_layer(reference, "emission");
-    if (masked) *masked = emission.has_value();
-    return compare_images(x, y, emission ? &*emission : nullptr);
+                    " is " + std::to_string(y.image.width) + "x" + std::to_string(y.image.height));
+    if (masked) *masked = y.emission.has_value();
+    return y.measure(x);
 }
 
 Image abs_error_image(const Image& test, const Image& reference) {

@@ -49,15 +49,13 @@ nlohmann::json seed_study(const PreparedInput& in, const RenderOutputs& out, uin
         reference = read_reference(out.reference, out.include_emitters, g.width, g.height);
     }
     std::vector<double> errors;
-    if (ranks.root()) errors.push_back(compare_images(first, reference.image, reference.mask()).relative_rmse);
+    if (ranks.root()) errors.push_back(reference.measure(first).relative_rmse);
     std::vector<uint64_t> used{first_seed};
     for (int k = 1; k < seeds; ++k) {
         const uint64_t seed = first_seed + static_cast<uint64_t>(k);
         const std::vector<dvec3> radiance = estimate(seed);
         if (ranks.root())
-            errors.push_back(
-                compare_images(to_image(g.width, g.height, radiance, &g.emission), reference.image, reference.mask())
-                    .relative_rmse);
+            errors.push_back(reference.measure(to_image(g.width, g.height, radiance, &g.emission)).relative_rmse);
         used.push_back(seed);
     }
     if (!ranks.root()) return nullptr;

@@ -88,7 +88,7 @@ RenderResult render(const RenderSettings& settings, const RenderOutputs& out, Re
     if (!image.all_finite()) throw Error("internal: the image has NaN or infinite pixels; nothing written");
     if (!out.reference.empty() && !result.measured) {
         const Reference reference = read_reference(out.reference, out.include_emitters, width, height);
-        report["error"] = to_json(compare_images(image, reference.image, reference.mask()));
+        report["error"] = to_json(reference.measure(image));
         report["error"]["reference"] = out.reference;
         report["error"]["emitters_excluded"] = reference.emission.has_value();
     }

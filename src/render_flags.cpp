@@ -143,7 +143,8 @@ void add_render_flags(CLI::App& app, RenderArgs& args) {
                  "up to --levels deep; adds noise that close to surfaces. Not with --method path");
     add_resource_flags(app, s.limits);
     app.add_option("--reference", o.reference,
-                   "an EXR to measure the render against (docs/DESIGN.md section 5 metrics in the report's `error`); "
+                   "an EXR to measure the render against (docs/DESIGN.md section 5 metrics in the report's `error`; "
+                   "a sparse reference, with a `sampled` layer, on its sampled pixels with standard errors); "
                    "with --seeds, the full render to measure every seed against instead of rendering it");
     app.add_flag("--include-emitters", o.include_emitters,
                  "--reference: also measure the pixels that see an emitter directly (left out by default)");

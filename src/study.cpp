@@ -166,10 +166,14 @@ nlohmann::json result_row(const StudyRun& run, const nlohmann::json& report) {
     row["time_gather"] = t.value("gather", 0.0);  // absent from reports written before it was timed
     row["time_compensation"] = t.value("compensation", 0.0);  // reports from before --bias-compensation have none
     row["time_render"] = t["rows"].get<double>() + t["clustering"].get<double>() + t["columns"].get<double>();
-    if (report.contains("error"))
+    if (report.contains("error")) {
         for (const char* key : {"relative_rmse", "relmse", "mean_relative_error", "max_abs_error", "pixels_compared",
                                 "pixels_excluded", "mean_test", "mean_reference"})
             row[key] = report["error"][key];
+        // Against a sparse reference (docs/DESIGN.md section 15) alone.
+        for (const char* key : {"pixels_sampled", "relative_rmse_se", "relmse_se", "mean_relative_error_se"})
+            if (report["error"].contains(key)) row[key] = report["error"][key];
+    }
     return row;
 }
 
@@ -207,9 +211,10 @@ void write_results(const std::string& output, const std::vector<nlohmann::json>&
         if (key == "reference") return 1;
         if (key == "vpls" || key == "shadow_rays") return 3;
         if (key.rfind("time_", 0) == 0) return 4;
-        static const std::set<std::string> errors = {"relative_rmse",   "relmse",          "mean_relative_error",
-                                                     "max_abs_error",   "pixels_compared", "pixels_excluded",
-                                                     "mean_test",       "mean_reference"};
+        static const std::set<std::string> errors = {
+            "relative_rmse",   "relmse",         "mean_relative_error", "max_abs_error",    "pixels_compared",
+            "pixels_excluded", "mean_test",      "mean_reference",      "pixels_sampled",   "relative_rmse_se",
+            "relmse_se",       "mean_relative_error_se"};
         return errors.count(key) ? 5 : 2;
     };
     std::stable_sort(columns.begin(), columns.end(),

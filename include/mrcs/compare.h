@@ -21,26 +21,39 @@ struct ErrorMetrics {
     // Of the pixels selected (every pixel without a selection): those compared, and those left out
     // because they see an emitter; the two add up to the pixels selected.
     size_t pixels_compared = 0, pixels_excluded = 0;
+    // When the selection is a sample of the image (a sparse reference's sampled layer, docs/DESIGN.md
+    // section 15): its size and each metric's standard error over it, the sample taken as simple
+    // random (conservative for a stratified one); NaN with fewer than two pixels compared.
+    struct SampleErrors {
+        size_t pixels_sampled = 0;
+        double relative_rmse_se = 0.0, relmse_se = 0.0, mean_relative_error_se = 0.0;
+    };
+    std::optional<SampleErrors> sample;
 };
 
 // Compares the pixels selected: every pixel, or given `pixels` (an RGB image of the same size) those
 // where any of its channels is non-zero. Of those, given the reference's emission layer, the
-// pixels where it is non-zero are left out.
+// pixels where it is non-zero are left out. With pixels_are_a_sample the selected pixels stand for
+// the whole image (a sparse reference's): the metrics add `sample`.
 ErrorMetrics compare_images(const Image& test, const Image& reference, const Image* reference_emission = nullptr,
-                            const Image* pixels = nullptr);
+                            const Image* pixels = nullptr, bool pixels_are_a_sample = false);
 nlohmann::json to_json(const ErrorMetrics& m);
 
-// A reference to measure a render against: its image and, unless emitters are included, its
-// emission layer (an Error unless it is width x height).
+// A reference to measure a render against: its image, unless emitters are included its emission
+// layer, and a sparse reference's sampled layer (docs/DESIGN.md section 15).
 struct Reference {
     Image image;
-    std::optional<Image> emission;
-    const Image* mask() const { return emission ? &*emission : nullptr; }
+    std::optional<Image> emission, sampled;
+    // The error of `test` (of the reference's size): on the sampled pixels as a sample of the image
+    // if there are some, else on every pixel; given the emission layer, emitter pixels left out.
+    ErrorMetrics measure(const Image& test) const;
 };
+Reference read_reference(const std::string& path, bool include_emitters);
+// The same, an Error unless it is width x height.
 Reference read_reference(const std::string& path, bool include_emitters, int width, int height);
 
-// Compares two image files. Unless include_emitters, the pixels where the reference's `emission`
-// layer is non-zero are left out; *masked says whether the reference had that layer.
+// Compares two image files as Reference::measure does; *masked says whether the reference had an
+// emission layer to leave emitter pixels out by (none with include_emitters).
 ErrorMetrics compare_files(const std::string& test, const std::string& reference, bool include_emitters,
                            bool* masked = nullptr);
 

@@ -38,7 +38,7 @@ std::string flag_text(const nlohmann::json& value);
 
 // One line of results.csv / results.json: `id`, `reference`, the scene and every parameter under
 // its flag name, `vpls`, `shadow_rays`, the timings (`time_load` ... `time_render`) and, for a run
-// with a reference, the error keys of `compare --json`.
+// with a reference, the error keys of `compare --json` (with a sparse reference's, section 15).
 nlohmann::json result_row(const StudyRun& run, const nlohmann::json& report);
 // Writes <output>/results.csv and results.json atomically; rows may be null (not yet run).
 void write_results(const std::string& output, const std::vector<nlohmann::json>& rows);

@@ -146,7 +146,7 @@ int run_mrcs_bench(const BenchArgs& args) {
     nlohmann::json whole;  // against a ground truth of the whole image, when one is given
     if (!args.reference.empty()) {
         const Reference reference = read_reference(args.reference, false, in.width(), in.height());
-        whole = to_json(compare_images(m.image, reference.image, reference.mask()));
+        whole = to_json(reference.measure(m.image));
         whole["reference"] = args.reference;
     }
 

@@ -28,6 +28,8 @@ int run_compare(const CompareArgs& args) {
     const char* which = args.include_emitters ? "every pixel (--include-emitters)"
                         : masked              ? "pixels that see no emitter (the reference's emission layer)"
                                               : "every pixel: the reference has no emission layer";
+    // Against a sparse reference: the metric +- its standard error over the pixel sample.
+    auto with_se = [&](double se) { return m.sample ? " +- " + std::to_string(se) : std::string(); };
     if (args.json) {
         nlohmann::json j = to_json(m);
         j["test"] = args.test;
@@ -36,10 +38,16 @@ int run_compare(const CompareArgs& args) {
         if (!args.error_map.empty()) j["error_map"] = {{"png", args.error_map}, {"top_of_scale", top}};
         std::cout << j.dump(2) << "\n";
     } else {
+        if (m.sample)
+            std::printf("sampled              %zu pixels (the reference's sampled layer); errors +- their standard "
+                        "error over that sample\n",
+                        m.sample->pixels_sampled);
         std::printf("compared             %zu pixels, %zu left out: %s\n", m.pixels_compared, m.pixels_excluded, which);
-        std::printf("relative RMSE        %.6f (%.3f%%)\n", m.relative_rmse, 100.0 * m.relative_rmse);
-        std::printf("relMSE               %.6g\n", m.relmse);
-        std::printf("mean relative error  %.6f\n", m.mean_relative_error);
+        std::printf("relative RMSE        %.6f%s (%.3f%%)\n", m.relative_rmse,
+                    with_se(m.sample ? m.sample->relative_rmse_se : 0.0).c_str(), 100.0 * m.relative_rmse);
+        std::printf("relMSE               %.6g%s\n", m.relmse, with_se(m.sample ? m.sample->relmse_se : 0.0).c_str());
+        std::printf("mean relative error  %.6f%s\n", m.mean_relative_error,
+                    with_se(m.sample ? m.sample->mean_relative_error_se : 0.0).c_str());
         std::printf("max abs error        %.6g\n", m.max_abs_error);
         std::printf("mean (test)          %.6g %.6g %.6g\n", m.mean_test.x, m.mean_test.y, m.mean_test.z);
         std::printf("mean (reference)     %.6g %.6g %.6g\n", m.mean_reference.x, m.mean_reference.y, m.mean_reference.z);
@@ -58,7 +66,9 @@ Action add_compare_command(CLI::App& app) {
     app.add_flag("--json", args->json, "print the metrics as JSON");
     app.add_flag("--include-emitters", args->include_emitters,
                  "measure every pixel; by default the pixels where the reference's emission layer is non-zero "
-                 "(they see a light directly and are the same in every method) are left out");
+                 "(they see a light directly and are the same in every method) are left out. Against a sparse "
+                 "reference (one with a `sampled` layer: mrcs render --method path --pixels N) only its sampled "
+                 "pixels are compared, and each metric gets its standard error over that sample (*_se)");
     app.add_option("--error-map", args->error_map,
                    "false-colour PNG of |test - ref| summed over RGB, the 99th percentile at the top of the scale");
     app.add_option("--error-exr", args->error_exr, "EXR of |test - ref| per channel");

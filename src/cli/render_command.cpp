@@ -27,10 +27,16 @@ void print_render_summary(const nlohmann::json& r) {
     if (r.value("ranks", 1) > 1)
         std::printf("ranks: %d, %.2f s communicating, %.3g MB sent\n", r["ranks"].get<int>(),
                     r["communication"]["seconds"].get<double>(), r["communication"]["bytes_sent"].get<double>() * 1e-6);
-    if (r.contains("error"))
-        std::printf("against %s: relative RMSE %.4f%% over %zu pixels (%zu seeing an emitter left out)\n",
-                    r["error"]["reference"].get<std::string>().c_str(), 100.0 * r["error"]["relative_rmse"].get<double>(),
-                    r["error"]["pixels_compared"].get<size_t>(), r["error"]["pixels_excluded"].get<size_t>());
+    if (r.contains("error")) {
+        const nlohmann::json& e = r["error"];
+        // Against a sparse reference: +- the standard error over its pixel sample.
+        const std::string se = e.contains("relative_rmse_se") && e["relative_rmse_se"].is_number()
+                                   ? " +- " + std::to_string(100.0 * e["relative_rmse_se"].get<double>()) + "%"
+                                   : "";
+        std::printf("against %s: relative RMSE %.4f%%%s over %zu pixels (%zu seeing an emitter left out)\n",
+                    e["reference"].get<std::string>().c_str(), 100.0 * e["relative_rmse"].get<double>(), se.c_str(),
+                    e["pixels_compared"].get<size_t>(), e["pixels_excluded"].get<size_t>());
+    }
     const nlohmann::json& o = r["outputs"];
     std::printf("wrote %s, %s, %s\n", o["exr"].get<std::string>().c_str(), o["png"].get<std::string>().c_str(),
                 o["report"].get<std::string>().c_str());
