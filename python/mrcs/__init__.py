@@ -95,7 +95,7 @@ def _image(x):
     return np.ascontiguousarray(x.image if isinstance(x, Render) else x, dtype=np.float32)
 
 
-def compare(test, ref, emission=None, pixels=None):
+def compare(test, ref, emission=None, pixels=None, sampled=None):
     """The error of `test` against `ref` (docs/DESIGN.md section 5): a dict of relative_rmse, relmse,
     mean_relative_error, max_abs_error, mean_test, mean_reference, pixels_compared, pixels_excluded.
 
@@ -104,11 +104,21 @@ def compare(test, ref, emission=None, pixels=None):
     `pixels` (H x W, H x W x 1 or H x W x 3) only the pixels where it is non-zero (in any channel)
     are compared. pixels_compared counts the pixels compared, pixels_excluded those of the selection
     (every pixel without one) left out as emitters.
+
+    `sampled` (as `pixels`; default: ref's when ref is a sparse reference's Render, unless `pixels`
+    is given) is a sparse reference's sampled layer (section 15): its pixels are compared as a
+    sample of the image, and the dict adds pixels_sampled and the standard errors over that
+    sample relative_rmse_se, relmse_se and mean_relative_error_se.
     """
     if emission is None and isinstance(ref, Render):
         emission = ref.emission
+    if pixels is not None and sampled is not None:
+        raise Error("compare: pixels or sampled, not both")
+    if pixels is None and sampled is None and isinstance(ref, Render):
+        sampled = ref.sampled
+    selection = pixels if sampled is None else sampled
     return _mrcs._compare(_image(test), _image(ref), None if emission is None else _image(emission),
-                          None if pixels is None else _selection(pixels))
+                          None if selection is None else _selection(selection), sampled is not None)
 
 
 def _selection(pixels):

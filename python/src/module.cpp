@@ -281,11 +281,11 @@ NB_MODULE(_mrcs, m) {
     }, "scene"_a, "progress"_a.none(), "flags"_a);
 
     m.def("_compare", [](const ImageArray& test, const ImageArray& reference, const std::optional<ImageArray>& emission,
-                         const std::optional<ImageArray>& pixels) {
+                         const std::optional<ImageArray>& pixels, bool sample) {
         const Image mask = emission ? to_image(*emission) : Image(), selection = pixels ? to_image(*pixels) : Image();
         return to_python(to_json(compare_images(to_image(test), to_image(reference), emission ? &mask : nullptr,
-                                                pixels ? &selection : nullptr)));
-    }, "test"_a, "reference"_a, "emission"_a = nb::none(), "pixels"_a = nb::none());
+                                                pixels ? &selection : nullptr, sample)));
+    }, "test"_a, "reference"_a, "emission"_a = nb::none(), "pixels"_a = nb::none(), "sample"_a = false);
 
     m.def("_batch", [](const std::string& path, bool force, int threads, const nb::object& progress) {
         const ParsedStudy study = parse_study(path);
