@@ -58,7 +58,8 @@ public:
     }
 
     void add_memory(const RunSize& size, MemoryEstimate& memory) const override {
-        memory.add("path tracer", size.pixels * (sizeof(dvec3) + sizeof(Color)), kImageFlags);
+        // Its radiance and emission, and the list of pixels traced.
+        memory.add("path tracer", size.pixels * (sizeof(dvec3) + sizeof(Color) + sizeof(uint32_t)), kImageFlags);
         // The sampled layer: its mask, its floats and its EXR channels.
         if (pixels_) memory.add("sampled layer", size.pixels * (sizeof(Color) + 6 * sizeof(float)), kImageFlags);
     }
