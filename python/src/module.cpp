@@ -151,9 +151,14 @@ FloatArray view(const float* data, int height, int width, int channels, nb::hand
     return FloatArray(data, channels == 1 ? 2 : 3, shape, owner);
 }
 
-const ImageLayer& layer(const PyRender& r, const std::string& name) {
+const ImageLayer* find_layer(const PyRender& r, const std::string& name) {
     for (const ImageLayer& l : r.result.layers)
-        if (l.name == name) return l;
+        if (l.name == name) return &l;
+    return nullptr;
+}
+
+const ImageLayer& layer(const PyRender& r, const std::string& name) {
+    if (const ImageLayer* l = find_layer(r, name)) return *l;
     throw Error("internal: no layer " + name);
 }
 
@@ -242,11 +247,18 @@ NB_MODULE(_mrcs, m) {
             const PyRender& r = nb::cast<const PyRender&>(self);
             return view(layer(r, "emission").data.data(), r.result.image.height, r.result.image.width, 3, self);
         }, "What the camera sees directly: H x W x 3 float32.")
+        .def_prop_ro("sampled", [](nb::handle self) -> nb::object {
+            const PyRender& r = nb::cast<const PyRender&>(self);
+            const ImageLayer* l = find_layer(r, "sampled");
+            if (!l) return nb::none();
+            return nb::cast(view(l->data.data(), r.result.image.height, r.result.image.width, 3, self));
+        }, "A sparse reference's (method='path', pixels=N): 1 where a pixel was traced, 0 elsewhere, H x W x 3 "
+           "float32 as the EXR's sampled layer; None for a whole image.")
         .def_prop_ro("aovs", [](nb::handle self) {
             const PyRender& r = nb::cast<const PyRender&>(self);
             nb::dict aovs;
             for (const ImageLayer& l : r.result.layers)
-                if (l.name != "emission")
+                if (l.name != "emission" && l.name != "sampled")
                     aovs[l.name.c_str()] = view(l.data.data(), r.result.image.height, r.result.image.width, l.channels, self);
             return aovs;
         }, "With aovs=True: albedo and normal (H x W x 3) and depth (H x W); else empty.")
@@ -289,11 +301,11 @@ NB_MODULE(_mrcs, m) {
     }, "scene"_a, "progress"_a.none(), "flags"_a);
 
     m.def("_compare", [](const ImageArray& test, const ImageArray& reference, const std::optional<ImageArray>& emission,
-                         const std::optional<ImageArray>& pixels) {
+                         const std::optional<ImageArray>& pixels, bool sample) {
         const Image mask = emission ? to_image(*emission) : Image(), selection = pixels ? to_image(*pixels) : Image();
         return to_python(to_json(compare_images(to_image(test), to_image(reference), emission ? &mask : nullptr,
-                                                pixels ? &selection : nullptr)));
-    }, "test"_a, "reference"_a, "emission"_a = nb::none(), "pixels"_a = nb::none());
+                                                pixels ? &selection : nullptr, sample)));
+    }, "test"_a, "reference"_a, "emission"_a = nb::none(), "pixels"_a = nb::none(), "sample"_a = false);
 
     m.def("_batch", [](const std::string& path, bool force, int threads, const nb::object& progress) {
         const ParsedStudy study = parse_study(path);
