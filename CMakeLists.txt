@@ -43,6 +43,7 @@ add_library(mrcs_core
   src/error_text.cpp
   src/flag_checks.cpp
   src/full_renderer.cpp
+  src/edge_sampling.cpp
   src/gather.cpp
   src/gltf_loader.cpp
   src/hemicube.cpp

@@ -118,6 +118,10 @@ vec3 Scene::triangle_normal(uint32_t t) const {
     return len > 0.0f ? n / len : vec3(0.0f, 0.0f, 1.0f);
 }
 
+uint32_t Scene::mesh_of(uint32_t t) const {
+    return static_cast<uint32_t>(std::upper_bound(mesh_starts_.begin(), mesh_starts_.end(), t) - mesh_starts_.begin()) - 1;
+}
+
 SurfaceHit Scene::surface_at(uint32_t t, float u, float v, const vec3& dir) const {
     const glm::uvec3& i = triangles[t];
     const float w = 1.0f - u - v;

@@ -113,6 +113,8 @@ struct Scene {
     Bounds bounds() const;           // of the geometry and the punctual lights
     Bounds geometry_bounds() const;  // of the triangles' vertices
     float triangle_area(uint32_t t) const;
+    // The index, in the order added, of the mesh triangle t belongs to.
+    uint32_t mesh_of(uint32_t t) const;
     vec3 triangle_normal(uint32_t t) const;  // unit, front side
     // Fills the interaction at barycentrics (u, v) of triangle t, hit along direction dir.
     SurfaceHit surface_at(uint32_t t, float u, float v, const vec3& dir) const;
