@@ -27,7 +27,7 @@ namespace mrcs {
 // nothing of theirs is removed, and a gather ray that misses adds nothing. A punctual light cannot
 // be hit by a gather ray: at x its removed share, I cos_x / d^2 (1 - d^2/r^2)_+ V, is added
 // exactly with its own shadow ray; in U(y) its term is simply left unclamped. The value written
-// is weight . (those two), weight = rho_x / (pi spp), since (rho_x/pi) pi = rho_x.
+// is weight . (those two), weight = rho_x / (pi n) (n its pixel's samples), since (rho_x/pi) pi = rho_x.
 
 namespace {
 

@@ -6,12 +6,12 @@
 
 namespace mrcs {
 
-std::vector<vec2> pixel_samples(int spp, uint64_t seed, uint32_t pixel) {
-    if (spp == 1) return {vec2(0.5f)};
+std::vector<vec2> pixel_samples(int count, uint64_t seed, uint32_t pixel) {
+    if (count == 1) return {vec2(0.5f)};
     Rng rng(hash_key(seed, 0x9a7e5, pixel));
-    const int side = static_cast<int>(std::sqrt(static_cast<double>(spp)));
-    std::vector<vec2> out(spp);
-    for (int s = 0; s < spp; ++s) {
+    const int side = static_cast<int>(std::sqrt(static_cast<double>(count)));
+    std::vector<vec2> out(count);
+    for (int s = 0; s < count; ++s) {
         if (s < side * side)
             out[s] = vec2((s % side + rng.uniform()) / side, (s / side + rng.uniform()) / side);
         else
@@ -21,13 +21,12 @@ std::vector<vec2> pixel_samples(int spp, uint64_t seed, uint32_t pixel) {
 }
 
 GatherPoints make_gather_points(const RayTracer& tracer, const ImageCamera& camera, int spp, uint64_t seed,
-                                const Environment* sky) {
-    if (spp < 1) throw Error("--spp must be at least 1");
+                                const Environment* sky, int edge_spp) {
     const Scene& scene = tracer.scene();
     GatherPoints g;
     g.width = camera.width();
     g.height = camera.height();
-    g.spp = spp;
+    g.sampling = make_pixel_sampling(tracer, camera, spp, edge_spp);
     const size_t pixels = static_cast<size_t>(g.width) * g.height;
     g.emission.assign(pixels, Color(0.0f));
     g.albedo.assign(pixels, Color(0.0f));
@@ -36,7 +35,7 @@ GatherPoints make_gather_points(const RayTracer& tracer, const ImageCamera& came
 
     const int tiles_x = (g.width + GatherPoints::kTile - 1) / GatherPoints::kTile;
     const int tiles_y = (g.height + GatherPoints::kTile - 1) / GatherPoints::kTile;
-    struct Sample { SurfaceHit hit; uint32_t pixel; };
+    struct Sample { SurfaceHit hit; uint32_t pixel; int samples; };
     std::vector<std::vector<Sample>> per_tile(static_cast<size_t>(tiles_x) * tiles_y);
 
     tbb::parallel_for(size_t(0), per_tile.size(), [&](size_t t) {
@@ -50,19 +49,21 @@ GatherPoints make_gather_points(const RayTracer& tracer, const ImageCamera& came
                         const int x = x0 + qx + dx, y = y0 + qy + dy;
                         if (x >= g.width || y >= g.height) continue;
                         const uint32_t pixel = static_cast<uint32_t>(y) * g.width + x;
-                        for (const vec2& s : pixel_samples(spp, seed, pixel)) {
+                        const int samples = g.sampling.samples(pixel);
+                        const float n = static_cast<float>(samples);
+                        for (const vec2& s : pixel_samples(samples, seed, pixel)) {
                             const vec3 dir = camera.direction(x + s.x, y + s.y);
                             const Hit hit = tracer.intersect(camera.origin(x + s.x, y + s.y), dir);
                             if (!hit.valid) {
-                                if (sky) g.emission[pixel] += sky->radiance(dir) / static_cast<float>(spp);
+                                if (sky) g.emission[pixel] += sky->radiance(dir) / n;
                                 continue;
                             }
                             const SurfaceHit sh = scene.surface_at(hit.triangle, hit.u, hit.v, dir);
-                            g.emission[pixel] += sh.emission / static_cast<float>(spp);
-                            g.albedo[pixel] += sh.albedo / static_cast<float>(spp);
-                            g.normal[pixel] += sh.shading_normal / static_cast<float>(spp);
-                            g.depth[pixel] += hit.t / static_cast<float>(spp);
-                            if (!is_black(sh.albedo)) per_tile[t].push_back({sh, pixel});
+                            g.emission[pixel] += sh.emission / n;
+                            g.albedo[pixel] += sh.albedo / n;
+                            g.normal[pixel] += sh.shading_normal / n;
+                            g.depth[pixel] += hit.t / n;
+                            if (!is_black(sh.albedo)) per_tile[t].push_back({sh, pixel, samples});
                         }
                     }
     });
@@ -76,7 +77,7 @@ GatherPoints make_gather_points(const RayTracer& tracer, const ImageCamera& came
             g.position.push_back(s.hit.position);
             g.shading_normal.push_back(s.hit.shading_normal);
             g.geometric_normal.push_back(s.hit.geometric_normal);
-            g.weight.push_back(s.hit.albedo * (kInvPi / static_cast<float>(spp)));
+            g.weight.push_back(s.hit.albedo * (kInvPi / static_cast<float>(s.samples)));
             g.pixel.push_back(s.pixel);
         }
         g.tile_begin.push_back(static_cast<uint32_t>(g.pixel.size()));
@@ -88,7 +89,7 @@ GatherPoints select_tiles(const GatherPoints& g, const std::vector<size_t>& tile
     GatherPoints out;
     out.width = g.width;
     out.height = g.height;
-    out.spp = g.spp;
+    out.sampling = g.sampling;
     out.tile_begin.push_back(0);
     for (size_t t : tiles) {
         for (uint32_t i = g.tile_begin[t]; i < g.tile_begin[t + 1]; ++i) {

@@ -31,7 +31,7 @@ PreparedMatrix prepare_matrix(const MatrixArgs& args, RenderCache& cache) {
         const double vpl_bound = vpl_count_bound(scene, vpl_options, args.settings.has_sky());
         MemoryEstimate memory;
         memory.add("VPLs", vpl_memory(vpl_bound, vpl_options, active_threads()), kVplFlags);
-        memory.add("gather points", gather_memory(camera.width(), camera.height(), args.settings.spp), kGatherFlags);
+        memory.add("gather points", gather_memory(camera.width(), camera.height(), args.settings.spp, args.settings.edge_spp), kGatherFlags);
         memory.add("rows of A in flight", static_cast<double>(kChunk) * 3 * vpl_bound * sizeof(float), kVplFlags);
         check_resources(vpl_bound, memory, args.settings.limits);
     };

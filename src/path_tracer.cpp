@@ -155,11 +155,11 @@ private:
 
 PathTracerResult render_path_traced(const RayTracer& tracer, const ImageCamera& camera,
                                     const PathTracerOptions& options, bool show_progress, const Ranks& ranks) {
-    if (options.spp < 1) throw Error("--spp must be at least 1");
     if (options.max_bounces < 0) throw Error("--max-bounces must be 0 or more");
     const PathTracer pt(tracer, options);
     const int w = camera.width(), h = camera.height();
     PathTracerResult result;
+    result.sampling = make_pixel_sampling(tracer, camera, options.spp, options.edge_spp);
     result.radiance.assign(static_cast<size_t>(w) * h, dvec3(0.0));
     result.emission.assign(static_cast<size_t>(w) * h, Color(0.0f));
     const std::vector<size_t> rows = ranks.owned(static_cast<size_t>(h));
@@ -170,14 +170,15 @@ PathTracerResult render_path_traced(const RayTracer& tracer, const ImageCamera& 
         for (int x = 0; x < w; ++x) {
             const uint32_t pixel = static_cast<uint32_t>(y) * w + x;
             Rng rng(hash_key(options.seed, 0x7a7e, pixel));
+            const int paths = result.sampling.samples(pixel);
             dvec3 sum(0.0);
-            for (const vec2& s : pixel_samples(options.spp, options.seed, pixel)) {
+            for (const vec2& s : pixel_samples(paths, options.seed, pixel)) {
                 Color seen;
                 sum += pt.trace(camera.origin(x + s.x, y + s.y), camera.direction(x + s.x, y + s.y), rng, row_rays[k],
                                 seen);
-                result.emission[pixel] += seen / static_cast<float>(options.spp);
+                result.emission[pixel] += seen / static_cast<float>(paths);
             }
-            result.radiance[pixel] = sum / static_cast<double>(options.spp);
+            result.radiance[pixel] = sum / static_cast<double>(paths);
         }
         if (show_progress) progress.advance();
     });

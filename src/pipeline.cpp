@@ -17,8 +17,9 @@ void check_render_resources(const Scene& scene, const ImageCamera& camera, const
     MemoryEstimate memory;
     // The radiance, the image, its emission layer, the EXR's interleaved channels (RGB, emission
     // and the AOVs' seven) and the PNG; the reference and its emission layer when there is one.
-    const double exr_channels = 6 + (outputs.aovs ? 7 : 0);
-    double per_pixel = 3 * sizeof(Color) + exr_channels * sizeof(float) + (outputs.aovs ? 7 * sizeof(float) : 0) + 3;
+    const double aov_channels = outputs.aovs ? 7 + (settings.edge_spp > 0 ? 1 : 0) : 0;
+    const double exr_channels = 6 + aov_channels;
+    double per_pixel = 3 * sizeof(Color) + exr_channels * sizeof(float) + aov_channels * sizeof(float) + 3;
     if (!outputs.reference.empty()) per_pixel += 2 * sizeof(Color) + 16 * sizeof(float);
     memory.add("images", pixels * per_pixel, kImageFlags);
     double vpls = 0.0;
@@ -26,7 +27,7 @@ void check_render_resources(const Scene& scene, const ImageCamera& camera, const
         const VplOptions vpl = settings.vpl_options();
         vpls = vpl_count_bound(scene, vpl, settings.has_sky());
         memory.add("VPLs", vpl_memory(vpls, vpl, threads), kVplFlags);
-        memory.add("gather points", gather_memory(camera.width(), camera.height(), settings.spp), kGatherFlags);
+        memory.add("gather points", gather_memory(camera.width(), camera.height(), settings.spp, settings.edge_spp), kGatherFlags);
     }
     method.add_memory(RunSize{pixels, vpls, threads}, memory);
     check_resources(vpls, memory, settings.limits);
@@ -48,7 +49,10 @@ ImageLayer rgb_layer(const std::string& name, const std::vector<Color>& values) 
 
 std::vector<ImageLayer> aov_layers(const GatherPoints& g) {
     ImageLayer depth{"depth", 1, {g.depth.begin(), g.depth.end()}};
-    return {rgb_layer("albedo", g.albedo), rgb_layer("normal", g.normal), depth};
+    std::vector<ImageLayer> layers{rgb_layer("albedo", g.albedo), rgb_layer("normal", g.normal), depth};
+    // With --edge-spp: 1 where the pixel took --edge-spp samples, to see what the detector marked.
+    if (!g.sampling.edge.empty()) layers.push_back({"edge", 1, {g.sampling.edge.begin(), g.sampling.edge.end()}});
+    return layers;
 }
 
 }  // namespace
@@ -66,6 +70,7 @@ RenderResult render(const RenderSettings& settings, const RenderOutputs& out, Re
     report = {{"scene", settings.scene}, {"width", width}, {"height", height},
               {"method", method->entry().name}, {"parameters", settings.to_json(*method)}};
     MethodResult result = method->render(in, out);
+    if (in.gather) report.update(to_json(in.gather->sampling, static_cast<size_t>(width) * height));
     report.update(result.report);
     r.timings = in.timings;
     r.timings += result.timings;

@@ -108,10 +108,11 @@ std::shared_ptr<const VplSet> RenderCache::vpls(const LoadedScene& scene, const 
 std::shared_ptr<const GatherPoints> RenderCache::gather(const LoadedScene& scene, const Environment* sky,
                                                         const ImageCamera& camera, const RenderSettings& s, Timings& t,
                                                         std::vector<std::string>& reused) {
-    const nlohmann::json key = {scene_key(s), s.camera, camera.width(), camera.height(), s.spp, s.seed, sky_key(s)};
+    const nlohmann::json key = {scene_key(s), s.camera, camera.width(), camera.height(), s.spp, s.edge_spp, s.seed, sky_key(s)};
     return find_or_make(gathers_, key.dump(), "gather_points", reused, [&] {
         Stopwatch time;
-        auto g = std::make_shared<const GatherPoints>(make_gather_points(*scene.tracer, camera, s.spp, s.seed, sky));
+        auto g = std::make_shared<const GatherPoints>(
+            make_gather_points(*scene.tracer, camera, s.spp, s.seed, sky, s.edge_spp));
         t.gather = time.seconds();
         return g;
     });
@@ -119,6 +120,7 @@ std::shared_ptr<const GatherPoints> RenderCache::gather(const LoadedScene& scene
 
 PreparedInput prepare(const RenderSettings& settings, bool vpls, const ResourceCheck& check, RenderCache& cache,
                       const Ranks& ranks) {
+    check_pixel_sampling(settings.spp, settings.edge_spp);  // before the scene is read
     Timings timings;
     std::vector<std::string> reused;
     std::shared_ptr<const LoadedScene> scene = cache.scene(settings, timings, reused);

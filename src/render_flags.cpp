@@ -33,6 +33,12 @@ void add_scene_flags(CLI::App& app, RenderSettings& s, int& threads) {
                    "samples per pixel: 1 = the pixel centre; more = stratified jittered samples, averaged "
                    "(a box-filtered pixel); for --method path, paths per pixel")
         ->check(validator(whole_range(1, 1 << 20)))->capture_default_str();
+    app.add_option("--edge-spp", s.edge_spp,
+                   "samples of each pixel that straddles an edge (a neighbour's centre hit is on another mesh or "
+                   "material, differs in emission, or its normal is over 25 degrees or its depth over 2% away): "
+                   "M stratified samples there, --spp elsewhere, each pixel the mean of its own; at least --spp; "
+                   "for --method path, paths at edge pixels; 0 = off")
+        ->check(validator(whole_range(0, 1 << 20)))->capture_default_str();
     app.add_option("--seed", s.seed, "seed of every random choice (VPLs, pixel samples, paths)")
         ->check(validator(whole_range(0, std::numeric_limits<int64_t>::max())))->capture_default_str();
     app.add_option("--threads", threads, "worker threads (0 = all cores); the output does not depend on it")
@@ -152,7 +158,8 @@ void add_render_flags(CLI::App& app, RenderArgs& args) {
                    "MRCS: write the cluster of every VPL, the representatives and the row pixels as JSON");
     app.add_option("--exposure", o.exposure, "exposure of the PNG previews in stops (2^E scale)")
         ->check(validator(finite_range(-64.0, 64.0)))->capture_default_str();
-    app.add_flag("--aovs", o.aovs, "add albedo, normal and depth layers to the EXR (not with --method path)");
+    app.add_flag("--aovs", o.aovs, "add albedo, normal and depth layers to the EXR, and with --edge-spp an edge layer (1 at the pixels "
+                  "that took --edge-spp samples); not with --method path");
     add_method_flags(app, s, every_method);
 }
 

@@ -18,6 +18,7 @@ nlohmann::json RenderSettings::to_json(const Method& m) const {
     nlohmann::json j = {{"method", m.entry().name},
                         {"camera", index ? nlohmann::json(std::stoll(camera)) : nlohmann::json(camera)},
                         {"spp", spp},
+                        {"edge-spp", edge_spp},
                         {"seed", seed}};
     if (has_sky()) {
         if (!env.empty()) j["env"] = env;

@@ -15,7 +15,7 @@
 namespace mrcs {
 
 const char* const kVplFlags = "--area-samples, --hemicube, --levels";
-const char* const kGatherFlags = "--width, --height, --spp";
+const char* const kGatherFlags = "--width, --height, --spp, --edge-spp";
 const char* const kImageFlags = "--width, --height";
 
 double vpl_count_bound(const Scene& scene, const VplOptions& options, bool sky) {
@@ -80,15 +80,18 @@ double vpl_memory(double vpls, const VplOptions& options, int threads) {
     return bytes + threads * largest * (sizeof(vec3) + sizeof(float));
 }
 
-double gather_memory(int width, int height, int spp) {
-    const double pixels = static_cast<double>(width) * height, points = pixels * spp;
+double gather_memory(int width, int height, int spp, int edge_spp) {
+    // Before the edges are found: as if every pixel were one.
+    const double pixels = static_cast<double>(width) * height, points = pixels * std::max(spp, edge_spp);
     const GatherPoints g;
     // Per point: position, two normals, weight, pixel; while made, also its SurfaceHit and pixel.
     const double per_point = 3 * sizeof(g.position[0]) + sizeof(g.weight[0]) + sizeof(g.pixel[0]) + sizeof(SurfaceHit) +
                              sizeof(uint32_t);
     // Per pixel: first and count, emission, albedo, normal, depth.
+    // With edges, also the edge mask, and the centre hits while they are found (less than a SurfaceHit each).
     const double per_pixel = sizeof(g.pixel_first[0]) + sizeof(g.pixel_count[0]) + sizeof(g.emission[0]) +
-                             sizeof(g.albedo[0]) + sizeof(g.normal[0]) + sizeof(g.depth[0]);
+                             sizeof(g.albedo[0]) + sizeof(g.normal[0]) + sizeof(g.depth[0]) +
+                             (edge_spp > 0 ? sizeof(g.sampling.edge[0]) + sizeof(SurfaceHit) : 0);
     return points * per_point + pixels * per_pixel;
 }
 

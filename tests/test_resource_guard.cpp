@@ -111,10 +111,12 @@ TEST(ResourceGuard, WithoutALimitTheAvailableMemoryIsTheLimit) {
 }
 
 TEST(ResourceGuard, GatherMemoryGrowsWithPixelsAndSamples) {
-    const double one = gather_memory(100, 100, 1);
+    const double one = gather_memory(100, 100, 1, 0);
     EXPECT_GT(one, 100.0 * 100 * 52);  // at least the arrays every gather point has
-    EXPECT_GT(gather_memory(100, 100, 4), 3.0 * one);
-    EXPECT_DOUBLE_EQ(gather_memory(200, 100, 1), 2.0 * one);
+    EXPECT_GT(gather_memory(100, 100, 4, 0), 3.0 * one);
+    EXPECT_DOUBLE_EQ(gather_memory(200, 100, 1, 0), 2.0 * one);
+    // --edge-spp is bounded as if every pixel were an edge, before the edges are found.
+    EXPECT_GT(gather_memory(100, 100, 1, 16), gather_memory(100, 100, 16, 0));
 }
 
 TEST(ResourceGuard, BytesReadInDecimalUnits) {

@@ -19,10 +19,10 @@ struct CompensationOptions {
 
 // For gather points [begin, end) (a tile), out[i - begin] = what the clamp removed from the light
 // of `lights` at gather point i, in the units of render_full's per-gather-point sums (its weight,
-// albedo / (pi spp), applied): add it to its pixel as render_full adds those. `lights` are the VPLs
-// the image was rendered with (every VPL, or MRCS's or random's scaled ones). Each gather point's
-// randomness is keyed by (seed, its index, depth), so the values do not depend on how the gather
-// points are split into tiles or threads. Returns the rays traced (gather and shadow rays).
+// albedo / (pi n), n its pixel's samples, applied): add it to its pixel as render_full adds those.
+// `lights` are the VPLs the image was rendered with (every VPL, or MRCS's or random's scaled ones).
+// Each gather point's randomness is keyed by (seed, its index, depth), so the values do not depend
+// on how the gather points are split into tiles or threads. Returns the rays traced (gather and shadow rays).
 uint64_t compensate_tile(const RayTracer& tracer, const Scene& scene, const GatherPoints& gather, uint32_t begin,
                          uint32_t end, const std::vector<Vpl>& lights, const CompensationOptions& options, dvec3* out);
 

@@ -1,8 +1,12 @@
 // Gather points: where primary rays meet the scene, one or more per pixel, grouped into tiles
-// of neighbouring pixels so that a tile against one VPL makes coherent shadow-ray packets.
+// of neighbouring pixels so that a tile against one VPL makes coherent shadow-ray packets. A pixel
+// is the mean of its samples: --spp of them, or --edge-spp at edges (edge_sampling.h), each
+// gather point weighted by 1 / its pixel's sample count, so every sum over a pixel's points (its
+// image value, its row of A) is that mean whatever the count.
 #pragma once
 
 #include "mrcs/camera.h"
+#include "mrcs/edge_sampling.h"
 #include "mrcs/environment.h"
 #include "mrcs/ray_tracer.h"
 
@@ -12,15 +16,17 @@ namespace mrcs {
 
 struct GatherPoints {
     static constexpr int kTile = 8;  // tiles of 8 x 8 pixels, packets of 4 x 4 pixels
-    int width = 0, height = 0, spp = 1;
+    int width = 0, height = 0;
+    PixelSampling sampling;  // how many samples each pixel has
 
     // Structure of arrays, one entry per gather point that can receive light (albedo > 0).
     std::vector<vec3> position, shading_normal, geometric_normal;
-    std::vector<Color> weight;      // albedo / (pi spp): A_ij = weight . I_j(w) . cos / d^2 . V
+    std::vector<Color> weight;      // albedo / (pi n), n its pixel's samples: A_ij = weight . I_j . cos / d^2 . V
     std::vector<uint32_t> pixel;    // its pixel, y * width + x
     std::vector<uint32_t> tile_begin;  // gather points of tile t: [tile_begin[t], tile_begin[t+1])
 
-    // Per pixel: its gather points are [pixel_first[p], pixel_first[p] + pixel_count[p]).
+    // Per pixel: its gather points are [pixel_first[p], pixel_first[p] + pixel_count[p]), the
+    // samples that found a surface of some albedo (fewer than sampling.samples(p) where others did not).
     std::vector<uint32_t> pixel_first;
     std::vector<uint32_t> pixel_count;
 
@@ -34,15 +40,16 @@ struct GatherPoints {
     size_t tiles() const { return tile_begin.size() - 1; }
 };
 
-// Pixel centres for spp = 1, else spp stratified jittered samples per pixel (keyed by seed, pixel).
-// Primary rays that miss see the sky, if there is one.
+// Pixel centres for spp = 1, else spp stratified jittered samples per pixel (keyed by seed, pixel);
+// with edge_spp > 0, edge_spp samples at edge pixels (make_pixel_sampling). Primary rays that miss
+// see the sky, if there is one.
 GatherPoints make_gather_points(const RayTracer& tracer, const ImageCamera& camera, int spp, uint64_t seed,
-                                const Environment* sky = nullptr);
+                                const Environment* sky = nullptr, int edge_spp = 0);
 
 // The gather points of the listed tiles only (for timing a render on a sample of tiles).
 GatherPoints select_tiles(const GatherPoints& gather, const std::vector<size_t>& tiles);
 
-// The sub-pixel offsets in [0,1)^2 of a pixel's samples.
-std::vector<vec2> pixel_samples(int spp, uint64_t seed, uint32_t pixel);
+// The sub-pixel offsets in [0,1)^2 of a pixel's `count` samples.
+std::vector<vec2> pixel_samples(int count, uint64_t seed, uint32_t pixel);
 
 }  // namespace mrcs

@@ -54,7 +54,8 @@ LightTrees build_light_trees(const std::vector<Vpl>& vpls, float scene_diagonal,
 float intensity_per_flux(LightTree::Kind kind);
 
 // The node's upper bound I_C . M_ub . G_ub on the sum of its lights' unshadowed contributions at
-// gather point x (shading normal n_x, weight = albedo / (pi spp)), clamp2 the squared clamp radius.
+// gather point x (shading normal n_x, weight = albedo / (pi n), n its pixel's samples), clamp2 the
+// squared clamp radius.
 Color node_bound(const LightTree& tree, const LightTree::Node& node, const vec3& x, const vec3& n_x,
                  const Color& weight, float clamp2);
 

@@ -5,6 +5,7 @@
 #pragma once
 
 #include "mrcs/camera.h"
+#include "mrcs/edge_sampling.h"
 #include "mrcs/environment.h"
 #include "mrcs/ranks.h"
 #include "mrcs/ray_tracer.h"
@@ -18,12 +19,14 @@ struct PathTracerOptions {
     int max_bounces = 1;  // diffuse bounces after the first hit: 0 = direct light only
     uint64_t seed = 1;
     const Environment* sky = nullptr;  // none: black
+    int edge_spp = 0;  // paths of each pixel that straddles an edge (edge_sampling.h), spp elsewhere; 0: off
 };
 
 struct PathTracerResult {
     std::vector<dvec3> radiance;  // per pixel, including emission seen directly
     std::vector<Color> emission;  // per pixel, the emission seen directly
     uint64_t rays = 0;            // primary, bounce and shadow rays
+    PixelSampling sampling;       // paths per pixel
 };
 
 // The ranks split the image rows; the image is complete on the root only, the ray count on every

@@ -21,6 +21,7 @@ void check_render_resources(const Scene& scene, const ImageCamera& camera, const
 struct RenderResult {
     Image image;
     std::vector<ImageLayer> layers;  // the EXR's extra layers: emission, then albedo, normal and depth with --aovs
+                                     // (and edge with --edge-spp)
     std::vector<uint8_t> overlay;    // the --overlay PNG's pixels; empty without it
     Timings timings;                 // total: up to now
     Stopwatch total;                 // since the render started

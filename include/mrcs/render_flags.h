@@ -23,7 +23,8 @@ struct RenderArgs {
 // A check as CLI11 runs it.
 CLI::Validator validator(const FlagCheck& check);
 
-// The scene, image and sampling flags: scene, --width, --height, --camera, --spp, --seed, --threads.
+// The scene, image and sampling flags: scene, --width, --height, --camera, --spp, --edge-spp, --seed,
+// --threads.
 void add_scene_flags(CLI::App& app, RenderSettings& settings, int& threads);
 // The VPL flags: --levels, --area-samples, --hemicube, --jitter, --vpl-weights, --vpl-sampling,
 // --clamp-distance, --sun-grid and the sky's.

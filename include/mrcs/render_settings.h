@@ -21,6 +21,7 @@ struct RenderSettings {
     int width = 0, height = 0;  // 0: the scene's extras.image_size, else 512 (height 0: as width)
     std::string camera = "0";  // an index in the order of the camera nodes, or a name
     int spp = 1;
+    int edge_spp = 0;  // samples of the pixels that straddle an edge (edge_sampling.h); 0: off
     uint64_t seed = 1;
 
     VplOptions vpl;                // its seed is `seed`

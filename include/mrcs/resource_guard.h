@@ -32,7 +32,7 @@ public:
     struct Part {
         std::string name;
         double bytes;
-        std::string flags;  // "--width, --height, --spp"
+        std::string flags;  // "--width, --height, --spp, --edge-spp"
     };
     void add(const std::string& name, double bytes, const std::string& flags) { parts_.push_back({name, bytes, flags}); }
     double total() const;
@@ -45,13 +45,14 @@ private:
 
 // The flags that shrink each part, for the estimates' messages.
 extern const char* const kVplFlags;     // "--area-samples, --hemicube, --levels"
-extern const char* const kGatherFlags;  // "--width, --height, --spp"
+extern const char* const kGatherFlags;  // "--width, --height, --spp, --edge-spp"
 extern const char* const kImageFlags;   // "--width, --height"
 
 // Memory of the VPL set with its shooting (hemicube tables, per-thread ray lists) for `vpls` VPLs.
 double vpl_memory(double vpls, const VplOptions& options, int threads);
-// Memory of the gather points of a width x height image at spp samples per pixel.
-double gather_memory(int width, int height, int spp);
+// Memory of the gather points of a width x height image at spp samples per pixel, edge_spp at
+// edges (0: off).
+double gather_memory(int width, int height, int spp, int edge_spp);
 
 // The memory this process can still take: MemAvailable from /proc/meminfo, or less where a
 // cgroup memory limit, an address-space limit (ulimit -v) or the environment variable

@@ -32,13 +32,15 @@ public:
 
     MethodResult render(const PreparedInput& in, const RenderOutputs&) const override {
         MethodResult result;
-        const PathTracerOptions options{in.settings.spp, max_bounces_, in.settings.seed, in.sky.get()};
+        const PathTracerOptions options{in.settings.spp, max_bounces_, in.settings.seed, in.sky.get(),
+                                        in.settings.edge_spp};
         Stopwatch render;
         PathTracerResult r = render_path_traced(*in.scene->tracer, in.camera, options, true, in.ranks);
         result.timings.columns = render.seconds();
         result.rays.columns = r.rays;
         if (in.ranks.root()) result.image = to_image(in.width(), in.height(), r.radiance);
         result.emission = std::move(r.emission);
+        result.report = to_json(r.sampling, r.radiance.size());
         return result;
     }
 
@@ -50,7 +52,7 @@ private:
 
 const MethodEntry& path_method() {
     static const MethodEntry entry{
-        "path", "unbiased diffuse path tracer (--spp paths per pixel)", MethodInput::Camera, {max_bounces_flag()},
+        "path", "unbiased diffuse path tracer (--spp paths per pixel, --edge-spp at edges)", MethodInput::Camera, {max_bounces_flag()},
         [](const RenderSettings& s, const RenderOutputs& outputs) -> std::unique_ptr<Method> {
             return std::make_unique<PathMethod>(s, outputs);
         }};
