@@ -6,6 +6,7 @@ add_executable(mrcs_tests
   test_cli.cpp
   test_clustering.cpp
   test_compare.cpp
+  test_edge_sampling.cpp
   test_error_text.cpp
   test_full_renderer.cpp
   test_fuzz_regressions.cpp

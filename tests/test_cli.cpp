@@ -48,7 +48,8 @@ const std::string kSmall = " --width 40 --height 32 --area-samples 16 --hemicube
 
 TEST(Cli, OneAndTwoThreadsGiveByteIdenticalExrs) {
     const std::string dir = out_dir(), scene = test::scene_path("cornell_box");
-    for (const char* method : {"full", "path", "mrcs"}) {
+    for (const char* method : {"full", "path", "mrcs", "full --edge-spp 5", "path --edge-spp 5",
+                               "mrcs --row-estimator block --edge-spp 5"}) {
         const std::string args = "render " + scene + kSmall + " --spp 2 --rows 30 --columns 60 --method " + method;
         ASSERT_EQ(mrcs(args + " --threads 1 -o " + dir + "/t1.exr").status, 0);
         ASSERT_EQ(mrcs(args + " --threads 2 -o " + dir + "/t2.exr").status, 0);

@@ -16,13 +16,15 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 case $case in
 renders)
   # Full, MRCS (point and block rows, several seeds), random with bias compensation, Lightcuts,
-  # LightSlice (point rows refined, block rows over seeds, bias compensation) and path:
-  # 1 process x 2 threads = 2 ranks x 1 thread.
+  # LightSlice (point rows refined, block rows over seeds, bias compensation) and path, and some
+  # with --edge-spp: 1 process x 2 threads = 2 ranks x 1 thread.
   runs=("full --spp 2" "mrcs --rows 40 --columns 60" "mrcs --row-estimator block --rows 40 --columns 60 --seeds 2"
         "random --columns 80 --bias-compensation --clamp-distance 0.1" "lightcuts --lightcuts-error 0.05"
         "lightslice --slices 16 --columns 30 --slice-columns 60"
         "lightslice --row-estimator block --slices 16 --columns 30 --seeds 2"
-        "lightslice --slices 16 --columns 30 --bias-compensation --clamp-distance 0.1" "path --spp 3")
+        "lightslice --slices 16 --columns 30 --bias-compensation --clamp-distance 0.1" "path --spp 3"
+        "full --edge-spp 4" "mrcs --row-estimator block --rows 40 --columns 60 --edge-spp 4"
+        "lightslice --slices 16 --columns 30 --edge-spp 4" "path --spp 2 --edge-spp 5")
   for k in "${!runs[@]}"; do
     read -r -a flags <<< "--method ${runs[$k]}"
     "$mrcs" render "$cornell" --width 40 --height 30 "${flags[@]}" --threads 2 -o "one$k.exr" > /dev/null
