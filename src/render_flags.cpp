@@ -35,7 +35,8 @@ void add_scene_flags(CLI::App& app, RenderSettings& s, int& threads) {
         ->check(validator(whole_range(1, 1 << 20)))->capture_default_str();
     app.add_option("--edge-spp", s.edge_spp,
                    "samples of each pixel that straddles an edge (a neighbour's centre hit is on another mesh or "
-                   "material, differs in emission, or its normal is over 25 degrees or its depth over 2% away): "
+                   "material, differs in emission, or its normal is over 25 degrees away or its depth over 2% off "
+                   "the pixel's own surface plane): "
                    "M stratified samples there, --spp elsewhere, each pixel the mean of its own; at least --spp; "
                    "for --method path, paths at edge pixels; 0 = off")
         ->check(validator(whole_range(0, 1 << 20)))->capture_default_str();

@@ -88,10 +88,10 @@ double gather_memory(int width, int height, int spp, int edge_spp) {
     const double per_point = 3 * sizeof(g.position[0]) + sizeof(g.weight[0]) + sizeof(g.pixel[0]) + sizeof(SurfaceHit) +
                              sizeof(uint32_t);
     // Per pixel: first and count, emission, albedo, normal, depth.
-    // With edges, also the edge mask, and the centre hits while they are found (less than a SurfaceHit each).
+    // With edges, also the edge mask, and the centre hits while they are found (under two SurfaceHits each).
     const double per_pixel = sizeof(g.pixel_first[0]) + sizeof(g.pixel_count[0]) + sizeof(g.emission[0]) +
                              sizeof(g.albedo[0]) + sizeof(g.normal[0]) + sizeof(g.depth[0]) +
-                             (edge_spp > 0 ? sizeof(g.sampling.edge[0]) + sizeof(SurfaceHit) : 0);
+                             (edge_spp > 0 ? sizeof(g.sampling.edge[0]) + 2 * sizeof(SurfaceHit) : 0);
     return points * per_point + pixels * per_pixel;
 }
 
