@@ -442,7 +442,7 @@ TEST(Cli, RunsTooBigForTheMachineAreRefusedWithTheEstimate) {
     const RunResult memory = mrcs("render " + scene + " --width 65536 --height 65536 --spp 1048576 -o " + dir + "/a.exr");
     EXPECT_NE(memory.status, 0);
     EXPECT_GT(number_after(memory.err, "the run needs about "), 1e15) << memory.err;  // bytes
-    EXPECT_NE(memory.err.find("lower --width, --height, --spp, or set --max-memory"), std::string::npos) << memory.err;
+    EXPECT_NE(memory.err.find("lower --width, --height, --spp, --edge-spp, or set --max-memory"), std::string::npos) << memory.err;
 
     const RunResult vpls = mrcs("render " + scene + " --levels 16 --hemicube 4096 -o " + dir + "/b.exr");
     EXPECT_NE(vpls.status, 0);
