@@ -155,7 +155,6 @@ private:
 
 PathTracerResult render_path_traced(const RayTracer& tracer, const ImageCamera& camera,
                                     const PathTracerOptions& options, bool show_progress, const Ranks& ranks) {
-    if (options.spp < 1) throw Error("--spp must be at least 1");
     if (options.max_bounces < 0) throw Error("--max-bounces must be 0 or more");
     const PathTracer pt(tracer, options);
     const int w = camera.width();
@@ -166,6 +165,7 @@ PathTracerResult render_path_traced(const RayTracer& tracer, const ImageCamera& 
     }
     const std::vector<uint32_t>& pixels = options.pixels ? *options.pixels : every_pixel;
     PathTracerResult result;
+    result.sampling = make_pixel_sampling(tracer, camera, options.spp, options.edge_spp);
     result.radiance.assign(pixels.size(), dvec3(0.0));
     result.emission.assign(pixels.size(), Color(0.0f));
     // Runs of pixels dealt to ranks and threads: short enough to share a sparse reference's few
@@ -183,14 +183,15 @@ PathTracerResult render_path_traced(const RayTracer& tracer, const ImageCamera& 
             const uint32_t pixel = pixels[i];
             const int x = static_cast<int>(pixel % w), y = static_cast<int>(pixel / w);
             Rng rng(hash_key(options.seed, 0x7a7e, pixel));
+            const int paths = result.sampling.samples(pixel);
             dvec3 sum(0.0);
-            for (const vec2& s : pixel_samples(options.spp, options.seed, pixel)) {
+            for (const vec2& s : pixel_samples(paths, options.seed, pixel)) {
                 Color seen;
                 sum += pt.trace(camera.origin(x + s.x, y + s.y), camera.direction(x + s.x, y + s.y), rng, run_rays[k],
                                 seen);
-                result.emission[i] += seen / static_cast<float>(options.spp);
+                result.emission[i] += seen / static_cast<float>(paths);
             }
-            result.radiance[i] = sum / static_cast<double>(options.spp);
+            result.radiance[i] = sum / static_cast<double>(paths);
         }
         if (show_progress) progress.advance(last - first);
     });

@@ -48,7 +48,8 @@ const std::string kSmall = " --width 40 --height 32 --area-samples 16 --hemicube
 
 TEST(Cli, OneAndTwoThreadsGiveByteIdenticalExrs) {
     const std::string dir = out_dir(), scene = test::scene_path("cornell_box");
-    for (const char* method : {"full", "path", "mrcs"}) {
+    for (const char* method : {"full", "path", "mrcs", "full --edge-spp 5", "path --edge-spp 5",
+                               "mrcs --row-estimator block --edge-spp 5"}) {
         const std::string args = "render " + scene + kSmall + " --spp 2 --rows 30 --columns 60 --method " + method;
         ASSERT_EQ(mrcs(args + " --threads 1 -o " + dir + "/t1.exr").status, 0);
         ASSERT_EQ(mrcs(args + " --threads 2 -o " + dir + "/t2.exr").status, 0);
@@ -441,7 +442,7 @@ TEST(Cli, RunsTooBigForTheMachineAreRefusedWithTheEstimate) {
     const RunResult memory = mrcs("render " + scene + " --width 65536 --height 65536 --spp 1048576 -o " + dir + "/a.exr");
     EXPECT_NE(memory.status, 0);
     EXPECT_GT(number_after(memory.err, "the run needs about "), 1e15) << memory.err;  // bytes
-    EXPECT_NE(memory.err.find("lower --width, --height, --spp, or set --max-memory"), std::string::npos) << memory.err;
+    EXPECT_NE(memory.err.find("lower --width, --height, --spp, --edge-spp, or set --max-memory"), std::string::npos) << memory.err;
 
     const RunResult vpls = mrcs("render " + scene + " --levels 16 --hemicube 4096 -o " + dir + "/b.exr");
     EXPECT_NE(vpls.status, 0);

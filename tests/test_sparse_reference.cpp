@@ -208,6 +208,7 @@ TEST(SparseReference, FlagsAreRefusedByName) {
     expect_refused(render + "--method path --pixels 1281", "--pixels 1281 exceeds the 40x32 = 1280 pixels");
     expect_refused(render + "--method path --pixels 0", "--pixels");
     expect_refused(render + "--method path --pixels 2.5", "--pixels");
+    expect_refused(render + "--method path --pixels 10 --edge-spp 4", "--edge-spp does not go with --pixels");
 }
 
 nlohmann::json compare_json(const std::string& test, const std::string& reference) {

@@ -5,6 +5,7 @@
 #pragma once
 
 #include "mrcs/camera.h"
+#include "mrcs/edge_sampling.h"
 #include "mrcs/environment.h"
 #include "mrcs/ranks.h"
 #include "mrcs/ray_tracer.h"
@@ -21,6 +22,7 @@ struct PathTracerOptions {
     // The pixels to trace, y * width + x (a sparse reference's, docs/DESIGN.md section 15); none:
     // every pixel, row by row.
     const std::vector<uint32_t>* pixels = nullptr;
+    int edge_spp = 0;  // paths of each pixel that straddles an edge (edge_sampling.h), spp elsewhere; 0: off
 };
 
 struct PathTracerResult {
@@ -28,6 +30,7 @@ struct PathTracerResult {
     std::vector<dvec3> radiance;  // including emission seen directly
     std::vector<Color> emission;  // the emission seen directly
     uint64_t rays = 0;            // primary, bounce and shadow rays
+    PixelSampling sampling;       // paths per pixel
 };
 
 // The ranks split the traced pixels; the result is complete on the root only, the ray count on every

@@ -44,6 +44,9 @@ public:
         } else if (f.given(pixel_seed_flag())) {
             throw Error("--pixel-seed needs --pixels");
         }
+        // A sparse reference is converged at --spp in each of its pixels; edges are for the renders
+        // measured against it.
+        if (pixels_ && s.edge_spp > 0) throw Error("--edge-spp does not go with --pixels (a sparse reference)");
         // No gather points to take AOVs from, and no clamp.
         if (outputs.aovs) throw Error("--aovs is not available with --method path");
         if (s.bias_compensation)
@@ -67,6 +70,7 @@ public:
     MethodResult render(const PreparedInput& in, const RenderOutputs&) const override {
         MethodResult result;
         PathTracerOptions options{in.settings.spp, max_bounces_, in.settings.seed, in.sky.get()};
+        options.edge_spp = in.settings.edge_spp;
         if (pixels_) {
             result.sampled = stratified_pixels(in.width(), in.height(), *pixels_, pixel_seed_, "--pixels");
             options.pixels = &result.sampled;
@@ -89,6 +93,7 @@ public:
             result.emission = std::move(r.emission);
         }
         if (in.ranks.root()) result.image = to_image(in.width(), in.height(), r.radiance);
+        result.report.update(to_json(r.sampling, pixels_ ? result.sampled.size() : r.radiance.size()));
         return result;
     }
 
@@ -102,7 +107,7 @@ private:
 
 const MethodEntry& path_method() {
     static const MethodEntry entry{
-        "path", "unbiased diffuse path tracer (--spp paths per pixel)", MethodInput::Camera,
+        "path", "unbiased diffuse path tracer (--spp paths per pixel, --edge-spp at edges)", MethodInput::Camera,
         {max_bounces_flag(), pixels_flag(), pixel_seed_flag()},
         [](const RenderSettings& s, const RenderOutputs& outputs) -> std::unique_ptr<Method> {
             return std::make_unique<PathMethod>(s, outputs);
