@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Regenerates every study figure, table and plot in docs/ from a fresh clone: the report's Table 1
-# and Figures 2-5, the row estimators against each other and the random baseline, and the images
-# of docs/RESULTS.md. Renders go to out/studies/ (a study that was interrupted resumes there;
+# and Figures 2-5, the row estimators against each other and the random baseline, LightSlice against
+# them, and the images of docs/RESULTS.md. Renders go to out/studies/ (a study that was interrupted resumes there;
 # pass --force to render everything again); what docs show is copied to docs/studies/.
-# About an hour on 2 cores, most of it studies/estimators.json.
+# About an hour and a half on 2 cores, most of it studies/estimators.json and studies/lightslice.json.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -41,4 +41,11 @@ for pair in figures/fig4-sampled-150:fig4-all-1327 results/cornell-mrcs:cornell-
   test=${pair%%:*} study=${pair%%/*}
   ./build/mrcs compare "$out/$test.exr" "$out/$study/${pair##*:}.exr" --error-map "$docs/${test}_error.png" > /dev/null
 done
+# LightSlice against MRCS, Lightcuts and random (16 seeds), its seconds again on one seed, the summary.
+./build/mrcs batch studies/lightslice.json "$@"
+./build/mrcs batch studies/lightslice_time.json "$@"
+cp "$out/lightslice/results.csv" "$docs/lightslice/results.csv"
+cp "$out/lightslice_time/results.csv" "$docs/lightslice/timings.csv"
+$py scripts/lightslice_summary.py "$docs/lightslice/results.csv" --timings "$docs/lightslice/timings.csv" \
+  --out "$docs/lightslice" --images "$out/lightslice" --hdr-flip
 echo "reproduce: docs/studies/ regenerated"

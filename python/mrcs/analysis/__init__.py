@@ -206,6 +206,10 @@ def table1(rows):
 
 # The methods at equal cost (studies/estimators.json, studies/lightcuts.json).
 def method_label(row):
+    if row["method"] == "lightslice":
+        rows = "block rows, S=%s x K=%s" % (row["slices"], row["block-samples"]) if row["row-estimator"] == "block" \
+            else "point rows, S=%s" % row["slices"]
+        return "LightSlice " + rows
     if row["method"] == "lightcuts":
         return "Lightcuts (max cut %s)" % row["max-cut"]
     if row["method"] == "random":
@@ -220,6 +224,8 @@ def setting(row):
     if row["method"] == "lightcuts":
         epsilon = float(row["lightcuts-error"])
         return -epsilon, "ε %g" % epsilon
+    if row["method"] == "lightslice":  # global clusters / per slice (default 2c)
+        return int(row["columns"]), "%s / %s" % (row["columns"], cell(row, "slice-columns") or 2 * int(row["columns"]))
     return int(row["columns"]), row["columns"]
 
 
@@ -236,9 +242,10 @@ def cost_to(points, target, form):
     return ""
 
 
-def run_flips(rows, folder):
+def run_flips(rows, folder, known=None):
     """{id: HDR-FLIP against its reference run} of the study's runs that have a reference, from their
-    EXRs in folder (the study's output)."""
+    EXRs in folder (the study's output); those in `known` ({id: FLIP}) are taken from there."""
+    known = known or {}
     images = {}
 
     def image(run_id):
@@ -246,7 +253,8 @@ def run_flips(rows, folder):
             images[run_id] = read_exr(os.path.join(folder, run_id + ".exr"))["RGB"]
         return images[run_id]
 
-    return {r["id"]: hdr_flip(image(r["id"]), image(r["reference"])) for r in rows if r.get("reference")}
+    return {r["id"]: known[r["id"]] if r["id"] in known else hdr_flip(image(r["id"]), image(r["reference"]))
+            for r in rows if r.get("reference")}
 
 
 def estimators_summary(rows, targets=(0.02, 0.01), flips=None):
@@ -288,47 +296,76 @@ def estimators_summary(rows, targets=(0.02, 0.01), flips=None):
     return lines, curves
 
 
-def lightslice_parameters(row):
-    """A run's own settings as short text, for the LightSlice summary."""
-    method = row["method"]
-    if method == "lightslice":
-        return "S %s, k %s, c %s, c_s %s" % (row["slices"], row["slice-neighbours"], row["columns"], row["slice-columns"])
-    if method == "mrcs":
-        return "r %s, c %s" % (row["rows"], row["columns"])
-    if method == "random":
-        return "c %s" % row["columns"]
-    return "ε %s" % row["lightcuts-error"]
+def error_at(points, cost):
+    """The (mean, std) error at `cost`, interpolated log-log between the two (cost, mean, std) points
+    around it; None outside their range."""
+    points = sorted(points)
+    for (c0, e0, s0), (c1, e1, s1) in zip(points, points[1:]):
+        if c0 <= cost <= c1:
+            f = math.log(cost / c0) / math.log(c1 / c0) if c1 > c0 else 0.0
+            return tuple(math.exp(math.log(a) + f * math.log(b / a)) if a > 0 and b > 0 else a + f * (b - a)
+                         for a, b in ((e0, e1), (s0, s1)))
+    return None
 
 
-def rows_label(row):
-    if row["method"] not in ("lightslice", "mrcs"):
-        return "-"
-    return "block (K=%s)" % row["block-samples"] if row["row-estimator"] == "block" else "point"
+def at_equal_cost(curves, scene, measured, interpolated, index):
+    """Each point of curve `measured` beside curve `interpolated`'s error at the same cost
+    (curves of estimators_summary(); index 1 = seconds, 2 = shadow rays): rows
+    (setting order, cost, mean, std, other's (mean, std) or None)."""
+    other = [(p[index], p[3], p[4]) for p in curves.get((scene, interpolated), [])]
+    return [(p[0], p[index], p[3], p[4], error_at(other, p[index])) for p in sorted(curves.get((scene, measured), []))]
 
 
-def lightslice_summary(rows):
-    """The Markdown lines of docs/studies/lightslice/summary.md: the runs grouped by their id without
-    the MRCS seed (a run without one is its own group), in study order, with the mean and std over
-    the seeds of the relative RMSE against the full render, the mean shadow rays and the median
-    render seconds."""
-    groups = {}
+# The curves compared at equal cost in the LightSlice study, each way round: (measured, interpolated
+# at its cost), so that every measured point inside the other curve's range is compared.
+_COMPARED = [("point rows, r=300", "LightSlice point rows, S=256"),
+             ("block rows, r=300 x K=4", "LightSlice block rows, S=256 x K=4"),
+             ("LightSlice point rows, S=256", "LightSlice block rows, S=256 x K=4")]
+LIGHTSLICE_PAIRS = _COMPARED + [(b, a) for a, b in _COMPARED]
+
+
+def setting_id(run_id):
+    """A run's id without its mrcs seed: the id of its setting."""
+    return re.sub(r"-s\d+$", "", run_id)
+
+
+def lightslice_summary(rows, timing_rows=None, targets=(0.05, 0.02), flips=None):
+    """docs/studies/lightslice/summary.md's lines from studies/lightslice.json's results: the
+    methods' table and costs to the targets (estimators_summary), then each LightSlice setting
+    beside MRCS with the same rows (and block slices beside point slices) at the same shadow rays
+    and at the same seconds, the difference in standard errors of the two means. With timing_rows
+    (one run of each setting on a quiet machine, studies/lightslice_time.json) every run's
+    seconds are its setting's there. flips (run_flips()) add HDR-FLIP to the first table. Returns
+    (lines, curves)."""
+    if timing_rows is not None:
+        seconds = {setting_id(r["id"]): r["time_render"] for r in timing_rows}
+        rows = [dict(r, time_render=seconds[setting_id(r["id"])]) if r["relative_rmse"] else r for r in rows]
+    lines, curves = estimators_summary(rows, targets, flips)
+    if timing_rows is not None:
+        lines[:0] = ["Render seconds: one run of each setting (mrcs seed 1) on a quiet machine "
+                     "(studies/lightslice_time.json); errors and shadow rays: over every seed.", ""]
+    runs = defaultdict(list)  # (scene, method, order) -> (setting text, seeds)
     for row in rows:
-        if row["method"] == "full":
-            continue
-        key = row["id"].rsplit("-s", 1)[0] if row["mrcs-seed"] else row["id"]
-        groups.setdefault(key, []).append(row)
-    lines = ["| scene | method | rows | parameters | runs | relative RMSE (mean ± std) | shadow rays (mean) | "
-             "render seconds (median) |",
-             "| --- | --- | --- | --- | ---: | ---: | ---: | ---: |"]
-    for key, runs in groups.items():
-        first = runs[0]
-        errors = [100.0 * float(r["relative_rmse"]) for r in runs]
-        spread = statistics.stdev(errors) if len(errors) > 1 else 0.0
-        lines.append("| %s | %s | %s | %s | %d | %.2f%% ± %.2f | %.3g | %.1f |" % (
-            key.split("-")[0], first["method"], rows_label(first), lightslice_parameters(first), len(runs),
-            statistics.mean(errors), spread, statistics.mean(float(r["shadow_rays"]) for r in runs),
-            statistics.median(float(r["time_render"]) for r in runs)))
-    return lines
+        if row["relative_rmse"]:
+            order, text = setting(row)
+            runs[(row["id"].split("-")[0], method_label(row), order)].append(text)
+    for index, cost in ((2, "shadow rays"), (1, "render seconds (median)")):
+        lines += ["", "At equal %s: each setting of the first method beside the second's mean error interpolated "
+                  "(log-log) at its cost; Δ = the difference of the means in standard errors." % cost,
+                  "", "| scene | method | setting | %s | relative RMSE (mean ± std) | against | its RMSE there | Δ (SE) |" % cost,
+                  "| --- | --- | ---: | ---: | ---: | --- | ---: | ---: |"]
+        for scene in sorted({s for s, _ in curves}):
+            for measured, interpolated in LIGHTSLICE_PAIRS:
+                seeds = min((len(v) for (s, m, _), v in runs.items() if s == scene and m == interpolated), default=1)
+                for order, c, mean, std, there in at_equal_cost(curves, scene, measured, interpolated, index):
+                    if there is None:
+                        continue
+                    texts = runs[(scene, measured, order)]
+                    se = math.sqrt(std ** 2 / len(texts) + there[1] ** 2 / seeds)
+                    lines.append("| %s | %s | %s | %.3g | %.2f%% ± %.2f | %s | %.2f%% | %+.1f |" % (
+                        scene, measured, texts[0], c, 100 * mean, 100 * std, interpolated, 100 * there[0],
+                        (mean - there[0]) / se if se > 0 else 0.0))
+    return lines, curves
 
 
 def mpi_table(render_rows, batch_rows):
@@ -346,23 +383,51 @@ def mpi_table(render_rows, batch_rows):
     return "\n".join(lines) + "\n"
 
 
-def plot_error_vs_time(curves, scene, targets=(0.02, 0.01)):
-    """Error against render seconds in one scene of estimators_summary(), a line per method."""
+def plot_error_vs_time(curves, scene, targets=(0.02, 0.01), rays=False):
+    """Error against render seconds (or shadow rays) in one scene of estimators_summary(), a line per method."""
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for (s, method), points in sorted(curves.items()):
         if s != scene:
             continue
         points.sort()
-        ax.errorbar([p[1] for p in points], [100 * p[3] for p in points],
+        ax.errorbar([p[2 if rays else 1] for p in points], [100 * p[3] for p in points],
                     yerr=[100 * p[4] for p in points], marker="o", capsize=3, label=method)
     for target in targets:
         ax.axhline(100 * target, color="grey", lw=0.5, ls="--")
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.set_xlabel("render seconds (rows + clustering + columns; Lightcuts: trees + cuts)")
+    ax.set_xlabel("shadow rays" if rays else "render seconds (rows + clustering + columns; Lightcuts: trees + cuts)")
     ax.set_ylabel("relative RMSE against the full render (%)")
-    ax.set_title("%s: error against time, mean ± std over seeds" % scene)
+    ax.set_title("%s: error against %s, mean ± std over seeds" % (scene, "shadow rays" if rays else "time"))
     ax.legend(fontsize=8)
     fig.tight_layout()
+    return fig
+
+
+def side_by_side(rows, folder, reference=None, spread=0.5):
+    """Runs' images side by side: rows = [[(run id, title), ...], ...], each run's PNG from `folder`
+    (a study's output). With `reference` (a run id) every image has beneath it its difference from
+    the reference's EXR, sum over RGB of (test - reference) / the reference's mean, in blue (too
+    dark) to red (too bright) over +-spread: a picture of where the error lies, not a metric."""
+    plt = pyplot()
+    columns = max(len(r) for r in rows)
+    ref = read_exr(os.path.join(folder, reference + ".exr"))["RGB"] if reference else None
+    lines = [(kind, r) for r in rows for kind in (("image", "difference") if reference else ("image",))]
+    height, width = plt.imread(os.path.join(folder, rows[0][0][0] + ".png")).shape[:2]
+    fig, axes = plt.subplots(len(lines), columns, squeeze=False, layout="constrained",
+                             figsize=(3.2 * columns + 1.0, len(lines) * (3.2 * height / width + 0.4)))
+    for ax in axes.flat:
+        ax.axis("off")
+    for line, (kind, panels) in zip(axes, lines):
+        for ax, (run, title) in zip(line, panels):
+            if kind == "image":
+                ax.imshow(plt.imread(os.path.join(folder, run + ".png")), interpolation="nearest")
+                ax.set_title(title, fontsize=7)
+            else:
+                test = read_exr(os.path.join(folder, run + ".exr"))["RGB"]
+                difference = (test - ref).sum(axis=-1) / ref.sum(axis=-1).mean()
+                shown = ax.imshow(difference, cmap="RdBu_r", vmin=-spread, vmax=spread, interpolation="nearest")
+    if reference:
+        fig.colorbar(shown, ax=axes, shrink=0.6, label="(test - reference) / mean of reference, summed over RGB")
     return fig
