@@ -17,25 +17,4 @@ for config in "${configs[@]}"; do
   done
   [ "${1:-}" = "--quick" ] || MRCS_EMBREE_CONFIG="$config" ./build/mrcs bench --case mrcs --json "$out/mrcs-$name.json"
 done
-/usr/bin/python3 - "$out" <<'PY'
-import glob, json, sys
-rows = [json.load(open(f)) for f in sorted(glob.glob(sys.argv[1] + "/full-*.json"))]
-print("| CPU | ISA (config) | native width | packets | full render Mrays/s | raw Embree Mrays/s | full / raw |")
-print("| --- | --- | ---: | --- | ---: | ---: | ---: |")
-for r in rows:
-    e = r["embree"]
-    print("| %s | %s | %d | %d-wide (%s) | %.2f | %.2f | %.1f%% |" % (
-        r["cpu"], e["config"] or "best", e["native_width"], e["packet_width"], r["raw_embree"]["call"],
-        r["full_render"]["mrays_per_s"], r["raw_embree"]["mrays_per_s"], 100 * r["fraction_of_raw"]))
-rows = [json.load(open(f)) for f in sorted(glob.glob(sys.argv[1] + "/mrcs-*.json"))]
-if rows:
-    print()
-    print("| CPU | ISA (config) | packets | rows s | clustering s | columns s | MRCS s | full render s (extrapolated) | speed-up | error on sampled tiles |")
-    print("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
-    for r in rows:
-        m, e = r["mrcs"], r["embree"]
-        print("| %s | %s | %d | %.2f | %.2f | %.2f | %.2f | %.0f | %.1fx | %.2f%% |" % (
-            r["cpu"], e["config"] or "best", e["packet_width"], m["rows_seconds"], m["clustering_seconds"],
-            m["columns_seconds"], m["seconds"], r["full_render"]["extrapolated_seconds"], r["speedup"],
-            100 * r["error_on_sampled_tiles"]["relative_rmse"]))
-PY
+.venv/bin/python scripts/bench_tables.py "$out"

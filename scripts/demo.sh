@@ -15,12 +15,6 @@ echo "== MRCS: 300 point rows, 900 representative columns"
   -o out/mrcs.exr --overlay out/mrcs_representatives.png
 echo "== MRCS against the ground truth"
 ./build/mrcs compare out/mrcs.exr out/full.exr --error-map out/mrcs_error.png
-/usr/bin/python3 - <<'PY'
-import json
-full, mrcs = (json.load(open("out/%s.json" % n)) for n in ("full", "mrcs"))
-render = lambda r: r["timings"]["rows"] + r["timings"]["clustering"] + r["timings"]["columns"]
-print("render seconds: full %.2f, MRCS %.2f (rows %.2f, clustering %.2f, columns %.2f): %.1fx faster" % (
-    render(full), render(mrcs), mrcs["timings"]["rows"], mrcs["timings"]["clustering"], mrcs["timings"]["columns"],
-    render(full) / render(mrcs)))
-PY
+.venv/bin/python -c 'import json; from mrcs import analysis
+print(analysis.demo_summary(*(json.load(open("out/%s.json" % n)) for n in ("full", "mrcs"))))'
 echo "outputs in out/: full.{exr,png,json}, mrcs.{exr,png,json}, full_vpls.png, mrcs_representatives.png, mrcs_error.png"

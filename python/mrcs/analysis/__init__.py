@@ -431,3 +431,41 @@ def side_by_side(rows, folder, reference=None, spread=0.5):
     if reference:
         fig.colorbar(shown, ax=axes, shrink=0.6, label="(test - reference) / mean of reference, summed over RGB")
     return fig
+
+
+def bench_tables(full_runs, mrcs_runs):
+    """docs/BENCHMARKS.md's per-ISA tables as Markdown lines, from `mrcs bench --json` outputs:
+    the full render against raw Embree (full_runs), then MRCS at the paper's scale (mrcs_runs)."""
+    lines = ["| CPU | ISA (config) | native width | packets | full render Mrays/s | raw Embree Mrays/s | full / raw |",
+             "| --- | --- | ---: | --- | ---: | ---: | ---: |"]
+    for r in full_runs:
+        e = r["embree"]
+        lines.append("| %s | %s | %d | %d-wide (%s) | %.2f | %.2f | %.1f%% |" % (
+            r["cpu"], e["config"] or "best", e["native_width"], e["packet_width"], r["raw_embree"]["call"],
+            r["full_render"]["mrays_per_s"], r["raw_embree"]["mrays_per_s"], 100 * r["fraction_of_raw"]))
+    if mrcs_runs:
+        lines += ["", "| CPU | ISA (config) | packets | rows s | clustering s | columns s | MRCS s | "
+                  "full render s (extrapolated) | speed-up | error on sampled tiles |",
+                  "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
+        for r in mrcs_runs:
+            m, e = r["mrcs"], r["embree"]
+            lines.append("| %s | %s | %d | %.2f | %.2f | %.2f | %.2f | %.0f | %.1fx | %.2f%% |" % (
+                r["cpu"], e["config"] or "best", e["packet_width"], m["rows_seconds"], m["clustering_seconds"],
+                m["columns_seconds"], m["seconds"], r["full_render"]["extrapolated_seconds"], r["speedup"],
+                100 * r["error_on_sampled_tiles"]["relative_rmse"]))
+    return lines
+
+
+def render_seconds(report):
+    """A render's own seconds, from its JSON report: rows + clustering + columns (no loading, BVH,
+    VPLs or gather points)."""
+    t = report["timings"]
+    return t["rows"] + t["clustering"] + t["columns"]
+
+
+def demo_summary(full_report, mrcs_report):
+    """scripts/demo.sh's last line: the full render's and MRCS's seconds, and the speed-up."""
+    full, mrcs = render_seconds(full_report), render_seconds(mrcs_report)
+    t = mrcs_report["timings"]
+    return "render seconds: full %.2f, MRCS %.2f (rows %.2f, clustering %.2f, columns %.2f): %.1fx faster" % (
+        full, mrcs, t["rows"], t["clustering"], t["columns"], full / mrcs)
