@@ -4,6 +4,7 @@
 #include "mrcs/full_renderer.h"
 #include "mrcs/image_io.h"
 #include "mrcs/pipeline.h"
+#include "mrcs/progress.h"
 #include "mrcs/render_flags.h"
 #include "mrcs/rng.h"
 #include "mrcs/threading.h"
@@ -34,43 +35,64 @@ void print_platform(const EmbreeInfo& e) {
                 e.packet_width, e.native_width);
 }
 
-// The same packets as the full render, in the same order, built ahead of time so that only
-// the Embree calls are timed, at the same packet width as the render. Works through the VPLs in chunks to bound memory.
-struct RawLoopResult {
-    double seconds = 0.0;
-    uint64_t rays = 0;
+// The full render and a raw Embree loop over the very packets it traces (built ahead by the same
+// function, at the same width, so that only the Embree calls are timed), interleaved chunk by chunk
+// of VPLs, in alternating order: both are timed in the same seconds of the machine. Timed one
+// after the other, on a host whose other tenants change the cores' speed, their ratio swung by
+// 15% between runs. The chunks bound the packets' memory.
+struct LoopTimes {
+    double full_seconds = 0.0, raw_seconds = 0.0;
+    uint64_t full_rays = 0, raw_rays = 0;
 };
 
-RawLoopResult raw_packet_loop(const RayTracer& tracer, const GatherPoints& g, const std::vector<Vpl>& vpls, float clamp2) {
-    RawLoopResult result;
-    const size_t chunk = std::max<size_t>(1, 65536 / std::max<size_t>(1, (g.size() + 15) / 16));
-    for (size_t v0 = 0; v0 < vpls.size(); v0 += chunk) {
-        const size_t v1 = std::min(vpls.size(), v0 + chunk);
-        std::vector<std::vector<ShadowPacket>> per_tile(g.tiles());
-        std::vector<uint64_t> tile_rays(g.tiles(), 0);
-        tbb::parallel_for(size_t(0), g.tiles(), [&](size_t t) {
+LoopTimes interleaved_loops(const RayTracer& tracer, const GatherPoints& g, const std::vector<Vpl>& vpls,
+                            const ShadingOptions& shading, const Ranks& ranks) {
+    const GatherPoints owned = select_tiles(g, ranks.owned(g.tiles()));  // the raw loop's share of this rank
+    const float clamp2 = shading.clamp_distance * shading.clamp_distance;
+    // The same chunks on every rank (the render is collective): about 2^17 packets (110 MB) of the whole image each.
+    const size_t chunk = std::max<size_t>(1, (size_t(1) << 17) / std::max<size_t>(1, (g.size() + 15) / 16));
+    LoopTimes times;
+    Progress progress("full render and raw loop", ranks.root() ? (vpls.size() + chunk - 1) / chunk : 0);
+    for (size_t v0 = 0, k = 0; v0 < vpls.size(); v0 += chunk, ++k) {
+        const std::vector<Vpl> part(vpls.begin() + static_cast<std::ptrdiff_t>(v0),
+                                    vpls.begin() + static_cast<std::ptrdiff_t>(std::min(vpls.size(), v0 + chunk)));
+        std::vector<std::vector<ShadowPacket>> per_tile(owned.tiles());
+        std::vector<uint64_t> tile_rays(owned.tiles(), 0);
+        tbb::parallel_for(size_t(0), owned.tiles(), [&](size_t t) {
             Color contribution[ShadowPacket::kLanes];
             ShadowPacket packet(tracer.packet_width());
-            std::vector<uint32_t> points(g.tile_begin[t + 1] - g.tile_begin[t]);
-            std::iota(points.begin(), points.end(), g.tile_begin[t]);
-            for (size_t j = v0; j < v1; ++j)
+            std::vector<uint32_t> points(owned.tile_begin[t + 1] - owned.tile_begin[t]);
+            std::iota(points.begin(), points.end(), owned.tile_begin[t]);
+            for (const Vpl& vpl : part)
                 for (uint32_t p0 = 0; p0 < points.size(); p0 += ShadowPacket::kLanes) {
                     const uint32_t lanes = std::min<uint32_t>(ShadowPacket::kLanes, static_cast<uint32_t>(points.size()) - p0);
-                    const int active =
-                        build_shadow_packet(tracer, g, points.data() + p0, lanes, vpls[j], clamp2, packet, contribution);
+                    const int active = build_shadow_packet(tracer, owned, points.data() + p0, lanes, vpl, clamp2, packet,
+                                                           contribution);
                     if (active == 0) continue;
                     tile_rays[t] += active;
                     per_tile[t].push_back(packet);
                 }
         });
-        Stopwatch traced;
-        tbb::parallel_for(size_t(0), g.tiles(), [&](size_t t) {
-            for (ShadowPacket& p : per_tile[t]) tracer.occluded(p);
-        });
-        result.seconds += traced.seconds();
-        for (uint64_t r : tile_rays) result.rays += r;
+        auto full = [&] {
+            Stopwatch timed;
+            times.full_rays += render_full(tracer, g, part, shading, false, ranks).shadow_rays;
+            times.full_seconds += timed.seconds();
+        };
+        auto raw = [&] {
+            Stopwatch timed;
+            tbb::parallel_for(size_t(0), owned.tiles(), [&](size_t t) {
+                for (ShadowPacket& p : per_tile[t]) tracer.occluded(p);
+            });
+            times.raw_seconds += timed.seconds();
+        };
+        if (k % 2 == 0) full(), raw();
+        else raw(), full();
+        for (uint64_t r : tile_rays) times.raw_rays += r;
+        progress.advance();
     }
-    return result;
+    times.raw_seconds = ranks.max(times.raw_seconds);  // each rank over its own tiles, until the slowest is done
+    times.raw_rays = ranks.sum(times.raw_rays);
+    return times;
 }
 
 // MRCS's error where the full render is known: the sampled tiles' pixels that see no emitter
@@ -208,21 +230,13 @@ int run_full_bench(const BenchArgs& args) {
     const ShadingOptions shading{in.clamp};
     const Ranks& ranks = in.ranks;
     if (ranks.root())
-        std::fprintf(stderr, "bench: full render of %zu gather points x %zu VPLs...\n", g.size(), setup.vpls().size());
-    Stopwatch render;
-    const FullRenderResult full = render_full(*setup.scene().tracer, g, setup.vpls(), shading, true, ranks);
-    const double full_seconds = render.seconds();
+        std::fprintf(stderr, "bench: full render of %zu gather points x %zu VPLs, and the raw Embree loop over its packets...\n",
+                     g.size(), setup.vpls().size());
     const int width = setup.scene().tracer->packet_width();
-    if (ranks.root())
-        std::fprintf(stderr, "bench: raw Embree rtcOccluded%d loop over the same packets...\n", width);
-    // Each rank over its own tiles, timed until the slowest is done.
-    RawLoopResult raw = raw_packet_loop(*setup.scene().tracer, select_tiles(g, ranks.owned(g.tiles())), setup.vpls(),
-                                        shading.clamp_distance * shading.clamp_distance);
-    raw.seconds = ranks.max(raw.seconds);
-    raw.rays = ranks.sum(raw.rays);
-    if (raw.rays != full.shadow_rays) throw Error("internal: the raw loop traced other rays than the render");
+    const LoopTimes t = interleaved_loops(*setup.scene().tracer, g, setup.vpls(), shading, ranks);
+    if (t.raw_rays != t.full_rays) throw Error("internal: the raw loop traced other rays than the render");
 
-    const double full_mrays = full.shadow_rays / full_seconds * 1e-6, raw_mrays = raw.rays / raw.seconds * 1e-6;
+    const double full_mrays = t.full_rays / t.full_seconds * 1e-6, raw_mrays = t.raw_rays / t.raw_seconds * 1e-6;
     nlohmann::json j = {
         {"case", "full"},
         {"scene", args.settings.scene},
@@ -234,9 +248,9 @@ int run_full_bench(const BenchArgs& args) {
         {"vpls", setup.vpls().size()},
         {"ranks", ranks.size()},
         {"threads", threads.threads()},
-        {"shadow_rays", full.shadow_rays},
-        {"full_render", {{"seconds", full_seconds}, {"mrays_per_s", full_mrays}}},
-        {"raw_embree", {{"seconds", raw.seconds}, {"mrays_per_s", raw_mrays}, {"call", "rtcOccluded" + std::to_string(width)}}},
+        {"shadow_rays", t.full_rays},
+        {"full_render", {{"seconds", t.full_seconds}, {"mrays_per_s", full_mrays}}},
+        {"raw_embree", {{"seconds", t.raw_seconds}, {"mrays_per_s", raw_mrays}, {"call", "rtcOccluded" + std::to_string(width)}}},
         {"fraction_of_raw", full_mrays / raw_mrays},
         {"timings", in.timings.to_json()},
     };
@@ -245,10 +259,10 @@ int run_full_bench(const BenchArgs& args) {
                 args.settings.scene.c_str(), setup.scene().scene.triangles.size(), in.width(), in.height(),
                 args.settings.spp, setup.vpls().size(), ranks.size(), threads.threads());
     print_platform(setup.scene().tracer->embree());
-    std::printf("shadow rays    %.4g\n", static_cast<double>(full.shadow_rays));
-    std::printf("full render    %8.3f s  %7.2f Mrays/s\n", full_seconds, full_mrays);
-    std::printf("raw Embree     %8.3f s  %7.2f Mrays/s  (rtcOccluded%d, coherent, same packets)\n", raw.seconds,
-                raw_mrays, width);
+    std::printf("shadow rays    %.4g\n", static_cast<double>(t.full_rays));
+    std::printf("full render    %8.3f s  %7.2f Mrays/s\n", t.full_seconds, full_mrays);
+    std::printf("raw Embree     %8.3f s  %7.2f Mrays/s  (rtcOccluded%d, coherent, same packets, interleaved)\n",
+                t.raw_seconds, raw_mrays, width);
     std::printf("full / raw     %7.1f%%\n", 100.0 * full_mrays / raw_mrays);
     if (!args.json.empty() && ranks.root()) write_json(args.json, j);
     return 0;
