@@ -505,5 +505,20 @@ TEST(Cli, SigtermDuringARenderLeavesNoFileAndExits143) {
     for (const auto& entry : fs::directory_iterator(dir)) ADD_FAILURE() << "left behind: " << entry.path();
 }
 
+// The bench's raw loop traces the very rays of the full render (it refuses to report otherwise), in
+// chunks of VPLs small enough here that there are several: its count is the render's.
+TEST(Cli, BenchTracesTheFullRendersRaysInItsRawLoop) {
+    const std::string dir = out_dir();
+    const std::string flags = " " + test::scene_path("cornell_box") + " --width 48 --height 48 --area-samples 64";
+    const RunResult b = mrcs("bench" + flags + " --json " + dir + "/bench.json");
+    ASSERT_EQ(b.status, 0) << b.err;
+    ASSERT_EQ(mrcs("render" + flags + " -o " + dir + "/full.exr").status, 0);
+    const nlohmann::json bench = nlohmann::json::parse(bytes(dir + "/bench.json"));
+    const nlohmann::json full = nlohmann::json::parse(bytes(dir + "/full.json"));
+    EXPECT_EQ(bench["shadow_rays"], full["shadow_rays"]["total"]);
+    EXPECT_GT(bench["raw_embree"]["seconds"].get<double>(), 0.0);
+    EXPECT_GT(bench["vpls"].get<int>(), static_cast<int>((1 << 17) / (48 * 48 / 16)));  // more than one chunk
+}
+
 }  // namespace
 }  // namespace mrcs
