@@ -1,6 +1,7 @@
 """The analysis of studies (docs/DESIGN.md section 16): what scripts/plot_study.py, scripts/table1.py,
 scripts/estimators_summary.py and scripts/lightslice_summary.py make, as functions over an
-`mrcs batch` results.csv, and the table of scripts/mpi_table.py's measurements. The equal-time
+`mrcs batch` results.csv, the table of scripts/mpi_table.py's measurements, scripts/bench_tables.py's
+of `mrcs bench`'s and scripts/demo.sh's summary line. The equal-time
 analysis (scripts/equal_time.py) is mrcs.analysis.equal_time, over this module's EXRs and metrics."""
 import csv
 import math
