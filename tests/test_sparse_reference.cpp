@@ -260,6 +260,7 @@ TEST(SparseReference, CompareRenderAndBatchMeasureOnTheSampledPixels) {
                                                R"(", "width": 40, "height": 32},
         "runs": [{"id": "ref", "method": "path", "spp": 16, "pixels": 200},
                  {"id": "m", "method": "mrcs", "rows": 30, "columns": 60, "reference": "ref"}]})";
+    std::filesystem::remove_all(dir + "/out");  // a study resumes: not another ISA's runs of this test
     const test::RunResult batch = mrcs("batch " + dir + "/study.json");
     ASSERT_EQ(batch.status, 0) << batch.err;
     const nlohmann::json rows = nlohmann::json::parse(test::bytes(dir + "/out/results.json"));
