@@ -36,9 +36,9 @@ def test_error_at_is_exact_on_a_power_law_and_none_outside():
 
 
 def test_at_equal_cost_pairs_each_measured_point_with_the_other_curve_at_its_cost():
-    # curves as estimators_summary makes them: (order, seconds, rays, mean, std)
-    curves = {("s", "a"): [(1, 1.0, 200.0, 0.10, 0.01), (2, 2.0, 5000.0, 0.05, 0.01)],
-              ("s", "b"): [(1, 1.0, 100.0, 0.20, 0.02), (2, 4.0, 1000.0, 0.02, 0.002)]}
+    # curves as estimators_summary makes them: (order, seconds, rays, mean, std, runs, setting)
+    curves = {("s", "a"): [(1, 1.0, 200.0, 0.10, 0.01, 16, "1"), (2, 2.0, 5000.0, 0.05, 0.01, 16, "2")],
+              ("s", "b"): [(1, 1.0, 100.0, 0.20, 0.02, 16, "1"), (2, 4.0, 1000.0, 0.02, 0.002, 16, "2")]}
     rows = analysis.at_equal_cost(curves, "s", "a", "b", 2)
     assert rows[0][:4] == (1, 200.0, 0.10, 0.01)
     assert rows[0][4][0] == pytest.approx(0.2 * (200 / 100) ** -1)  # b: error = 20 / rays

@@ -260,7 +260,8 @@ def run_flips(rows, folder, known=None):
 
 def estimators_summary(rows, targets=(0.02, 0.01), flips=None):
     """The Markdown lines of scripts/estimators_summary.py's summary.md, and the curves
-    {(scene, method): [(setting order, median seconds, mean shadow rays, mean error, std), ...]}.
+    {(scene, method): [(setting order, median seconds, mean shadow rays, mean error, std, runs,
+    setting text), ...]}.
     With flips (run_flips()) the first table has their mean ± std as a last column."""
     groups = defaultdict(list)
     for row in rows:
@@ -275,7 +276,7 @@ def estimators_summary(rows, targets=(0.02, 0.01), flips=None):
         seconds = statistics.median(float(r["time_render"]) for r in runs)
         rays = statistics.mean(float(r["shadow_rays"]) for r in runs)
         std = statistics.stdev(errors) if len(errors) > 1 else 0.0
-        curves[(scene, method)].append((order, seconds, rays, statistics.mean(errors), std))
+        curves[(scene, method)].append((order, seconds, rays, statistics.mean(errors), std, len(runs), text))
         line = "| %s | %s | %s | %d | %.2f%% ± %.2f | %.3f | %.3g |" % (
             scene, method, text, len(runs), 100 * statistics.mean(errors), 100 * std, seconds, rays)
         if flips:
@@ -345,11 +346,7 @@ def lightslice_summary(rows, timing_rows=None, targets=(0.05, 0.02), flips=None)
     if timing_rows is not None:
         lines[:0] = ["Render seconds: one run of each setting (mrcs seed 1) on a quiet machine "
                      "(studies/lightslice_time.json); errors and shadow rays: over every seed.", ""]
-    runs = defaultdict(list)  # (scene, method, order) -> (setting text, seeds)
-    for row in rows:
-        if row["relative_rmse"]:
-            order, text = setting(row)
-            runs[(row["id"].split("-")[0], method_label(row), order)].append(text)
+    points = {(scene, method, p[0]): p for (scene, method), ps in curves.items() for p in ps}
     for index, cost in ((2, "shadow rays"), (1, "render seconds (median)")):
         lines += ["", "At equal %s: each setting of the first method beside the second's mean error interpolated "
                   "(log-log) at its cost; Δ = the difference of the means in standard errors." % cost,
@@ -357,14 +354,14 @@ def lightslice_summary(rows, timing_rows=None, targets=(0.05, 0.02), flips=None)
                   "| --- | --- | ---: | ---: | ---: | --- | ---: | ---: |"]
         for scene in sorted({s for s, _ in curves}):
             for measured, interpolated in LIGHTSLICE_PAIRS:
-                seeds = min((len(v) for (s, m, _), v in runs.items() if s == scene and m == interpolated), default=1)
+                seeds = min((p[5] for (s, m, _), p in points.items() if s == scene and m == interpolated), default=1)
                 for order, c, mean, std, there in at_equal_cost(curves, scene, measured, interpolated, index):
                     if there is None:
                         continue
-                    texts = runs[(scene, measured, order)]
-                    se = math.sqrt(std ** 2 / len(texts) + there[1] ** 2 / seeds)
+                    _, _, _, _, _, runs, text = points[(scene, measured, order)]
+                    se = math.sqrt(std ** 2 / runs + there[1] ** 2 / seeds)
                     lines.append("| %s | %s | %s | %.3g | %.2f%% ± %.2f | %s | %.2f%% | %+.1f |" % (
-                        scene, measured, texts[0], c, 100 * mean, 100 * std, interpolated, 100 * there[0],
+                        scene, measured, text, c, 100 * mean, 100 * std, interpolated, 100 * there[0],
                         (mean - there[0]) / se if se > 0 else 0.0))
     return lines, curves
 
