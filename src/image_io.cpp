@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -81,6 +82,22 @@ void write_preview_png(const std::string& path, const Image& image, float exposu
 
 namespace {
 
+// The chunks (scanline blocks or tiles) of an EXR's first level: each has an offset-table entry and
+// a header of at least 8 bytes in the file. OpenImageIO names the compression; the scanlines a chunk
+// holds follow from it (OpenEXR's table).
+double exr_chunks(const OIIO::ImageSpec& spec) {
+    if (spec.tile_width > 0 && spec.tile_height > 0)
+        return std::ceil(static_cast<double>(spec.width) / spec.tile_width) *
+               std::ceil(static_cast<double>(spec.height) / spec.tile_height);
+    // Scanlines a chunk: one for none, rle and zips ("zips" before "zip": names match by prefix).
+    static const std::pair<const char*, int> lines_per_chunk[] = {
+        {"zips", 1}, {"zip", 16}, {"pxr24", 16}, {"piz", 32}, {"b44", 32}, {"dwaa", 32}, {"dwab", 256}};
+    const std::string compression = spec.get_string_attribute("compression", "none");
+    for (const auto& [name, lines] : lines_per_chunk)
+        if (compression.rfind(name, 0) == 0) return std::ceil(static_cast<double>(spec.height) / lines);
+    return spec.height;
+}
+
 // Every channel of a file's first subimage, as float, with the channel names.
 struct Channels {
     OIIO::ImageSpec spec;
@@ -117,6 +134,16 @@ Channels read_channels(const std::string& path) {
     if (available > 0.0 && bytes > available)
         throw Error(path + ": reading this " + size + " image of " + std::to_string(spec.nchannels) + " channels needs " +
                     format_bytes(bytes) + ", more than the " + format_bytes(available) + " of memory available");
+    // A corrupt EXR header can claim millions of chunks in a file of a few hundred bytes, and
+    // OpenEXR visits every one before it fails (a 1 x 2,000,000 image cut to 700 bytes: minutes; found
+    // by fuzzing). Each chunk takes 16 bytes of the file at least.
+    if (std::string(in->format_name()) == "openexr") {
+        const double chunks = exr_chunks(spec), file_bytes = static_cast<double>(fs::file_size(path));
+        if (16.0 * chunks > file_bytes)
+            throw Error(path + ": its header claims a " + size + " image in " + std::to_string(static_cast<long long>(chunks)) +
+                        " chunks, which need " + format_bytes(16.0 * chunks) + " of the file at least; the file has " +
+                        format_bytes(file_bytes) + " (truncated or corrupt)");
+    }
     // A TIFF is decoded a strip at a time into a buffer of RowsPerStrip rows, which a header may
     // set above the height (2^31 - 1 in a fuzzed file).
     if (const int rows = spec.get_int_attribute("tiff:RowsPerStrip", 0); rows > spec.height) {

@@ -116,6 +116,40 @@ TEST(ImageIo, ATiffWithMoreRowsPerStripThanItsHeightIsReadOrRefusedWithoutHangin
     unsetenv("MRCS_MAX_MEMORY");
 }
 
+// An EXR holds an offset and a header of 8 bytes at least for every chunk: a header claiming more
+// chunks than the file has room for is refused before OpenEXR visits them. Whole files of a constant
+// colour, the most compressible, read in every compression (but DWAA and DWAB, which Debian's OpenEXR
+// 3.1 core reader cannot read at all).
+TEST(ImageIo, AnExrClaimingMoreChunksThanItsFileHoldsIsRefused) {
+    std::string path;
+    for (const char* compression : {"zips", "zip", "piz", "pxr24", "b44", "rle", "none"}) {
+        path = test_path(std::string("tall_") + compression + ".exr");
+        OIIO::ImageSpec spec(4, 5000, 3, OIIO::TypeDesc::HALF);
+        spec.attribute("compression", compression);
+        const std::vector<float> values(4 * 5000 * 3, 0.5f);
+        auto out = OIIO::ImageOutput::create(path);
+        ASSERT_TRUE(out && out->open(path, spec)) << OIIO::geterror();
+        ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, values.data())) << out->geterror();
+        out->close();
+        EXPECT_EQ(read_image(path).height, 5000) << compression;
+    }
+    // The last, uncompressed: a scanline a chunk.
+    const std::string cut = test_path("tall_cut.exr");
+    {
+        std::ifstream in(path, std::ios::binary);
+        std::vector<char> bytes(std::istreambuf_iterator<char>(in), {});
+        bytes.resize(1000);
+        std::ofstream(cut, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    }
+    try {
+        read_image(cut);
+        ADD_FAILURE() << "read 5000 chunks from 1000 bytes";
+    } catch (const Error& e) {
+        EXPECT_EQ(std::string(e.what()), cut + ": its header claims a 4x5000 image in 5000 chunks, which need 80 kB of "
+                                               "the file at least; the file has 1 kB (truncated or corrupt)");
+    }
+}
+
 // A corrupt header can claim any size; the check is the same for an honest one too big for the
 // memory, here made small with MRCS_MAX_MEMORY.
 TEST(ImageIo, AnImageTooBigForTheMemoryIsRefusedBeforeItIsRead) {
