@@ -1,16 +1,20 @@
 #!/usr/bin/env python3
-"""Equal time: how close to the converged image each method gets in a given time (issue 10).
+"""Equal time: how close to the converged image each method gets in a given time (issues 10 and 17).
 
-    scripts/equal_time.py batch [SCENE ...]     run studies/equal_time_SCENE.json (mrcs batch), timed
+    scripts/equal_time.py batch [SCENE ...]     run studies/STUDY_SCENE.json (mrcs batch), timed
     scripts/equal_time.py analyse [SCENE ...]   the extra compares, the plots, the tables, the doc
     scripts/equal_time.py all [SCENE ...]       both (what scripts/equal_time.sh runs)
 
-SCENE is one of cornell_box holed_wall office atrium sunroom (default: all of them). Options:
---mrcs PATH (default build/mrcs), --force (passed to mrcs batch: render everything again),
---hdr-flip (every run's HDR-FLIP beside its relative RMSE: a column of the points CSVs and tables).
---root FOLDER reads studies/ and writes docs/ and out/equal_time/stages.json under FOLDER instead of
-the repository. Runs in the venv of scripts/setup.sh: mrcs.analysis.equal_time does the work, and its
-docstring says what is measured and written.
+--study large (the default): studies/equal_time_large_SCENE.json, every method over the whole image
+at 512 to 640 pixels wide against a sparse reference, and `scaling` (the Cornell box at 256 and 1024
+pixels square, beside its study's 512), into docs/equal_time_large/. --study thumbnails: the first
+study, studies/equal_time_SCENE.json, on thumbnails against whole references, into docs/equal_time/.
+SCENE is one of cornell_box holed_wall office atrium sunroom, and for the large study scaling (default:
+all of them). Options: --mrcs PATH (default build/mrcs), --force (passed to mrcs batch: render
+everything again), --hdr-flip (every run's HDR-FLIP beside its relative RMSE, against whole references
+only: a column of the points CSVs and tables). --root FOLDER reads studies/ and writes docs/ and
+out/STUDY/stages.json under FOLDER instead of the repository. Runs in the venv of scripts/setup.sh:
+mrcs.analysis.equal_time does the work, and its docstring says what is measured and written.
 """
 import argparse
 import os
@@ -24,16 +28,20 @@ def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("command", choices=["batch", "analyse", "all"])
     p.add_argument("scenes", nargs="*", metavar="SCENE")
+    p.add_argument("--study", choices=list(equal_time.STUDIES), default="large",
+                   help="large: whole images at 512+ pixels wide against sparse references (default); "
+                        "thumbnails: the first study")
     p.add_argument("--mrcs", default=os.path.join(ROOT, "build", "mrcs"))
     p.add_argument("--force", action="store_true", help="mrcs batch --force: render everything again")
     p.add_argument("--hdr-flip", action="store_true", help="measure every run's HDR-FLIP too, as an extra column")
     p.add_argument("--root", default=ROOT, help="the folder holding studies/, docs/ and out/ (default: the repository)")
     args = p.parse_args()
-    scenes = args.scenes or list(equal_time.SCENES)
+    known = list(equal_time.SCENES) + ([equal_time.SCALING] if args.study == "large" else [])
+    scenes = args.scenes or known
     for s in scenes:
-        if s not in equal_time.SCENES:
-            p.error("unknown scene %s (one of %s)" % (s, " ".join(equal_time.SCENES)))
-    layout = equal_time.Layout(args.root)
+        if s not in known:
+            p.error("unknown scene %s (one of %s)" % (s, " ".join(known)))
+    layout = equal_time.Layout(args.root, args.study)
     if args.command in ("batch", "all"):
         for s in scenes:
             equal_time.run_batch(layout, s, args.mrcs, args.force)

@@ -83,7 +83,7 @@ def test_the_analysis_writes_its_tables_from_the_librarys_errors(study):
 def test_hdr_flip_is_an_extra_column(study):
     before = points(study) if os.path.exists(os.path.join(study.docs, "cornell_box_points.csv")) else None
     run = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "equal_time.py"), "analyse", "cornell_box",
-                          "--root", study.root, "--hdr-flip"], capture_output=True, text=True)
+                          "--root", study.root, "--study", "thumbnails", "--hdr-flip"], capture_output=True, text=True)
     assert run.returncode == 0, run.stderr
     rows = points(study)
     flips = {i: float(r["hdr_flip"]) for i, r in rows.items()}
@@ -95,3 +95,80 @@ def test_hdr_flip_is_an_extra_column(study):
         summary = list(csv.DictReader(f))
     assert all(math.isfinite(float(r["best_hdr_flip"])) for r in summary)
     assert "HDR-FLIP of the best error's run |" in open(study.doc).read()
+
+
+# The large study's analysis (issue 17): whole images against a sparse reference, with --edge-spp
+# variants, and the scaling study beside the Cornell box's.
+SPARSE = {
+    "output": "../out/equal_time_large/cornell_box",
+    "defaults": {"scene": os.path.join(ROOT, "scenes", "cornell_box.gltf"), "width": 32, "height": 24, "max-bounces": 1},
+    "runs": [
+        {"id": "ref", "method": "path", "pixels": 96, "pixel-seed": 5, "spp": 1024, "seed": 11},
+        {"id": "ref-twin", "method": "path", "pixels": 96, "pixel-seed": 5, "spp": 1024, "seed": 12, "reference": "ref"},
+        {"id": "path-{spp}spp", "method": "path", "seed": 3, "reference": "ref", "sweep": {"spp": [4, 16]}},
+        {"id": "full-as4-spp1", "method": "full", "reference": "ref", "area-samples": 4},
+        {"id": "full-as4-spp1-edge4", "method": "full", "reference": "ref", "area-samples": 4, "edge-spp": 4},
+        {"id": "mrcs-point-as4-spp1-edge4-c10", "method": "mrcs", "reference": "ref", "row-estimator": "point",
+         "area-samples": 4, "edge-spp": 4, "columns": 10},
+        {"id": "lightslice-point-as4-spp1-c10", "method": "lightslice", "reference": "ref", "row-estimator": "point",
+         "area-samples": 4, "columns": 10, "slices": 8},
+    ],
+}
+SCALES = {
+    "output": "../out/equal_time_large/scaling",
+    "defaults": {"scene": os.path.join(ROOT, "scenes", "cornell_box.gltf"), "max-bounces": 1},
+    "runs": [{"id": "full-as4-spp1-w%d" % w, "method": "full", "area-samples": 4, "width": w, "height": w * 3 // 4}
+             for w in (16, 64)],
+}
+LARGE_DOC = DOC + "\n<!-- generated:large:cornell_box -->\nold\n<!-- end:large:cornell_box -->\n" \
+                  "<!-- generated:large:scaling -->\nold\n<!-- end:large:scaling -->\n"
+
+
+@pytest.fixture(scope="module")
+def large(tmp_path_factory):
+    root = tmp_path_factory.mktemp("equal_time_large")
+    for folder in ("studies", "docs"):
+        (root / folder).mkdir()
+    (root / "studies" / "equal_time_large_cornell_box.json").write_text(json.dumps(SPARSE))
+    (root / "studies" / "equal_time_large_scaling.json").write_text(json.dumps(SCALES))
+    (root / "docs" / "EQUAL_TIME.md").write_text(LARGE_DOC)
+    layout = equal_time.Layout(str(root), "large")
+    for study in ("cornell_box", "scaling"):
+        mrcs.batch(layout.study(study), progress=False)
+    return layout
+
+
+def test_the_large_study_measures_whole_images_on_the_sparse_references_pixels(large):
+    result = equal_time.analyse(large, ["cornell_box"])[0]
+    assert result["reference"]["sparse"] and result["reference"]["pixels_sampled"] == 96
+    assert result["edges"] is None and result["spp"] == []  # edges need a whole reference; every run at spp 1
+    rows = points(large)
+    folder = large.output("cornell_box")
+    halves = [read_exr(os.path.join(folder, name + ".exr")) for name in ("ref", "ref-twin")]
+    reference = {k: (halves[0][k] + halves[1][k]) * np.float32(0.5) for k in halves[0]}
+    for run in ("full-as4-spp1-edge4", "mrcs-point-as4-spp1-edge4-c10", "path-16spp"):
+        test = read_exr(os.path.join(folder, run + ".exr"))["RGB"]
+        expected = mrcs.compare(test, reference["RGB"], reference["emission"], sampled=reference["sampled"])
+        assert expected["pixels_compared"] <= 96
+        assert float(rows[run]["relative_rmse"]) == pytest.approx(expected["relative_rmse"], abs=1e-6)
+        assert float(rows[run]["relative_rmse_se"]) == pytest.approx(expected["relative_rmse_se"], abs=1e-6)
+    assert rows["full-as4-spp1-edge4"]["method"] == "full VPL render, --edge-spp"
+    assert rows["full-as4-spp1-edge4"]["edge-spp"] == "4" and rows["full-as4-spp1"]["edge-spp"] == "0"
+    assert rows["mrcs-point-as4-spp1-edge4-c10"]["full_render"] == "full-as4-spp1-edge4"
+    assert rows["lightslice-point-as4-spp1-c10"]["method"] == "LightSlice, point rows"
+    doc = open(large.doc).read()
+    assert "\nold\n<!-- end:cornell_box -->" in doc  # the thumbnails' block is the other study's
+    block = doc.split("<!-- generated:large:cornell_box -->")[1].split("<!-- end:large:cornell_box -->")[0]
+    assert "the reference is sparse" in block and "--pixels 96 --pixel-seed 5" in block and " ± " in block
+
+
+def test_the_scaling_table_fits_seconds_against_pixels(large):
+    equal_time.analyse(large, ["cornell_box"])
+    with open(os.path.join(large.docs, "scaling.csv"), newline="") as f:
+        (row,) = list(csv.DictReader(f))
+    assert row["run"] == "full-as4-spp1" and row["pixels"] == "192 768 3072"
+    seconds = [float(s) for s in row["seconds"].split()]
+    assert float(row["exponent"]) == pytest.approx(np.polyfit(np.log([192, 768, 3072]), np.log(seconds), 1)[0],
+                                                   abs=1e-3)
+    doc = open(large.doc).read()
+    assert "| full VPL render | " in doc.split("<!-- generated:large:scaling -->")[1]

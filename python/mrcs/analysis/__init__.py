@@ -38,10 +38,11 @@ def errors(test_exr, reference_exr):
 
 
 def layer_errors(test, reference, flip=True):
-    """errors() of two EXRs' read_exr() layers; HDR-FLIP only with flip."""
+    """errors() of two EXRs' read_exr() layers; HDR-FLIP only with flip. Against a sparse reference
+    (a `sampled` layer) over its sampled pixels, with their standard errors (mrcs.compare)."""
     from .. import compare
 
-    result = compare(test["RGB"], reference["RGB"], reference.get("emission"))
+    result = compare(test["RGB"], reference["RGB"], reference.get("emission"), sampled=reference.get("sampled"))
     if flip:
         result["hdr_flip"] = hdr_flip(test["RGB"], reference["RGB"])
     return result

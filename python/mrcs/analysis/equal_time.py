@@ -57,17 +57,23 @@ SCENES = {
     "sunroom": {"title": "Sunroom: shade lit by a sunlit floor", "crop": (0.0, 0.0, 1.0, 1.0)},
 }
 TARGETS = (0.10, 0.05, 0.02)
+# The studies: the first, on thumbnails against whole converged references (issue 10), and the one at
+# the sizes people render against sparse references (issue 17, docs/DESIGN.md section 15).
+STUDIES = {"thumbnails": "equal_time", "large": "equal_time_large"}
 # The methods' labels in plots and tables; which methods render from VPLs and which flags are a
 # method's own come from the registry (Registry).
 LABELS = {"path": "path tracer", "full": "full VPL render", "mrcs": "MRCS", "random": "random VPLs",
-          "lightcuts": "Lightcuts"}
+          "lightcuts": "Lightcuts", "lightslice": "LightSlice"}
 # What makes a VPL set and a set of gather points (src/pipeline.cpp's cache keys).
 VPL_KEYS = ("levels", "area-samples", "hemicube", "jitter", "vpl-weights", "vpl-sampling", "seed", "sun-grid",
             "env", "env-color", "env-scale", "env-lights", "env-grid")
-GATHER_KEYS = ("camera", "width", "height", "spp", "seed", "env", "env-color", "env-scale")
-METHODS = ["path tracer", "full VPL render", "MRCS, point rows", "MRCS, block rows", "random VPLs", "Lightcuts"]
+GATHER_KEYS = ("camera", "width", "height", "spp", "edge-spp", "seed", "env", "env-color", "env-scale")
+METHODS = ["path tracer", "full VPL render", "MRCS, point rows", "MRCS, block rows", "random VPLs", "Lightcuts",
+           "LightSlice, point rows", "LightSlice, block rows"]
 COLOURS = {"path tracer": "black", "full VPL render": "tab:green", "MRCS, point rows": "tab:blue", "Lightcuts": "tab:red",
-           "MRCS, block rows": "tab:purple", "random VPLs": "tab:orange"}
+           "MRCS, block rows": "tab:purple", "random VPLs": "tab:orange", "LightSlice, point rows": "tab:brown",
+           "LightSlice, block rows": "tab:pink"}
+EDGE_SUFFIX = ", --edge-spp"  # a method's label with --edge-spp: drawn dash-dotted in the method's colour
 VARIANT_COLOURS = {"full VPL render, unclamped": "olive", "full VPL render + bias comp.": "lime",
                    "MRCS, point rows + bias comp.": "deepskyblue", "MRCS, block rows + bias comp.": "orchid",
                    "random VPLs + bias comp.": "gold"}
@@ -90,16 +96,23 @@ class Stopwatch:
 
 
 class Layout:
-    """Where the studies, their stage seconds and the docs are, under a root laid out as the repository."""
+    """Where the studies, their stage seconds and the docs are, under a root laid out as the repository.
+    study: STUDIES' key; each has studies/NAME_SCENE.json, docs/NAME/ and its own blocks of the doc."""
 
-    def __init__(self, root):
+    def __init__(self, root, study="thumbnails"):
         self.root = root
-        self.docs = os.path.join(root, "docs", "equal_time")
+        self.name = STUDIES[study]
+        self.block_prefix = "" if study == "thumbnails" else study + ":"
+        self.docs = os.path.join(root, "docs", self.name)
         self.doc = os.path.join(root, "docs", "EQUAL_TIME.md")
-        self.stages = os.path.join(root, "out", "equal_time", "stages.json")
+        self.stages = os.path.join(root, "out", self.name, "stages.json")
 
     def study(self, scene):
-        return os.path.join(self.root, "studies", "equal_time_%s.json" % scene)
+        return os.path.join(self.root, "studies", "%s_%s.json" % (self.name, scene))
+
+    def block(self, name):
+        """The name of one of the doc's generated blocks (replace_block) for this study."""
+        return self.block_prefix + name
 
     def output(self, scene):
         with open(self.study(scene)) as f:
@@ -158,7 +171,9 @@ class Run:
         self.columns = self.params.get("columns")
         self.rows = self.params.get("rows")
         self.estimator = self.params.get("row-estimator")
+        self.edge_spp = self.params.get("edge-spp", 0)
         self.error = row.get("relative_rmse")
+        self.error_se = None  # over the pixel sample of a sparse reference
         self.pixels = row.get("pixels_compared")
         self.exr = os.path.join(folder, self.id + ".exr")
         self.png = os.path.join(folder, self.id + ".png")
@@ -180,19 +195,22 @@ class Run:
 
     def label(self):
         base = label_of(self.method)
-        if self.method == "mrcs":
+        if self.method in ("mrcs", "lightslice"):
             base += ", %s rows" % self.estimator
         if self.params.get("bias-compensation"):
             base += " + bias comp."
         if self.vpl_method and self.params.get("clamp-distance") == 0:
             base += ", unclamped"
+        if self.edge_spp:
+            base += EDGE_SUFFIX
         return base
 
     def settings(self):
         """The settings that tell the runs of one method apart, as short text."""
+        edge = ", edge-spp %d" % self.edge_spp if self.edge_spp else ""
         if self.method == "path":
-            return "%d spp" % self.spp
-        parts = ["%s VPLs" % f"{self.vpls:,}", "spp %d" % self.spp]
+            return "%d spp%s" % (self.spp, edge)
+        parts = ["%s VPLs" % f"{self.vpls:,}", "spp %d%s" % (self.spp, edge)]
         if "lightcuts-error" in self.params:
             parts.append("ε %g" % self.params["lightcuts-error"])
         if self.columns is not None:
@@ -251,7 +269,8 @@ def mean_exr(paths):
 def cached_compares(cache_path, pairs, flip):
     """relative RMSE and pixels compared (and with flip HDR-FLIP) of each (key, test EXR, reference
     EXRs) against the mean of its reference EXRs, by mrcs.compare, kept in cache_path and redone only
-    when a file changed; returns ({key: entry}, compares run)."""
+    when a file changed; returns ({key: entry}, compares run). Against a sparse reference the entry
+    has the relative RMSE's standard error over the pixel sample too."""
     cache = read_json(cache_path) if os.path.exists(cache_path) else {}
     references = {}  # each reference read once
     done, out = 0, {}
@@ -264,6 +283,8 @@ def cached_compares(cache_path, pairs, flip):
             result = layer_errors(read_exr(test), references[reference], flip)
             entry = {"stamp": stamp, "relative_rmse": result["relative_rmse"],
                      "pixels_compared": result["pixels_compared"]}
+            if "relative_rmse_se" in result:  # a sparse reference
+                entry["relative_rmse_se"] = result["relative_rmse_se"]
             if flip:
                 entry["hdr_flip"] = result["hdr_flip"]
             cache[key] = entry
@@ -279,6 +300,7 @@ def compare_with_reference(runs, folder, reference, flip):
                                     [(r.id, r.exr, reference) for r in runs], flip)
     for r in runs:
         r.error, r.pixels = entries[r.id]["relative_rmse"], entries[r.id]["pixels_compared"]
+        r.error_se = entries[r.id].get("relative_rmse_se")
         r.hdr_flip = entries[r.id].get("hdr_flip")
     return done
 
@@ -402,7 +424,8 @@ def crossings(front_a, front_b):
 
 
 def colour(label):
-    return COLOURS.get(label) or VARIANT_COLOURS.get(label, "grey")
+    base = label[:-len(EDGE_SUFFIX)] if label.endswith(EDGE_SUFFIX) else label
+    return COLOURS.get(base) or VARIANT_COLOURS.get(base, "grey")
 
 
 def plot(scene, labels, fronts, by_label, ref, path_png):
@@ -418,7 +441,8 @@ def plot(scene, labels, fronts, by_label, ref, path_png):
             ax.scatter([r.seconds for r in runs], [100 * r.error for r in runs], s=9 if marker == "o" else 16,
                        marker=marker, color=c, alpha=0.3, lw=0)
         f = fronts[label]
-        ax.plot([r.seconds for r in f], [100 * r.error for r in f], "-o", ms=3.5, lw=1.6, color=c, label=label)
+        ax.plot([r.seconds for r in f], [100 * r.error for r in f], "-.o" if label.endswith(EDGE_SUFFIX) else "-o",
+                ms=3.5, lw=1.6, color=c, label=label)
         companion = [r for r in f if r.error_full is not None]
         if companion:
             ax.plot([r.seconds for r in companion], [100 * max(r.error_full, axis_floor) for r in companion], "--", lw=1.1,
@@ -432,8 +456,9 @@ def plot(scene, labels, fronts, by_label, ref, path_png):
     ax.set_ylim(bottom=100 * axis_floor * 0.8)
     ax.set_xlabel("render seconds (VPL methods: VPLs + gather points + rows + clustering + columns)")
     ax.set_ylabel("relative RMSE (%)")
-    ax.set_title("%s: %dx%d, one bounce; reference %s spp path tracer" %
-                 (SCENES[scene]["title"], ref["width"], ref["height"], f"{ref['spp']:,}"), fontsize=9)
+    ax.set_title("%s: %dx%d, one bounce; reference %s spp path tracer%s" %
+                 (SCENES[scene]["title"], ref["width"], ref["height"], f"{ref['spp']:,}",
+                  " on %s sampled pixels" % f"{ref['pixels_sampled']:,}" if ref["sparse"] else ""), fontsize=9)
     ax.grid(True, which="both", lw=0.3, alpha=0.5)
     ax.legend(fontsize=6.5, loc="upper left", bbox_to_anchor=(1.01, 1.0))  # beside the curves, not on them
     fig.tight_layout()
@@ -441,12 +466,13 @@ def plot(scene, labels, fronts, by_label, ref, path_png):
     plt.close(fig)
 
 
-def crop_figure(scene, picks, ref_run, path_png):
-    """Each method's image nearest the chosen time, cropped beside the reference's crop."""
+def crop_figure(scene, picks, first, path_png):
+    """Each method's image nearest the chosen time, cropped beside the first panel's: the converged
+    reference, or where it is sparse the path tracer's slowest run (first = (title, text, run))."""
     plt = pyplot()
     import matplotlib.image as mpimg
     x0, y0, w, h = SCENES[scene]["crop"]
-    panels = [("converged reference", "its first half: %s spp path" % f"{ref_run.spp:,}", ref_run.png)]
+    panels = [(first[0], first[1], first[2].png)]
     for label, r in picks:
         panels.append((label, "%.2g s, %s%.1f%%\n%s" % (r.seconds, "≤ " if r.at_floor else "", 100 * r.error,
                                                          r.settings()), r.png))
@@ -487,6 +513,8 @@ def analyse_scene(layout, scene, methods, flip):
     if ref_run is None or twin is None or twin.error is None or not swept:
         print("%s: only the references so far (run the batch to the end)" % scene)
         return None
+    sparse = "pixels" in ref_run.params
+    flip = flip and not sparse  # HDR-FLIP is an image metric: it needs the whole reference
     watch = Stopwatch()
     reference = (ref_run.exr, twin.exr)  # the converged reference: the mean of its halves
     compared = compare_with_reference(swept, folder, reference, flip) + compare_with_full(runs, folder)
@@ -499,7 +527,7 @@ def analyse_scene(layout, scene, methods, flip):
     ref = {"id": "ref", "spp": 2 * ref_run.spp, "half_spp": ref_run.spp, "width": ref_run.report["width"],
            "height": ref_run.report["height"], "seconds": ref_run.timings["total"],
            "twin_seconds": twin.timings["total"], "noise": noise, "floor": floor, "pixels_compared": twin.pixels,
-           "compares_run": compared}
+           "compares_run": compared, "sparse": sparse, "pixels_sampled": ref_run.params.get("pixels")}
     # An error under ten times the reference's noise cannot be told apart from that noise: such a run
     # counts as reaching the floor, no lower (its measured error is kept as measured_error).
     below = {}
@@ -525,7 +553,8 @@ def analyse_scene(layout, scene, methods, flip):
     for label in labels:
         f = fronts[label]
         entry = {"scene": scene, "method": label, "runs": len(by_label[label]),
-                 "best_error": f[-1].error if f else None, "best_seconds": f[-1].seconds if f else None,
+                 "best_error": f[-1].error if f else None, "best_error_se": f[-1].error_se if f else None,
+                 "best_seconds": f[-1].seconds if f else None,
                  "best_settings": f[-1].settings() if f else "",
                  "fastest_seconds": f[0].seconds if f else None, "fastest_error": f[0].error if f else None}
         for target in TARGETS:
@@ -546,7 +575,7 @@ def analyse_scene(layout, scene, methods, flip):
     # spp 1 against 4 for the VPL methods: each method's frontier per spp.
     spp_rows = []
     for label in labels:
-        if by_label[label][0].method == "path":
+        if by_label[label][0].method == "path" or len({r.spp for r in by_label[label]}) < 2:
             continue
         for spp in sorted({r.spp for r in by_label[label]}):
             f = frontier([r for r in by_label[label] if r.spp == spp])
@@ -579,10 +608,16 @@ def analyse_scene(layout, scene, methods, flip):
 
     os.makedirs(layout.docs, exist_ok=True)
     plot(scene, labels, fronts, by_label, ref, os.path.join(layout.docs, "%s_error_vs_time.png" % scene))
-    crop_figure(scene, picks, ref_run, os.path.join(layout.docs, "%s_crops.png" % scene))
-    points_csv(swept, os.path.join(layout.docs, "%s_points.csv" % scene), flip)
+    if sparse:
+        slowest = max(by_label["path tracer"], key=lambda r: (r.spp, r.edge_spp))
+        first = ("path tracer (the reference is sparse)", "%s, %.2g s" % (slowest.settings(), slowest.seconds), slowest)
+    else:
+        first = ("converged reference", "its first half: %s spp path" % f"{ref_run.spp:,}", ref_run)
+    crop_figure(scene, picks, first, os.path.join(layout.docs, "%s_crops.png" % scene))
+    points_csv(swept, os.path.join(layout.docs, "%s_points.csv" % scene), flip, sparse)
 
-    edges = edge_analysis(runs, folder, reference)
+    # Which pixels are edges needs the whole reference.
+    edges = None if sparse else edge_analysis(runs, folder, reference)
 
     timing = {"references": sum(r.timings["total"] for r in runs if r.id in ("ref", "ref-twin"))}
     for r in swept:
@@ -593,11 +628,13 @@ def analyse_scene(layout, scene, methods, flip):
                                               for l, r in picks], "render_seconds_by_group": timing}
 
 
-def points_csv(runs, path, flip):
+def points_csv(runs, path, flip, sparse):
+    """Every run's settings, seconds and errors; against a sparse reference with its edge-spp and the
+    standard error of its relative RMSE too."""
     keys = ["id", "method", "row-estimator", "spp", "vpls", "columns", "rows", "clamp-distance",
             "bias-compensation", "seconds", "seconds_vpl_set", "seconds_gather_points", "time_rows", "time_clustering",
             "time_columns", "time_compensation", "relative_rmse", "under_10x_reference_noise", "relative_rmse_vs_full",
-            "full_render", "frontier"] + (["hdr_flip"] if flip else [])
+            "full_render", "frontier"] + (["hdr_flip"] if flip else []) + (["edge-spp", "relative_rmse_se"] if sparse else [])
     lines = [",".join(keys)]
     for r in sorted(runs, key=lambda r: (r.label(), r.seconds)):
         t = r.timings
@@ -608,6 +645,8 @@ def points_csv(runs, path, flip):
                  "" if r.error_full is None else "%.6f" % r.error_full, r.full_id or "", int(r.frontier)]
         if flip:
             cells.append("%.6f" % r.hdr_flip)
+        if sparse:
+            cells += [r.edge_spp, "%.6f" % r.error_se]
         lines.append(",".join('"%s"' % c if "," in str(c) else str(c) for c in cells))
     write_text(path, "\n".join(lines) + "\n")
 
@@ -624,11 +663,17 @@ def markdown(result, stages):
     s, ref = result["scene"], result["reference"]
     out = []
     below = ref["runs_at_floor"]
-    out.append("Reference: the mean of two `--method path --max-bounces 1 --spp %s` halves (seeds 11 and 12), "
+    if ref["sparse"]:
+        out.append("Every method renders the whole %dx%d image; the reference is sparse (docs/DESIGN.md section 15): "
+                   "%s pixels, one in each cell of a near-square grid, and each error is measured on them, with "
+                   "its standard error over that sample (±)." % (ref["width"], ref["height"],
+                                                                  f"{ref['pixels_sampled']:,}"))
+    out.append("Reference: the mean of two `--method path --max-bounces 1%s --spp %s` halves (seeds 11 and 12), "
                "%s spp, %dx%d, %s s and %s s; its noise, relative RMSE(twin, ref)/2 over %s pixels: **%s**. "
                "Errors under ten times it (**%s**) cannot be told apart from that noise: %s, so the smallest "
                "error plotted is %s and the noise 1/%.1f of it." %
-               (f"{ref['half_spp']:,}", f"{ref['spp']:,}", ref["width"], ref["height"], "%.0f" % ref["seconds"],
+               (" --pixels %d --pixel-seed 5" % ref["pixels_sampled"] if ref["sparse"] else "",
+                f"{ref['half_spp']:,}", f"{ref['spp']:,}", ref["width"], ref["height"], "%.0f" % ref["seconds"],
                 "%.0f" % ref["twin_seconds"], f"{ref['pixels_compared']:,}", pct(ref["noise"], 3), pct(ref["floor"]),
                 "no run measured under it" if not below else "the runs under it (" +
                 ", ".join("%d of %s" % (n, label) for label, n in below.items()) +
@@ -650,8 +695,10 @@ def markdown(result, stages):
                 cells.append("not reached" + (" (≈ %s s at 1/√t)" % fmt_s(extra) if extra else ""))
             else:
                 cells.append("%s%s s (%s)" % ("≤ " if m[key + "_how"] else "", fmt_s(m[key]), m[key + "_settings"]))
-        out.append("| %s | %d | %s%s (%s, %s s) | %s | %s | %s | %s |" %
-                   (m["method"], m["runs"], "≤ " if m["best_error"] <= ref["floor"] else "", pct(m["best_error"]), m["best_settings"], fmt_s(m["best_seconds"]),
+        se = " ± %.2f" % (100 * m["best_error_se"]) if m.get("best_error_se") is not None else ""
+        out.append("| %s | %d | %s%s%s (%s, %s s) | %s | %s | %s | %s |" %
+                   (m["method"], m["runs"], "≤ " if m["best_error"] <= ref["floor"] else "", pct(m["best_error"]), se,
+                    m["best_settings"], fmt_s(m["best_seconds"]),
                     cells[0], cells[1], cells[2], pct(m["best_error_vs_full"])) +
                    (" %s |" % ("" if m["best_hdr_flip"] is None else "%.4f" % m["best_hdr_flip"]) if flip else ""))
     out.append("")
@@ -668,18 +715,20 @@ def markdown(result, stages):
     else:
         out.append("The path tracer's curve crosses no other (crossings.csv has every pair's).")
     out.append("")
-    out.append("Gather points a pixel: the pixel centre (spp 1) against 4 and 16 jittered ones (each method's "
-               "frontier over its runs of one spp; spp 16 on fewer VPL sets than 1 and 4):")
-    out.append("")
-    out.append("| method | spp | best error (settings) | time to 10% | time to 5% | time to 2% |")
-    out.append("| --- | ---: | --- | ---: | ---: | ---: |")
+    if result["spp"]:
+        out.append("Gather points a pixel: the pixel centre (spp 1) against 4 and 16 jittered ones (each method's "
+                   "frontier over its runs of one spp; spp 16 on fewer VPL sets than 1 and 4):")
+        out.append("")
+        out.append("| method | spp | best error (settings) | time to 10% | time to 5% | time to 2% |")
+        out.append("| --- | ---: | --- | ---: | ---: | ---: |")
     for r in result["spp"]:
         cells = ["under 10× the noise" if t < ref["floor"] else fmt_s(r["t_%dpct" % round(100 * t)]) or "not reached"
                  for t in TARGETS]
         out.append("| %s | %d | %s%s (%s) | %s | %s | %s |" % (r["method"], r["spp"],
                                                             "≤ " if r["best_error"] <= ref["floor"] else "",
                                                             pct(r["best_error"]), r["best_settings"], *cells))
-    out.append("")
+    if result["spp"]:
+        out.append("")
     edges = result.get("edges")
     if edges:
         out.append("Where the error lies: %s of the %s pixels compared are at an edge of the reference (a "
@@ -769,8 +818,9 @@ def write_summaries(layout, results, stages):
         with open(layout.doc) as f:
             doc = f.read()
         for r in results:
-            doc = replace_block(doc, r["scene"], markdown(r, stages) + "\n\nVerdict from the numbers: " + r["verdict"])
-        doc = replace_block(doc, "stages", stage_table(stages))
+            doc = replace_block(doc, layout.block(r["scene"]),
+                                markdown(r, stages) + "\n\nVerdict from the numbers: " + r["verdict"])
+        doc = replace_block(doc, layout.block("stages"), stage_table(stages))
         write_text(layout.doc, doc)
 
 
@@ -778,7 +828,7 @@ def stage_table(stages):
     out = ["| scene | stage | wall seconds | CPU seconds | cores busy | load average at its end |",
            "| --- | --- | ---: | ---: | ---: | ---: |"]
     total_wall = total_cpu = 0.0
-    for scene in SCENES:
+    for scene in list(SCENES) + [SCALING]:
         for stage, v in sorted(stages.get(scene, {}).items()):
             out.append("| %s | %s | %.0f | %.0f | %.2f | %.1f |" % (scene, stage if stage == "batch" else
                                                                    stage + " (in the analysis)", v["wall"], v["cpu"],
@@ -829,14 +879,86 @@ def run_batch(layout, scene, mrcs, force=False):
     record_stage(layout, scene, "batch", wall, cpu)
 
 
+# ---------------------------------------------------------------------------------------------
+# How the seconds grow with the image
+
+
+SCALING = "scaling"  # the large study's studies/equal_time_large_scaling.json: the Cornell box at 256 and 1024
+SCALING_SCENE = "cornell_box"  # whose study has the same runs at 512 (ids without the -wN suffix)
+
+
+def scaling(layout, methods):
+    """Each scaling run's render seconds at its sizes (from the scaling study, 256 and 1024 pixels square,
+    and the same run of the Cornell box's study, 512) and k of seconds ~ pixels^k fitted log-log;
+    writes scaling.csv and scaling.png, returns the rows (None before both studies have run)."""
+    small_large, _ = load_runs(layout, SCALING, methods)
+    middle, _ = load_runs(layout, SCALING_SCENE, methods)
+    if not small_large or not middle:
+        return None
+    by_id = {r.id: r for r in middle}
+    rows = {}
+    for r in small_large:
+        base, size = r.id.rsplit("-w", 1)
+        if base not in by_id:
+            continue
+        row = rows.setdefault(base, {"run": base, "method": r.label(), "settings": by_id[base].settings(),
+                                      "seconds": {by_id[base].report["width"] * by_id[base].report["height"]:
+                                                  by_id[base].seconds}})
+        row["seconds"][r.report["width"] * r.report["height"]] = r.seconds
+    out = []
+    for row in rows.values():
+        pixels = sorted(row["seconds"])
+        x, y = np.log(pixels), np.log([row["seconds"][p] for p in pixels])
+        row["exponent"] = float(np.polyfit(x, y, 1)[0])
+        row["pixels"] = pixels
+        out.append(row)
+    out.sort(key=lambda r: METHODS.index(r["method"]) if r["method"] in METHODS else len(METHODS))
+    write_csv(os.path.join(layout.docs, "scaling.csv"), ["run", "method", "settings", "pixels", "seconds", "exponent"],
+              [dict(r, pixels=" ".join(map(str, r["pixels"])),
+                    seconds=" ".join("%.4g" % r["seconds"][p] for p in r["pixels"])) for r in out])
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    for r in out:
+        ax.plot(r["pixels"], [r["seconds"][p] for p in r["pixels"]], "-o", ms=3.5, color=colour(r["method"]),
+                label="%s (%s): k = %.2f" % (r["method"], r["settings"], r["exponent"]))
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("pixels (the Cornell box at 256, 512 and 1024 square)")
+    ax.set_ylabel("render seconds")
+    ax.set_title("How the time grows with the image: seconds ~ pixels^k", fontsize=9)
+    ax.grid(True, which="both", lw=0.3, alpha=0.5)
+    ax.legend(fontsize=6.5)
+    fig.tight_layout()
+    fig.savefig(os.path.join(layout.docs, "scaling.png"), dpi=110)
+    plt.close(fig)
+    return out
+
+
+def scaling_markdown(rows):
+    sizes = sorted({p for r in rows for p in r["pixels"]})
+    out = ["| method | settings | %s | k (seconds ~ pixels^k) |" % " | ".join("%d² s" % round(math.sqrt(p)) for p in sizes),
+           "| --- | --- |%s ---: |" % (" ---: |" * len(sizes))]
+    for r in rows:
+        out.append("| %s | %s | %s | %.2f |" % (r["method"], r["settings"], " | ".join(
+            fmt_s(r["seconds"].get(p)) for p in sizes), r["exponent"]))
+    return "\n".join(out)
+
+
 def analyse(layout, scenes=SCENES, hdr_flip=False):
     """The extra compares, the plots, the tables and the doc of the scenes' studies (those with results);
     returns analyse_scene()'s results."""
     methods = Registry()
+    os.makedirs(layout.docs, exist_ok=True)
     watch = Stopwatch()
     results = [r for r in (analyse_scene(layout, s, methods, hdr_flip) for s in SCENES if s in scenes) if r]
     wall, cpu = watch.seconds()
     if any(r["reference"]["compares_run"] for r in results):
         record_stage(layout, "all", "analysis", wall, cpu)  # the compares, plots and edges; not the summaries' writing
     write_summaries(layout, results, layout.read_stages())
+    if os.path.exists(layout.study(SCALING)):
+        rows = scaling(layout, methods)
+        if rows and os.path.exists(layout.doc):
+            with open(layout.doc) as f:
+                doc = f.read()
+            write_text(layout.doc, replace_block(doc, layout.block(SCALING), scaling_markdown(rows)))
     return results
