@@ -121,7 +121,8 @@ SCALES = {
              for w in (16, 64)],
 }
 LARGE_DOC = DOC + "\n<!-- generated:large:cornell_box -->\nold\n<!-- end:large:cornell_box -->\n" \
-                  "<!-- generated:large:scaling -->\nold\n<!-- end:large:scaling -->\n"
+                  "<!-- generated:large:scaling -->\nold\n<!-- end:large:scaling -->\n" \
+                  "<!-- generated:large:verdicts -->\nold\n<!-- end:large:verdicts -->\n"
 
 
 @pytest.fixture(scope="module")
@@ -160,6 +161,8 @@ def test_the_large_study_measures_whole_images_on_the_sparse_references_pixels(l
     assert "\nold\n<!-- end:cornell_box -->" in doc  # the thumbnails' block is the other study's
     block = doc.split("<!-- generated:large:cornell_box -->")[1].split("<!-- end:large:cornell_box -->")[0]
     assert "the reference is sparse" in block and "--pixels 96 --pixel-seed 5" in block and " ± " in block
+    verdicts = doc.split("<!-- generated:large:verdicts -->")[1].split("<!-- end:large:verdicts -->")[0]
+    assert "| Cornell box | 32x24 | %.3f%%" % (100 * result["reference"]["noise"]) in verdicts
 
 
 def test_the_scaling_table_fits_seconds_against_pixels(large):

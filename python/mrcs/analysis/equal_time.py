@@ -542,7 +542,8 @@ def analyse_scene(layout, scene, methods, flip):
     by_label = {}
     for r in swept:
         by_label.setdefault(r.label(), []).append(r)
-    labels = [m for m in METHODS if m in by_label] + sorted(l for l in by_label if l not in METHODS)
+    ordered = [l for m in METHODS for l in (m, m + EDGE_SUFFIX)]  # each method beside its --edge-spp runs
+    labels = [l for l in ordered if l in by_label] + sorted(l for l in by_label if l not in ordered)
     fronts = {l: frontier(by_label[l]) for l in labels}
     for f in fronts.values():
         for r in f:
@@ -610,7 +611,7 @@ def analyse_scene(layout, scene, methods, flip):
     plot(scene, labels, fronts, by_label, ref, os.path.join(layout.docs, "%s_error_vs_time.png" % scene))
     if sparse:
         slowest = max(by_label["path tracer"], key=lambda r: (r.spp, r.edge_spp))
-        first = ("path tracer (the reference is sparse)", "%s, %.2g s" % (slowest.settings(), slowest.seconds), slowest)
+        first = ("path tracer (the reference is sparse)", "%s, %s s" % (slowest.settings(), fmt_s(slowest.seconds)), slowest)
     else:
         first = ("converged reference", "its first half: %s spp path" % f"{ref_run.spp:,}", ref_run)
     crop_figure(scene, picks, first, os.path.join(layout.docs, "%s_crops.png" % scene))
@@ -760,7 +761,7 @@ def verdict(result):
     run" marks a time that is only an upper bound."""
     m = {e["method"]: e for e in result["methods"]}
     path = m.get("path tracer")
-    vpl = [e for e in result["methods"] if e["method"] != "path tracer"]
+    vpl = [e for e in result["methods"] if not e["method"].startswith("path tracer")]  # and its --edge-spp run
     words = []
     floor = result["reference"]["floor"]
     for target in TARGETS:
@@ -788,6 +789,31 @@ def verdict(result):
         words.append("%d%%: %s in %s s%s, the path tracer %s%s" %
                      (round(100 * target), first["method"], fmt_s(first[key]), upper, p_text, ratio))
     return "; ".join(words) + "."
+
+
+def verdict_table(results):
+    """One row a scene: the reference's noise and floor, and for 5% and 2% the method there first (any
+    method, the path tracer's --edge-spp run too) beside the path tracer's time."""
+    out = ["| scene | size | reference noise (10×: the floor) | 5%: first there | 5%: path tracer | 2%: first there "
+           "| 2%: path tracer |", "| --- | --- | ---: | --- | ---: | --- | ---: |"]
+    for r in results:
+        ref, cells = r["reference"], []
+        m = {e["method"]: e for e in r["methods"]}
+        for target in (0.05, 0.02):
+            key = "t_%dpct" % round(100 * target)
+            if target < ref["floor"]:
+                cells += ["undecided: under the floor", ""]
+                continue
+            reached = sorted((e for e in r["methods"] if e[key] is not None), key=lambda e: e[key])
+            first = ("**%s**, %s%s s" % (reached[0]["method"], "≤ " if reached[0][key + "_how"] else "",
+                                         fmt_s(reached[0][key])) if reached else "none in the sweep")
+            path = m.get("path tracer", {})
+            p = (fmt_s(path[key]) + " s" if path.get(key) is not None else
+                 "≈ %s s (1/√t)" % fmt_s(path[key + "_extrapolated"]) if path.get(key + "_extrapolated") else "")
+            cells += [first, p]
+        out.append("| %s | %dx%d | %s (%s) | %s |" % (SCENES[r["scene"]]["title"], ref["width"], ref["height"],
+                                                      pct(ref["noise"], 3), pct(ref["floor"]), " | ".join(cells)))
+    return "\n".join(out)
 
 
 def write_summaries(layout, results, stages):
@@ -821,6 +847,7 @@ def write_summaries(layout, results, stages):
             doc = replace_block(doc, layout.block(r["scene"]),
                                 markdown(r, stages) + "\n\nVerdict from the numbers: " + r["verdict"])
         doc = replace_block(doc, layout.block("stages"), stage_table(stages))
+        doc = replace_block(doc, layout.block("verdicts"), verdict_table(results))
         write_text(layout.doc, doc)
 
 
