@@ -32,6 +32,7 @@ add_executable(mrcs_tests
 target_link_libraries(mrcs_tests PRIVATE mrcs_core GTest::gtest_main PkgConfig::OIIO)
 target_compile_definitions(mrcs_tests PRIVATE
   MRCS_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
+  MRCS_STUDIES_DIR="${PROJECT_SOURCE_DIR}/studies"
   MRCS_FUZZ_REGRESSIONS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz_regressions"
   MRCS_BINARY="$<TARGET_FILE:mrcs>")
 add_dependencies(mrcs_tests mrcs)

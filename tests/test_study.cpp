@@ -2,8 +2,11 @@
 #include "mrcs/study.h"
 
 #include "mrcs/common.h"
+#include "mrcs/study_runner.h"
 
 #include <gtest/gtest.h>
+
+#include <filesystem>
 
 namespace mrcs {
 namespace {
@@ -95,6 +98,23 @@ TEST(Study, ResultRowsCarryTheParametersTimingsAndErrors) {
     json without = report;
     without.erase("error");
     EXPECT_FALSE(result_row(run, without).contains("relative_rmse"));
+}
+
+// Every study the repository ships parses as `mrcs batch --list` checks it: each run's flags are
+// ones mrcs render takes, in range (an office reference at 1.5 million spp was refused only when
+// its batch started).
+TEST(Study, EveryShippedStudyParses) {
+    size_t studies = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(MRCS_STUDIES_DIR)) {
+        if (entry.path().extension() != ".json") continue;
+        ++studies;
+        try {
+            EXPECT_FALSE(parse_study(entry.path().string()).runs.empty()) << entry.path();
+        } catch (const Error& e) {
+            ADD_FAILURE() << e.what();
+        }
+    }
+    EXPECT_GE(studies, 10u);
 }
 
 }  // namespace
