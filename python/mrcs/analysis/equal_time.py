@@ -456,8 +456,8 @@ def plot(scene, labels, fronts, by_label, ref, path_png):
     ax.set_ylim(bottom=100 * axis_floor * 0.8)
     ax.set_xlabel("render seconds (VPL methods: VPLs + gather points + rows + clustering + columns)")
     ax.set_ylabel("relative RMSE (%)")
-    ax.set_title("%s: %dx%d, one bounce; reference %s spp path tracer%s" %
-                 (SCENES[scene]["title"], ref["width"], ref["height"], f"{ref['spp']:,}",
+    ax.set_title("%s: %dx%d, one bounce;%sreference %s spp path tracer%s" %
+                 (SCENES[scene]["title"], ref["width"], ref["height"], "\n" if ref["sparse"] else " ", f"{ref['spp']:,}",
                   " on %s sampled pixels" % f"{ref['pixels_sampled']:,}" if ref["sparse"] else ""), fontsize=9)
     ax.grid(True, which="both", lw=0.3, alpha=0.5)
     ax.legend(fontsize=6.5, loc="upper left", bbox_to_anchor=(1.01, 1.0))  # beside the curves, not on them
