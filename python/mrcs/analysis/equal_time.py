@@ -1,6 +1,13 @@
 """The equal-time analysis of docs/EQUAL_TIME.md (scripts/equal_time.py is its command line): how close
 to the converged image each method gets in a given time.
 
+Two studies (STUDIES, Layout(root, study)): "thumbnails", the first, described below, and "large",
+studies/equal_time_large_SCENE.json into docs/equal_time_large/ and the doc's `large:` blocks: the
+same runs and analysis over whole images of 512 to 640 pixels wide against a sparse reference
+(`--pixels`: each error on its sampled pixels, with its standard error; no edge split and no
+HDR-FLIP, which need the whole reference), with --edge-spp runs as curves of their own, a verdict
+table, and studies/equal_time_large_scaling.json's seconds against pixels (scaling()).
+
 Every study studies/equal_time_SCENE.json (docs/DESIGN.md section 9) renders, at one bounce (`levels 1`
 against `max-bounces 1`):
   ref, ref-twin     the converged reference's two halves: --method path, the same spp, two seeds.
@@ -925,7 +932,7 @@ def scaling(layout, methods):
     by_id = {r.id: r for r in middle}
     rows = {}
     for r in small_large:
-        base, size = r.id.rsplit("-w", 1)
+        base = r.id.rsplit("-w", 1)[0]
         if base not in by_id:
             continue
         row = rows.setdefault(base, {"run": base, "method": r.label(), "settings": by_id[base].settings(),
