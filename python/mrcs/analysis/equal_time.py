@@ -762,6 +762,16 @@ def markdown(result, stages):
     return "\n".join(out)
 
 
+def path_time(path, key):
+    """The path tracer's seconds to a target (key t_Npct of its methods entry, or None without one):
+    (seconds, True where extrapolated at 1/sqrt(t) past its sweep) or (None, False)."""
+    if path and path.get(key) is not None:
+        return path[key], False
+    if path and path.get(key + "_extrapolated"):
+        return path[key + "_extrapolated"], True
+    return None, False
+
+
 def verdict(result):
     """What follows from the numbers, target by target: which method gets there first, and the path
     tracer's time beside it (extrapolated at 1/sqrt(t) where its sweep stops short); "at the fastest
@@ -777,11 +787,9 @@ def verdict(result):
             words.append("%d%%: not decided, under 10× the reference's noise (%s)" % (round(100 * target), pct(floor)))
             continue
         reached = sorted((e for e in vpl if e[key] is not None), key=lambda e: e[key])
-        p = path[key] if path else None
-        p_text = ("in %s s" % fmt_s(p) if p is not None else
-                  "not within its sweep (≈ %s s at 1/√t)" % fmt_s(path.get(key + "_extrapolated"))
-                  if path and path.get(key + "_extrapolated") else "not within its sweep")
-        p_value = p if p is not None else (path.get(key + "_extrapolated") if path else None)
+        p_value, extrapolated = path_time(path, key)
+        p_text = ("not within its sweep" if p_value is None else
+                  "not within its sweep (≈ %s s at 1/√t)" % fmt_s(p_value) if extrapolated else "in %s s" % fmt_s(p_value))
         if not reached:
             best = min(vpl, key=lambda e: e["best_error"] or math.inf)
             words.append("%d%%: no VPL method (best %s, %s); the path tracer %s" %
@@ -814,18 +822,16 @@ def verdict_table(results):
             reached = sorted((e for e in r["methods"] if e[key] is not None), key=lambda e: e[key])
             first = ("**%s**, %s%s s" % (reached[0]["method"], "≤ " if reached[0][key + "_how"] else "",
                                          fmt_s(reached[0][key])) if reached else "none in the sweep")
-            path = m.get("path tracer", {})
-            p = (fmt_s(path[key]) + " s" if path.get(key) is not None else
-                 "≈ %s s (1/√t)" % fmt_s(path[key + "_extrapolated"]) if path.get(key + "_extrapolated") else "")
-            cells += [first, p]
+            p, extrapolated = path_time(m.get("path tracer"), key)
+            cells += [first, "" if p is None else ("≈ %s s (1/√t)" if extrapolated else "%s s") % fmt_s(p)]
         out.append("| %s | %dx%d | %s (%s) | %s |" % (SCENES[r["scene"]]["title"], ref["width"], ref["height"],
                                                       pct(ref["noise"], 3), pct(ref["floor"]), " | ".join(cells)))
     return "\n".join(out)
 
 
-def write_summaries(layout, results, stages):
+def write_summaries(layout, results, stages, scaling_rows=None):
     """summary.csv, crossings.csv, spp.csv, summary.json and summary.md of analyse_scene()'s results,
-    and their blocks in the doc (where it exists)."""
+    and their blocks in the doc (where it exists), with scaling()'s rows where given."""
     rows = [m for r in results for m in r["methods"]]
     keys = ["scene", "method", "runs", "best_error", "best_seconds", "best_settings", "fastest_seconds",
             "fastest_error", "t_10pct", "t_10pct_how", "t_10pct_settings", "t_10pct_extrapolated", "t_5pct", "t_5pct_how", "t_5pct_settings", "t_5pct_extrapolated", "t_2pct", "t_2pct_how",
@@ -855,6 +861,8 @@ def write_summaries(layout, results, stages):
                                 markdown(r, stages) + "\n\nVerdict from the numbers: " + r["verdict"])
         doc = replace_block(doc, layout.block("stages"), stage_table(stages))
         doc = replace_block(doc, layout.block("verdicts"), verdict_table(results))
+        if scaling_rows:
+            doc = replace_block(doc, layout.block(SCALING), scaling_markdown(scaling_rows))
         write_text(layout.doc, doc)
 
 
@@ -988,11 +996,5 @@ def analyse(layout, scenes=SCENES, hdr_flip=False):
     wall, cpu = watch.seconds()
     if any(r["reference"]["compares_run"] for r in results):
         record_stage(layout, "all", "analysis", wall, cpu)  # the compares, plots and edges; not the summaries' writing
-    write_summaries(layout, results, layout.read_stages())
-    if os.path.exists(layout.study(SCALING)):
-        rows = scaling(layout, methods)
-        if rows and os.path.exists(layout.doc):
-            with open(layout.doc) as f:
-                doc = f.read()
-            write_text(layout.doc, replace_block(doc, layout.block(SCALING), scaling_markdown(rows)))
+    write_summaries(layout, results, layout.read_stages(), scaling(layout, methods))
     return results
