@@ -110,7 +110,10 @@ else()
 endif()
 # sqrt as one instruction, without the branch that would set errno for a negative argument: the
 # shadow-ray setup's two square roots a lane (docs/BENCHMARKS.md); nothing reads errno after maths.
-list(APPEND MRCS_ARCH_FLAGS -fno-math-errno)
+# -fno-trapping-math (clang's default; it changes no value, only whether an operation may raise a
+# floating-point exception flag, which nothing reads) lets GCC compute both sides of a select, so
+# that the packet set-up's loops over lanes vectorise.
+list(APPEND MRCS_ARCH_FLAGS -fno-math-errno -fno-trapping-math)
 target_compile_options(mrcs_core PUBLIC ${MRCS_ARCH_FLAGS})
 # What reports say the binary was built with.
 string(TOUPPER "${CMAKE_BUILD_TYPE}" MRCS_BUILD_TYPE_UPPER)

@@ -5,25 +5,63 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <numeric>
 
 namespace mrcs {
 
-int build_shadow_packet(const RayTracer& tracer, const GatherPoints& g, const uint32_t* points, uint32_t lanes,
-                        const Vpl& vpl, float clamp2, ShadowPacket& packet, Color contribution[ShadowPacket::kLanes]) {
-    int active = 0;
-    for (uint32_t l = 0; l < ShadowPacket::kLanes; ++l) {
-        const uint32_t i = l < lanes ? points[l] : 0;
-        if (l < lanes) contribution[l] = unshadowed_contribution(vpl, g.position[i], g.shading_normal[i], g.weight[i], clamp2);
-        if (l >= lanes || is_black(contribution[l])) {
-            packet.kill(static_cast<int>(l));
-            continue;
+PacketPoints::PacketPoints(const GatherPoints& g, const uint32_t* points, uint32_t count) : lanes(count) {
+    for (uint32_t l = 0; l < kLanes; ++l) {
+        const bool point = l < count;
+        const uint32_t i = point ? points[l] : 0;
+        for (int c = 0; c < 3; ++c) {
+            position[c][l] = point ? g.position[i][c] : 0.0f;
+            shading_normal[c][l] = point ? g.shading_normal[i][c] : 0.0f;
+            geometric_normal[c][l] = point ? g.geometric_normal[i][c] : 0.0f;
+            weight[c][l] = point ? g.weight[i][c] : 0.0f;
         }
-        const RayTracer::Segment seg = shadow_segment(tracer, g.position[i], g.geometric_normal[i], vpl);
-        packet.set(static_cast<int>(l), seg.origin, seg.direction, seg.tfar);
-        ++active;
     }
+}
+
+namespace {
+
+// The contributions, then the rays: loops over the sixteen lanes with no branch, reading arrays
+// and writing local ones, which the compiler vectorises.
+template <Vpl::Kind K>
+int build_packet_of(const RayTracer& tracer, const PacketPoints& p, const Vpl& vpl, float clamp2, ShadowPacket& packet,
+                    PacketContributions& contribution) {
+    unshadowed_contributions<K>(vpl, p.position, p.shading_normal, p.weight, clamp2, contribution.rgb);
+    const Vpl light = vpl;  // local copies: no store to `rays` can change them
+    const float epsilon = tracer.epsilon();
+    ShadowPacket::Lanes rays;
+    for (int l = 0; l < ShadowPacket::kLanes; ++l) {
+        const vec3 x(p.position[0][l], p.position[1][l], p.position[2][l]);
+        const vec3 ng(p.geometric_normal[0][l], p.geometric_normal[1][l], p.geometric_normal[2][l]);
+        const RayTracer::Segment s = shadow_segment<K>(epsilon, x, ng, light);
+        const Color c(contribution.rgb[0][l], contribution.rgb[1][l], contribution.rgb[2][l]);
+        const bool live = (static_cast<uint32_t>(l) < p.lanes) & !is_black(c);
+        rays.origin[0][l] = live ? s.origin.x : 0.0f;
+        rays.origin[1][l] = live ? s.origin.y : 0.0f;
+        rays.origin[2][l] = live ? s.origin.z : 0.0f;
+        rays.direction[0][l] = live ? s.direction.x : 0.0f;
+        rays.direction[1][l] = live ? s.direction.y : 0.0f;
+        rays.direction[2][l] = live ? s.direction.z : 1.0f;
+        rays.tfar[l] = live ? s.tfar : -std::numeric_limits<float>::infinity();
+        rays.valid[l] = live ? -1 : 0;
+    }
+    packet.set(rays);
+    int active = 0;
+    for (int l = 0; l < ShadowPacket::kLanes; ++l) active -= rays.valid[l];
     return active;
+}
+
+}  // namespace
+
+int build_shadow_packet(const RayTracer& tracer, const PacketPoints& points, const Vpl& vpl, float clamp2,
+                        ShadowPacket& packet, PacketContributions& contribution) {
+    return Vpl::with_kind(vpl.kind, [&](auto k) {
+        return build_packet_of<decltype(k)::value>(tracer, points, vpl, clamp2, packet, contribution);
+    });
 }
 
 FullRenderResult render_full(const RayTracer& tracer, const GatherPoints& g, const std::vector<Vpl>& vpls,
@@ -48,23 +86,38 @@ FullRenderResult render_light_sets(const RayTracer& tracer, const GatherPoints& 
         std::stable_sort(points.begin(), points.end(),
                          [&](uint32_t a, uint32_t b) { return set_of_point[a] < set_of_point[b]; });
         ShadowPacket packet(tracer.packet_width());
-        Color contribution[ShadowPacket::kLanes];
+        PacketContributions contribution;
+        int unoccluded[ShadowPacket::kLanes];
         uint64_t rays = 0;
         for (size_t run = 0; run < points.size();) {
             size_t run_end = run;
             while (run_end < points.size() && set_of_point[points[run_end]] == set_of_point[points[run]]) ++run_end;
+            // The run's packets, read by every light of its set, and their sums, lane by lane.
+            std::vector<PacketPoints> packets;
+            for (size_t p0 = run; p0 < run_end; p0 += ShadowPacket::kLanes)
+                packets.emplace_back(g, points.data() + p0,
+                                     static_cast<uint32_t>(std::min<size_t>(ShadowPacket::kLanes, run_end - p0)));
+            std::vector<std::array<std::array<double, ShadowPacket::kLanes>, 3>> sums(packets.size());
             for (const Vpl& vpl : *sets[set_of_point[points[run]]]) {
-                for (size_t p0 = run; p0 < run_end; p0 += ShadowPacket::kLanes) {
-                    const uint32_t lanes = static_cast<uint32_t>(std::min<size_t>(ShadowPacket::kLanes, run_end - p0));
-                    const uint32_t* lane_points = points.data() + p0;
-                    const int active = build_shadow_packet(tracer, g, lane_points, lanes, vpl, clamp2, packet, contribution);
+                for (size_t q = 0; q < packets.size(); ++q) {
+                    const int active = build_shadow_packet(tracer, packets[q], vpl, clamp2, packet, contribution);
                     if (active == 0) continue;
                     rays += active;
                     tracer.occluded(packet);
-                    for (uint32_t l = 0; l < lanes; ++l)
-                        if (packet.active(l) && !packet.occluded(l)) point_sum[lane_points[l]] += dvec3(contribution[l]);
+                    packet.unoccluded(unoccluded);
+                    // Every lane adds, a blocked one 0.0, which leaves a sum's bits as they are: no
+                    // branch, and two loops (select, then widen and add) that vectorise.
+                    float reached[3][ShadowPacket::kLanes];
+                    for (int c = 0; c < 3; ++c)
+                        for (int l = 0; l < ShadowPacket::kLanes; ++l)
+                            reached[c][l] = unoccluded[l] ? contribution.rgb[c][l] : 0.0f;
+                    for (int c = 0; c < 3; ++c)
+                        for (int l = 0; l < ShadowPacket::kLanes; ++l) sums[q][c][l] += reached[c][l];
                 }
             }
+            for (size_t q = 0; q < packets.size(); ++q)
+                for (uint32_t l = 0; l < packets[q].lanes; ++l)
+                    point_sum[points[run + q * ShadowPacket::kLanes + l]] = dvec3(sums[q][0][l], sums[q][1][l], sums[q][2][l]);
             run = run_end;
         }
         tile_rays[k] = rays;

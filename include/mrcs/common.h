@@ -28,7 +28,7 @@ constexpr float kPi = 3.14159265358979323846f;
 constexpr float kInvPi = 1.0f / kPi;
 
 inline float max_component(const Color& c) { return glm::max(c.r, glm::max(c.g, c.b)); }
-inline bool is_black(const Color& c) { return c.r <= 0.0f && c.g <= 0.0f && c.b <= 0.0f; }
+inline bool is_black(const Color& c) { return (c.r <= 0.0f) & (c.g <= 0.0f) & (c.b <= 0.0f); }
 // Rec. 709 luminance: what choices "in proportion to a light's power" weigh colours by.
 inline double luminance(const Color& c) { return 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b; }
 

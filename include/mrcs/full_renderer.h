@@ -13,35 +13,95 @@ struct ShadingOptions {
     float clamp_distance = 0.0f;  // absolute: d^2 is replaced by max(d^2, clamp_distance^2); 0 = off
 };
 
-// Entry A_ij without visibility: the light VPL j sends to gather point i (zero when facing away).
-// A sun's is weight . E . max(0, n_x . -w): no distance, no clamping.
-inline Color unshadowed_contribution(const Vpl& vpl, const vec3& x, const vec3& n_x, const Color& weight, float clamp2) {
-    if (vpl.kind == Vpl::Kind::Directional) return weight * vpl.flux * glm::max(0.0f, -glm::dot(n_x, vpl.normal));
-    const vec3 w = x - vpl.position;
-    const float d2 = glm::dot(w, w);
-    // The facing test needs no normalising; one reciprocal then serves the direction and the cosine
-    // (the division per component was most of a packet's set-up).
-    const float facing = -glm::dot(n_x, w);
-    if (!(facing > 0.0f) || !(d2 > 0.0f)) return Color(0.0f);
-    const float inv_d = 1.0f / std::sqrt(d2);
-    return weight * vpl.intensity(w * inv_d) * (facing * inv_d / glm::max(d2, clamp2));
-}
-
-// The shadow ray from gather point x (geometric normal ng) to a VPL: up to its position, or for a
-// sun towards it to infinity.
-inline RayTracer::Segment shadow_segment(const RayTracer& tracer, const vec3& x, const vec3& ng, const Vpl& vpl) {
-    if (vpl.kind == Vpl::Kind::Directional) {
-        const vec3 towards = -vpl.normal;
-        return {tracer.offset_origin(x, ng, towards), towards, std::numeric_limits<float>::infinity()};
+// Entry A_ij without visibility for N gather points at once, [component][lane] (structure of
+// arrays), and one VPL of kind K: the light it sends to each (zero when facing away). A sun's is
+// weight . E . max(0, n_x . -w): no distance, no clamping. Each step is a loop over the lanes with
+// no branch, which the compiler vectorises (the packet set-up runs sixteen lanes); the scalar
+// function below is the case of one lane, so every caller gets the same bits.
+template <Vpl::Kind K, int N>
+void unshadowed_contributions(const Vpl& vpl, const float (&x)[3][N], const float (&n)[3][N],
+                              const float (&weight)[3][N], float clamp2, float (&out)[3][N]) {
+    const Vpl light = vpl;  // a local copy: no store to `out` can change it, so no lane reloads it
+    if constexpr (K == Vpl::Kind::Directional) {
+        for (int l = 0; l < N; ++l) {
+            const vec3 n_x(n[0][l], n[1][l], n[2][l]);
+            const float cosine = glm::max(0.0f, -glm::dot(n_x, light.normal));
+            out[0][l] = weight[0][l] * light.flux.r * cosine;
+            out[1][l] = weight[1][l] * light.flux.g * cosine;
+            out[2][l] = weight[2][l] * light.flux.b * cosine;
+        }
+    } else {
+        float w[3][N], d2[N], scale[N], inv_d[N];
+        int lit[N];  // not bool: lanes as wide as the floats they select, for the vectoriser
+        for (int l = 0; l < N; ++l) {
+            const vec3 wl = vec3(x[0][l], x[1][l], x[2][l]) - light.position;
+            w[0][l] = wl.x;
+            w[1][l] = wl.y;
+            w[2][l] = wl.z;
+            d2[l] = glm::dot(wl, wl);
+            // The facing test needs no normalising; one reciprocal then serves the direction and
+            // the cosine.
+            const float facing = -glm::dot(vec3(n[0][l], n[1][l], n[2][l]), wl);
+            lit[l] = (facing > 0.0f) & (d2[l] > 0.0f);  // & not &&: no branch
+            inv_d[l] = 1.0f / std::sqrt(lit[l] ? d2[l] : 1.0f);
+            scale[l] = facing * inv_d[l] / glm::max(d2[l], clamp2);
+        }
+        for (int l = 0; l < N; ++l) {
+            const Color intensity = light.intensity<K>(vec3(w[0][l], w[1][l], w[2][l]) * inv_d[l]);
+            const float r = weight[0][l] * intensity.r * scale[l], g = weight[1][l] * intensity.g * scale[l],
+                        b = weight[2][l] * intensity.b * scale[l];
+            out[0][l] = lit[l] ? r : 0.0f;
+            out[1][l] = lit[l] ? g : 0.0f;
+            out[2][l] = lit[l] ? b : 0.0f;
+        }
     }
-    return tracer.segment_to(x, ng, vpl.position);
 }
 
-// Fills `packet` with the shadow rays of gather points points[0..lanes) towards one VPL and
-// `contribution` with their unshadowed entries; lanes with nothing to trace hold dead rays.
-// Returns the number of active lanes. The renderer and the benchmark build packets with it.
-int build_shadow_packet(const RayTracer& tracer, const GatherPoints& gather, const uint32_t* points, uint32_t lanes,
-                        const Vpl& vpl, float clamp2, ShadowPacket& packet, Color contribution[ShadowPacket::kLanes]);
+inline Color unshadowed_contribution(const Vpl& vpl, const vec3& x, const vec3& n_x, const Color& weight, float clamp2) {
+    const float xs[3][1] = {{x.x}, {x.y}, {x.z}}, ns[3][1] = {{n_x.x}, {n_x.y}, {n_x.z}},
+                ws[3][1] = {{weight.r}, {weight.g}, {weight.b}};
+    float out[3][1];
+    Vpl::with_kind(vpl.kind, [&](auto k) { unshadowed_contributions<decltype(k)::value>(vpl, xs, ns, ws, clamp2, out); });
+    return Color(out[0][0], out[1][0], out[2][0]);
+}
+
+// The shadow ray from gather point x (geometric normal ng) to a VPL of kind K: up to its position,
+// or for a sun towards it to infinity; epsilon is the tracer's.
+template <Vpl::Kind K>
+inline RayTracer::Segment shadow_segment(float epsilon, const vec3& x, const vec3& ng, const Vpl& vpl) {
+    if constexpr (K == Vpl::Kind::Directional) {
+        const vec3 towards = -vpl.normal;
+        return {RayTracer::offset_origin(x, ng, towards, epsilon), towards, std::numeric_limits<float>::infinity()};
+    } else {
+        return RayTracer::segment_to(x, ng, vpl.position, epsilon);
+    }
+}
+
+inline RayTracer::Segment shadow_segment(const RayTracer& tracer, const vec3& x, const vec3& ng, const Vpl& vpl) {
+    return Vpl::with_kind(vpl.kind, [&](auto k) { return shadow_segment<decltype(k)::value>(tracer.epsilon(), x, ng, vpl); });
+}
+
+// The gather points of one packet, a lane each, as structure of arrays: what the packet set-up
+// reads, sixteen lanes at a time. Lanes from `lanes` on hold zeros and are never traced.
+struct PacketPoints {
+    static constexpr int kLanes = ShadowPacket::kLanes;
+    alignas(64) float position[3][kLanes], shading_normal[3][kLanes], geometric_normal[3][kLanes],
+        weight[3][kLanes];
+    uint32_t lanes;
+
+    PacketPoints(const GatherPoints& gather, const uint32_t* points, uint32_t lanes);
+};
+
+// A packet's unshadowed entries, lane by lane: r, g, b.
+struct PacketContributions {
+    alignas(64) float rgb[3][ShadowPacket::kLanes];
+};
+
+// Fills `packet` with the shadow rays of `points` towards one VPL and `contribution` with their
+// unshadowed entries; lanes with nothing to trace hold dead rays. Returns the number of active
+// lanes. The renderer and the benchmark build packets with it.
+int build_shadow_packet(const RayTracer& tracer, const PacketPoints& points, const Vpl& vpl, float clamp2,
+                        ShadowPacket& packet, PacketContributions& contribution);
 
 struct FullRenderResult {
     std::vector<dvec3> radiance;  // per pixel, VPL light only (add GatherPoints::emission for the image)

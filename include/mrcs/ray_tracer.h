@@ -58,6 +58,16 @@ public:
     bool active(int lane) const { return valid_[lane] != 0; }
     bool occluded(int lane) const { return field(lane, kTfar) < 0.0f; }
 
+    // Every lane at once, in lane order (structure of arrays): what a lane-parallel set-up writes.
+    // valid: -1 for a ray to trace, 0 for a dead one (origin 0, direction +Z, tfar -inf).
+    struct Lanes {
+        alignas(64) float origin[3][kLanes], direction[3][kLanes], tfar[kLanes];
+        alignas(64) int valid[kLanes];
+    };
+    void set(const Lanes& lanes);
+    // Per lane, -1 where its ray was traced and not occluded, else 0.
+    void unoccluded(int mask[kLanes]) const;
+
 private:
     friend class RayTracer;
     // The twelve fields of an RTCRayN, each N floats (or unsigned ints) wide.
@@ -66,6 +76,10 @@ private:
     float& field(int lane, Field f) { return data_[index(lane, f)]; }
     float field(int lane, Field f) const { return data_[index(lane, f)]; }
     void set_bits(int lane, Field f, unsigned bits) { std::memcpy(&field(lane, f), &bits, sizeof bits); }
+    template <int W>
+    void set_parts(const Lanes& lanes);
+    template <int W>
+    void unoccluded_parts(int mask[kLanes]) const;
 
     alignas(64) float data_[kFields * kLanes];
     alignas(64) int valid_[kLanes];
@@ -106,7 +120,10 @@ public:
 
     // Origin offset from a surface point along its normal, to the side direction leaves towards.
     vec3 offset_origin(const vec3& p, const vec3& normal, const vec3& direction) const {
-        return p + (glm::dot(normal, direction) >= 0.0f ? epsilon_ : -epsilon_) * normal;
+        return offset_origin(p, normal, direction, epsilon_);
+    }
+    static vec3 offset_origin(const vec3& p, const vec3& normal, const vec3& direction, float epsilon) {
+        return p + (glm::dot(normal, direction) >= 0.0f ? epsilon : -epsilon) * normal;
     }
 
     // The shadow ray from surface point p (geometric normal ng) to target: it leaves from the
@@ -119,7 +136,10 @@ public:
         float tfar;
     };
     Segment segment_to(const vec3& p, const vec3& ng, const vec3& target) const {
-        const vec3 origin = offset_origin(p, ng, target - p);
+        return segment_to(p, ng, target, epsilon_);
+    }
+    static Segment segment_to(const vec3& p, const vec3& ng, const vec3& target, float epsilon) {
+        const vec3 origin = offset_origin(p, ng, target - p, epsilon);
         return {origin, target - origin, 1.0f - 1e-4f};
     }
 
@@ -152,6 +172,40 @@ inline void ShadowPacket::set(int lane, const vec3& origin, const vec3& dir, flo
 inline void ShadowPacket::kill(int lane) {
     set(lane, vec3(0.0f), vec3(0.0f, 0.0f, 1.0f), -std::numeric_limits<float>::infinity());
     valid_[lane] = 0;
+}
+
+inline void ShadowPacket::set(const Lanes& lanes) {
+    // A width known at compile time: the copies become a few vector moves, not calls to memcpy.
+    if (width_ == 4) set_parts<4>(lanes);
+    else if (width_ == 8) set_parts<8>(lanes);
+    else set_parts<16>(lanes);
+}
+
+template <int W>
+void ShadowPacket::set_parts(const Lanes& lanes) {
+    // Each Embree packet of the parts holds W consecutive lanes of every field.
+    for (int first = 0; first < kLanes; first += W) {
+        for (int c = 0; c < 3; ++c) {
+            std::memcpy(&field(first, static_cast<Field>(kOrgX + c)), &lanes.origin[c][first], sizeof(float) * W);
+            std::memcpy(&field(first, static_cast<Field>(kDirX + c)), &lanes.direction[c][first], sizeof(float) * W);
+        }
+        std::memcpy(&field(first, kTfar), &lanes.tfar[first], sizeof(float) * W);
+    }
+    std::memcpy(valid_, lanes.valid, sizeof valid_);
+}
+
+inline void ShadowPacket::unoccluded(int mask[kLanes]) const {
+    if (width_ == 4) unoccluded_parts<4>(mask);
+    else if (width_ == 8) unoccluded_parts<8>(mask);
+    else unoccluded_parts<16>(mask);
+}
+
+template <int W>
+void ShadowPacket::unoccluded_parts(int mask[kLanes]) const {
+    for (int first = 0; first < kLanes; first += W) {
+        const float* tfar = data_ + index(first, kTfar);
+        for (int l = 0; l < W; ++l) mask[first + l] = valid_[first + l] & -static_cast<int>(!(tfar[l] < 0.0f));
+    }
 }
 
 inline ShadowRay make_shadow_ray(const vec3& origin, const vec3& dir, float tfar) {

@@ -5,6 +5,7 @@
 #include "mrcs/environment.h"
 #include "mrcs/ray_tracer.h"
 
+#include <type_traits>
 #include <vector>
 
 namespace mrcs {
@@ -12,6 +13,17 @@ namespace mrcs {
 struct Vpl {
     // Directional: a sun (glTF's or a sky sun), parallel light from infinitely far away.
     enum class Kind : uint8_t { Cosine, Point, Spot, Directional };
+    // f(std::integral_constant<Kind, kind>{}): code written once per kind, chosen at run time.
+    template <class F>
+    static decltype(auto) with_kind(Kind kind, F&& f) {
+        switch (kind) {
+        case Kind::Point: return f(std::integral_constant<Kind, Kind::Point>{});
+        case Kind::Spot: return f(std::integral_constant<Kind, Kind::Spot>{});
+        case Kind::Directional: return f(std::integral_constant<Kind, Kind::Directional>{});
+        case Kind::Cosine: break;
+        }
+        return f(std::integral_constant<Kind, Kind::Cosine>{});
+    }
     vec3 position{0.0f};            // directional: unused
     vec3 normal{0.0f, 0.0f, 1.0f};  // cosine: the surface normal it emits around; spot: the axis;
                                     // directional: the unit direction the light travels
@@ -25,13 +37,15 @@ struct Vpl {
 
     // Radiant intensity I(w) towards unit direction w (W/sr), of a VPL with a position.
     Color intensity(const vec3& w) const {
-        switch (kind) {
-        case Kind::Cosine: return flux * (glm::max(0.0f, glm::dot(normal, w)) * kInvPi);
-        case Kind::Point: return flux * (0.25f * kInvPi);
-        case Kind::Spot: return flux * (0.25f * kInvPi * spot_falloff(w));
-        case Kind::Directional: break;  // no position, no intensity: its light is irradiance
-        }
-        return Color(0.0f);
+        return with_kind(kind, [&](auto k) { return intensity<decltype(k)::value>(w); });
+    }
+    // The same for a VPL known to be of kind K, with no branch (the packet set-up runs it over lanes).
+    template <Kind K>
+    Color intensity(const vec3& w) const {
+        if constexpr (K == Kind::Cosine) return flux * (glm::max(0.0f, glm::dot(normal, w)) * kInvPi);
+        else if constexpr (K == Kind::Point) return flux * (0.25f * kInvPi);
+        else if constexpr (K == Kind::Spot) return flux * (0.25f * kInvPi * spot_falloff(w));
+        else return Color(0.0f);  // a sun has no position and no intensity: its light is irradiance
     }
     // glTF's smooth spot falloff in [0, 1].
     float spot_falloff(const vec3& w) const {

@@ -59,15 +59,17 @@ LoopTimes interleaved_loops(const RayTracer& tracer, const GatherPoints& g, cons
         std::vector<std::vector<ShadowPacket>> per_tile(owned.tiles());
         std::vector<uint64_t> tile_rays(owned.tiles(), 0);
         tbb::parallel_for(size_t(0), owned.tiles(), [&](size_t t) {
-            Color contribution[ShadowPacket::kLanes];
+            PacketContributions contribution;
             ShadowPacket packet(tracer.packet_width());
             std::vector<uint32_t> points(owned.tile_begin[t + 1] - owned.tile_begin[t]);
             std::iota(points.begin(), points.end(), owned.tile_begin[t]);
+            std::vector<PacketPoints> packets;
+            for (uint32_t p0 = 0; p0 < points.size(); p0 += ShadowPacket::kLanes)
+                packets.emplace_back(owned, points.data() + p0,
+                                     std::min<uint32_t>(ShadowPacket::kLanes, static_cast<uint32_t>(points.size()) - p0));
             for (const Vpl& vpl : part)
-                for (uint32_t p0 = 0; p0 < points.size(); p0 += ShadowPacket::kLanes) {
-                    const uint32_t lanes = std::min<uint32_t>(ShadowPacket::kLanes, static_cast<uint32_t>(points.size()) - p0);
-                    const int active = build_shadow_packet(tracer, owned, points.data() + p0, lanes, vpl, clamp2, packet,
-                                                           contribution);
+                for (const PacketPoints& lanes : packets) {
+                    const int active = build_shadow_packet(tracer, lanes, vpl, clamp2, packet, contribution);
                     if (active == 0) continue;
                     tile_rays[t] += active;
                     per_tile[t].push_back(packet);
