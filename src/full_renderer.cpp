@@ -31,6 +31,13 @@ template <Vpl::Kind K>
 int build_packet_of(const RayTracer& tracer, const PacketPoints& p, const Vpl& vpl, float clamp2, ShadowPacket& packet,
                     PacketContributions& contribution) {
     unshadowed_contributions<K>(vpl, p.position, p.shading_normal, p.weight, clamp2, contribution.rgb);
+    int any = 0;
+    for (int l = 0; l < ShadowPacket::kLanes; ++l)
+        any |= (static_cast<uint32_t>(l) < p.lanes) & !is_black(Color(contribution.rgb[0][l], contribution.rgb[1][l], contribution.rgb[2][l]));
+    if (!any) {  // nothing to trace: no ray computed, none handed to Embree
+        packet.deactivate_all();
+        return 0;
+    }
     const Vpl light = vpl;  // local copies: no store to `rays` can change them
     const float epsilon = tracer.epsilon();
     ShadowPacket::Lanes rays;

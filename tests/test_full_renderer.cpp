@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include <numeric>
+
 namespace mrcs {
 namespace {
 
@@ -96,6 +98,73 @@ TEST(FullRenderer, OccludersCastExactShadows) {
     }
     EXPECT_GT(shadowed, 20);
     EXPECT_GT(lit, 1000);
+}
+
+// The packet set-up computes sixteen lanes at once; the MRCS rows, Lightcuts and the bias
+// compensation compute one entry at a time. They must agree bit for bit, for every kind of VPL,
+// and so must the rays: the lanes a packet traces are those whose scalar entry is not black, and
+// each is occluded exactly when its scalar segment is.
+TEST(FullRenderer, EachPacketLaneIsTheScalarEntryAndRayBitForBit) {
+    Scene scene = test::plane(0.5f);
+    const uint32_t m = scene.add_material(Material{"blocker", Color(0.5f), -1, Color(0.0f)});
+    test::add_quad(scene, {-0.5f, 1, -0.5f}, {0, 0, 1}, {1, 0, 0}, m);
+    scene.finalize();
+    const RayTracer tracer(scene);
+    const GatherPoints g = make_gather_points(tracer, ImageCamera(scene.cameras[0], 40, 30), 1, 1);
+    auto vpl_of = [](Vpl::Kind kind) {
+        Vpl v;
+        v.kind = kind;
+        v.position = vec3(0.2f, 2.0f, -0.1f);
+        // Oblique: the cosine lobe (nearly horizontal) and the spot cone leave part of the plane
+        // unlit; the sun lights all of it.
+        v.normal = glm::normalize(kind == Vpl::Kind::Cosine ? vec3(1.0f, -0.3f, 0.2f) : vec3(0.6f, -1.0f, 0.3f));
+        v.flux = Color(3.0f, 2.0f, 1.0f);
+        v.cos_outer = 0.9f;
+        v.cos_inner = 0.95f;
+        return v;
+    };
+    const float clamp2 = 0.3f * 0.3f;
+    for (Vpl::Kind kind : {Vpl::Kind::Cosine, Vpl::Kind::Point, Vpl::Kind::Spot, Vpl::Kind::Directional}) {
+        const Vpl vpl = vpl_of(kind);
+        int traced = 0, black = 0, occluded = 0;
+        // Packets of 16 points, and a partial one of 11, whose other lanes must stay dead.
+        for (uint32_t first = 0; first < g.size(); first += 16) {
+            const uint32_t lanes = first + 16 <= g.size() ? (first % 160 == 32 ? 11u : 16u) : static_cast<uint32_t>(g.size() - first);
+            std::vector<uint32_t> points(lanes);
+            std::iota(points.begin(), points.end(), first);
+            const PacketPoints packet_points(g, points.data(), lanes);
+            ShadowPacket packet(tracer.packet_width());
+            PacketContributions contribution;
+            const int active = build_shadow_packet(tracer, packet_points, vpl, clamp2, packet, contribution);
+            tracer.occluded(packet);
+            int expected_active = 0;
+            for (uint32_t l = 0; l < ShadowPacket::kLanes; ++l) {
+                if (l >= lanes) {
+                    EXPECT_FALSE(packet.active(static_cast<int>(l)));
+                    continue;
+                }
+                const uint32_t i = points[l];
+                const Color c = unshadowed_contribution(vpl, g.position[i], g.shading_normal[i], g.weight[i], clamp2);
+                for (int k = 0; k < 3; ++k) ASSERT_EQ(contribution.rgb[k][l], c[k]) << "point " << i << " kind " << int(kind);
+                ASSERT_EQ(packet.active(static_cast<int>(l)), !is_black(c)) << "point " << i;
+                if (is_black(c)) {
+                    ++black;
+                    continue;
+                }
+                ++expected_active;
+                const RayTracer::Segment s = shadow_segment(tracer, g.position[i], g.geometric_normal[i], vpl);
+                const bool blocked = tracer.occluded(s.origin, s.direction, s.tfar);
+                EXPECT_EQ(packet.occluded(static_cast<int>(l)), blocked) << "point " << i;
+                occluded += blocked;
+            }
+            EXPECT_EQ(active, expected_active);
+            traced += active;
+        }
+        // Each kind has lit, unlit and shadowed lanes: every branch of the set-up is exercised.
+        EXPECT_GT(traced, 50) << int(kind);
+        if (kind != Vpl::Kind::Directional && kind != Vpl::Kind::Point) EXPECT_GT(black, 50) << int(kind);
+        EXPECT_GT(occluded, 5) << int(kind);
+    }
 }
 
 // Direct light from punctual lights is exact in both renderers: at pixel centres they must agree

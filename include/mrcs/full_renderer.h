@@ -46,6 +46,14 @@ void unshadowed_contributions(const Vpl& vpl, const float (&x)[3][N], const floa
             inv_d[l] = 1.0f / std::sqrt(lit[l] ? d2[l] : 1.0f);
             scale[l] = facing * inv_d[l] / glm::max(d2[l], clamp2);
         }
+        // Whole packets face away from most lights in some views (the atrium's: 5 pairs in 6).
+        int any_lit = 0;
+        for (int l = 0; l < N; ++l) any_lit |= lit[l];
+        if (!any_lit) {
+            for (int c = 0; c < 3; ++c)
+                for (int l = 0; l < N; ++l) out[c][l] = 0.0f;
+            return;
+        }
         for (int l = 0; l < N; ++l) {
             const Color intensity = light.intensity<K>(vec3(w[0][l], w[1][l], w[2][l]) * inv_d[l]);
             const float r = weight[0][l] * intensity.r * scale[l], g = weight[1][l] * intensity.g * scale[l],
@@ -98,8 +106,9 @@ struct PacketContributions {
 };
 
 // Fills `packet` with the shadow rays of `points` towards one VPL and `contribution` with their
-// unshadowed entries; lanes with nothing to trace hold dead rays. Returns the number of active
-// lanes. The renderer and the benchmark build packets with it.
+// unshadowed entries; lanes with nothing to trace hold dead rays (and when no lane has anything,
+// every lane is only made inactive). Returns the number of active lanes. The renderer and the
+// benchmark build packets with it.
 int build_shadow_packet(const RayTracer& tracer, const PacketPoints& points, const Vpl& vpl, float clamp2,
                         ShadowPacket& packet, PacketContributions& contribution);
 

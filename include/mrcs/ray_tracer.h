@@ -41,8 +41,9 @@ EmbreeInfo probe_embree(const EmbreeOptions& options);
 // Sixteen shadow rays traced as one coherent bundle (a 4x4 block of pixels), stored as 16/W
 // Embree packets of W lanes each (RTCRay4, RTCRay8 or RTCRay16 back to back), W the tracer's
 // packet width, so each part is traced in place at the width the CPU runs natively.
-// Every lane always holds a valid ray: an inactive lane is a dead one (tfar = -inf), since a packet
-// wider than the native width goes through Embree's stream filter, which ignores `valid`.
+// Every lane always holds a valid ray, and in a part with an active lane every inactive lane is a
+// dead one (tfar = -inf), since a packet wider than the native width goes through Embree's
+// stream filter, which ignores `valid`; a part with no active lane is not traced at all.
 // After RayTracer::occluded, an active lane's tfar is -inf where the ray is occluded.
 class ShadowPacket {
 public:
@@ -65,6 +66,9 @@ public:
         alignas(64) int valid[kLanes];
     };
     void set(const Lanes& lanes);
+    // Every lane inactive, its ray left as it was (a valid one: the constructor's dead ray, or an
+    // earlier one): occluded() then hands Embree nothing.
+    void deactivate_all();
     // Per lane, -1 where its ray was traced and not occluded, else 0.
     void unoccluded(int mask[kLanes]) const;
 
@@ -193,6 +197,8 @@ void ShadowPacket::set_parts(const Lanes& lanes) {
     }
     std::memcpy(valid_, lanes.valid, sizeof valid_);
 }
+
+inline void ShadowPacket::deactivate_all() { std::memset(valid_, 0, sizeof valid_); }
 
 inline void ShadowPacket::unoccluded(int mask[kLanes]) const {
     if (width_ == 4) unoccluded_parts<4>(mask);
