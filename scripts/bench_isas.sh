@@ -2,7 +2,7 @@
 # docs/BENCHMARKS.md's per-ISA tables: `mrcs bench` (the full render against raw Embree over the
 # same packets) at each ISA this CPU runs and each packet width, and `mrcs bench --case mrcs` (the
 # paper's scale) at each ISA; every JSON names its CPU, ISA and width. Writes docs/bench/*.json
-# and prints the tables. Run on a quiet machine (about 25 minutes on 2 cores of an AVX2 CPU).
+# and prints the tables. Run on a quiet machine (about 7 minutes on 2 cores of an AVX2 CPU, once built).
 # --quick: the full-render case only.
 set -euo pipefail
 cd "$(dirname "$0")/.."
