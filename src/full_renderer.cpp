@@ -31,22 +31,25 @@ template <Vpl::Kind K>
 int build_packet_of(const RayTracer& tracer, const PacketPoints& p, const Vpl& vpl, float clamp2, ShadowPacket& packet,
                     PacketContributions& contribution) {
     unshadowed_contributions<K>(vpl, p.position, p.shading_normal, p.weight, clamp2, contribution.rgb);
+    // The lanes to trace (valid: -1), decided once for the early out, the rays and the count.
+    ShadowPacket::Lanes rays;
     int any = 0;
-    for (int l = 0; l < ShadowPacket::kLanes; ++l)
-        any |= (static_cast<uint32_t>(l) < p.lanes) & !is_black(Color(contribution.rgb[0][l], contribution.rgb[1][l], contribution.rgb[2][l]));
+    for (int l = 0; l < ShadowPacket::kLanes; ++l) {
+        const Color c(contribution.rgb[0][l], contribution.rgb[1][l], contribution.rgb[2][l]);
+        rays.valid[l] = -static_cast<int>((static_cast<uint32_t>(l) < p.lanes) & !is_black(c));
+        any |= rays.valid[l];
+    }
     if (!any) {  // nothing to trace: no ray computed, none handed to Embree
         packet.deactivate_all();
         return 0;
     }
     const Vpl light = vpl;  // local copies: no store to `rays` can change them
     const float epsilon = tracer.epsilon();
-    ShadowPacket::Lanes rays;
     for (int l = 0; l < ShadowPacket::kLanes; ++l) {
         const vec3 x(p.position[0][l], p.position[1][l], p.position[2][l]);
         const vec3 ng(p.geometric_normal[0][l], p.geometric_normal[1][l], p.geometric_normal[2][l]);
         const RayTracer::Segment s = shadow_segment<K>(epsilon, x, ng, light);
-        const Color c(contribution.rgb[0][l], contribution.rgb[1][l], contribution.rgb[2][l]);
-        const bool live = (static_cast<uint32_t>(l) < p.lanes) & !is_black(c);
+        const bool live = rays.valid[l] != 0;
         rays.origin[0][l] = live ? s.origin.x : 0.0f;
         rays.origin[1][l] = live ? s.origin.y : 0.0f;
         rays.origin[2][l] = live ? s.origin.z : 0.0f;
@@ -54,7 +57,6 @@ int build_packet_of(const RayTracer& tracer, const PacketPoints& p, const Vpl& v
         rays.direction[1][l] = live ? s.direction.y : 0.0f;
         rays.direction[2][l] = live ? s.direction.z : 1.0f;
         rays.tfar[l] = live ? s.tfar : -std::numeric_limits<float>::infinity();
-        rays.valid[l] = live ? -1 : 0;
     }
     packet.set(rays);
     int active = 0;

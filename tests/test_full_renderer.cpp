@@ -68,13 +68,19 @@ TEST(FullRenderer, PointLightAndClampingMatchTheClosedForm) {
     }
 }
 
-TEST(FullRenderer, OccludersCastExactShadows) {
-    // A VPL at height 2 over a 1 x 1 blocker at height 1: the blocker's shadow on the plane is
-    // the square |x|, |z| < 1, part of which the camera sees around the blocker.
+// The plane (albedo 0.5) under a 1 x 1 blocker at height 1, centred over the origin.
+Scene plane_under_a_blocker() {
     Scene scene = test::plane(0.5f);
     const uint32_t m = scene.add_material(Material{"blocker", Color(0.5f), -1, Color(0.0f)});
     test::add_quad(scene, {-0.5f, 1, -0.5f}, {0, 0, 1}, {1, 0, 0}, m);
     scene.finalize();
+    return scene;
+}
+
+TEST(FullRenderer, OccludersCastExactShadows) {
+    // A VPL at height 2 over a 1 x 1 blocker at height 1: the blocker's shadow on the plane is
+    // the square |x|, |z| < 1, part of which the camera sees around the blocker.
+    const Scene scene = plane_under_a_blocker();
     const RayTracer tracer(scene);
     const ImageCamera camera(scene.cameras[0], 64, 48);
     Vpl vpl;
@@ -105,10 +111,7 @@ TEST(FullRenderer, OccludersCastExactShadows) {
 // and so must the rays: the lanes a packet traces are those whose scalar entry is not black, and
 // each is occluded exactly when its scalar segment is.
 TEST(FullRenderer, EachPacketLaneIsTheScalarEntryAndRayBitForBit) {
-    Scene scene = test::plane(0.5f);
-    const uint32_t m = scene.add_material(Material{"blocker", Color(0.5f), -1, Color(0.0f)});
-    test::add_quad(scene, {-0.5f, 1, -0.5f}, {0, 0, 1}, {1, 0, 0}, m);
-    scene.finalize();
+    const Scene scene = plane_under_a_blocker();
     const RayTracer tracer(scene);
     const GatherPoints g = make_gather_points(tracer, ImageCamera(scene.cameras[0], 40, 30), 1, 1);
     auto vpl_of = [](Vpl::Kind kind) {
