@@ -14,12 +14,13 @@ all of them). Options: --mrcs PATH (default build/mrcs), --force (passed to mrcs
 everything again), --hdr-flip (every run's HDR-FLIP beside its relative RMSE, against whole references
 only: a column of the points CSVs and tables). --root FOLDER reads studies/ and writes docs/ and
 out/STUDY/stages.json under FOLDER instead of the repository. Runs in the venv of scripts/setup.sh:
-mrcs.analysis.equal_time does the work, and its docstring says what is measured and written.
+mrcs.analysis.equal_time does the work, and its docstring says what is measured and written. A VPL
+run's report without cache_keys (made by an older build) is an error naming it: render it again.
 """
 import argparse
 import os
 
-from mrcs.analysis import equal_time
+from mrcs.analysis import ReportError, equal_time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -46,7 +47,10 @@ def main():
         for s in scenes:
             equal_time.run_batch(layout, s, args.mrcs, args.force)
     if args.command in ("analyse", "all"):
-        equal_time.analyse(layout, scenes, args.hdr_flip)
+        try:
+            equal_time.analyse(layout, scenes, args.hdr_flip)
+        except ReportError as e:
+            p.exit(1, "equal_time.py: error: %s\n" % e)
         print("wrote %s (plots, crops, CSV, summary.md)%s" %
               (layout.docs, ", and %s" % layout.doc if os.path.exists(layout.doc) else ""))
 

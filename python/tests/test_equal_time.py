@@ -4,6 +4,8 @@ import csv
 import json
 import math
 import os
+import re
+import shutil
 import subprocess
 import sys
 
@@ -13,6 +15,7 @@ import pytest
 import mrcs
 from mrcs.analysis import equal_time
 from mrcs.analysis import read_exr
+from mrcs.analysis.results import Registry
 from conftest import ROOT
 
 STUDY = {
@@ -42,7 +45,28 @@ def study(tmp_path_factory):
     (root / "docs" / "EQUAL_TIME.md").write_text(DOC)
     layout = equal_time.Layout(str(root))
     mrcs.batch(layout.study("cornell_box"), progress=False)
+    layout.stand_in_keys = stand_in_cache_keys(layout.output("cornell_box"))
     return layout
+
+
+NO_CACHE_KEYS = "this build's reports have no cache_keys (core's change of issue 24 adds them)"
+
+
+def stand_in_cache_keys(folder):
+    """Until the build writes each report's cache_keys: every VPL run given sets of its own, so
+    that the analysis runs; whether it did (the tests of shared sets then skip)."""
+    vpl_methods = Registry().vpl_methods
+    stood_in = False
+    for name in os.listdir(folder):
+        if not name.endswith(".json") or name in ("results.json", "vs_reference.json", "vs_full.json", "edges.json"):
+            continue
+        path = os.path.join(folder, name)
+        report = json.load(open(path))
+        if report["method"] in vpl_methods and "cache_keys" not in report:
+            report["cache_keys"] = {"vpls": path, "gather_points": path}
+            open(path, "w").write(json.dumps(report))
+            stood_in = True
+    return stood_in
 
 
 def points(layout):
@@ -78,6 +102,40 @@ def test_the_analysis_writes_its_tables_from_the_librarys_errors(study):
     summary = open(os.path.join(study.docs, "summary.md")).read()
     assert equal_time.analyse(study, ["cornell_box"])[0]["reference"]["compares_run"] == 0
     assert open(os.path.join(study.docs, "summary.md")).read() == summary
+
+
+def test_runs_sharing_a_set_are_charged_the_seconds_of_the_run_that_made_it(study):
+    if study.stand_in_keys:
+        pytest.skip(NO_CACHE_KEYS)
+    runs, _ = equal_time.load_study(study, "cornell_box", Registry())
+    vpl_runs = [r for r in runs if r.vpl_method]
+    for what, timing, charged in (("vpls", "vpls", "charged_vpls"), ("gather_points", "gather", "charged_gather")):
+        makers = {r.cache_key(what): r.timings[timing] for r in vpl_runs if what not in r.reused}
+        assert all(makers.values())
+        assert all(getattr(r, charged) == makers[r.cache_key(what)] for r in vpl_runs)
+    # One VPL set (every VPL run has --area-samples 4 and the same seed); gather points per spp.
+    assert len({r.cache_key("vpls") for r in vpl_runs}) == 1
+    assert len({r.cache_key("gather_points") for r in vpl_runs}) == 2
+    shared = next(r for r in vpl_runs if r.id == "mrcs-point-as4-spp4-c40")
+    assert shared.reused == ["scene", "vpls", "gather_points"] and shared.timings["vpls"] == 0
+    assert shared.seconds == pytest.approx(shared.charged_vpls + shared.charged_gather + shared.timings["rows"] +
+                                           shared.timings["clustering"] + shared.timings["columns"])
+
+
+def test_a_report_without_cache_keys_is_an_error_naming_it(study, tmp_path):
+    root = tmp_path / "root"
+    shutil.copytree(study.root, root)
+    layout = equal_time.Layout(str(root))
+    report = os.path.join(layout.output("cornell_box"), "mrcs-point-as4-spp1-c10.json")
+    old = json.load(open(report))
+    del old["cache_keys"]
+    open(report, "w").write(json.dumps(old))
+    with pytest.raises(mrcs.analysis.ReportError, match="^%s: made before cache_keys; rerun with this build$" % re.escape(report)):
+        equal_time.analyse(layout, ["cornell_box"])
+    run = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "equal_time.py"), "analyse", "cornell_box",
+                          "--root", str(root), "--study", "thumbnails"], capture_output=True, text=True)
+    assert run.returncode == 1
+    assert run.stderr == "equal_time.py: error: %s: made before cache_keys; rerun with this build\n" % report
 
 
 def test_hdr_flip_is_an_extra_column(study):
@@ -136,6 +194,7 @@ def large(tmp_path_factory):
     layout = equal_time.Layout(str(root), "large")
     for study in ("cornell_box", "scaling"):
         mrcs.batch(layout.study(study), progress=False)
+        stand_in_cache_keys(layout.output(study))
     return layout
 
 

@@ -1,0 +1,58 @@
+"""The equal-time analysis of docs/EQUAL_TIME.md (scripts/equal_time.py is its command line): how close
+to the converged image each method gets in a given time.
+
+Two studies (STUDIES, Layout(root, study)): "thumbnails", the first, described below, and "large",
+studies/equal_time_large_SCENE.json into docs/equal_time_large/ and the doc's `large:` blocks: the
+same runs and analysis over whole images of 512 to 640 pixels wide against a sparse reference
+(`--pixels`: each error on its sampled pixels, with its standard error; no edge split and no
+HDR-FLIP, which need the whole reference), with --edge-spp runs as curves of their own, a verdict
+table, and studies/equal_time_large_scaling.json's seconds against pixels (scaling()).
+
+Every study studies/equal_time_SCENE.json (docs/DESIGN.md section 9) renders, at one bounce (`levels 1`
+against `max-bounces 1`):
+  ref, ref-twin     the converged reference's two halves: --method path, the same spp, two seeds.
+                    The reference is their mean, its noise relative_rmse(twin, ref) / 2; an error
+                    under ten times that noise is not told apart from it: the run counts as reaching
+                    that floor, no lower.
+  path-*            the path tracer, a sweep of --spp (seed 3: independent of both references).
+  full-*            the full VPL render, a sweep of the VPL count, at --spp 1 (pixel centres) and 4.
+  mrcs-point-*, mrcs-block-*, random-*
+                    MRCS's two row estimators and the random baseline on the same VPL sets and
+                    gather points, a sweep of --columns (rows at the default 300).
+Every run has `reference: ref` (the batch's error, against one half); analyse() measures each against
+the merged reference instead, and for MRCS and random adds a second error, against the full render
+of the same VPLs and gather points (mrcs.compare on the EXRs read by mrcs.analysis.read_exr, cached
+in the study's output as vs_reference.json and vs_full.json): the gap between the two is the VPL
+approximation's own bias, the dashed curve MRCS's own error.
+
+Seconds plotted (`render seconds`): for the path tracer its `columns` (all of its rays, camera rays
+included); for the VPL methods `vpls` + `gather` + `rows` + `clustering` + `columns` (+ `compensation`
+with --bias-compensation): shooting the VPLs and tracing the gather points are charged in full to
+every run that uses them, although the batch makes each VPL set and gather-point set once and reuses
+it (the reused runs report 0 for it: the analysis takes the seconds from the run that made it, and
+which runs share a set from their reports' `cache_keys`; a VPL run's report without them is an error
+naming it, made by a build before them). Left
+out: `load` and `bvh` (the same for every method of a scene) and writing the outputs and comparing
+(not rendering).
+
+Writes docs/equal_time/: SCENE_error_vs_time.png, SCENE_crops.png, SCENE_points.csv (every run),
+summary.csv (per scene and method: best error, time to each target), crossings.csv, spp.csv,
+summary.json, summary.md, and the generated parts of docs/EQUAL_TIME.md (between
+`<!-- generated:NAME -->` and `<!-- end:NAME -->`). With hdr_flip=True every run's HDR-FLIP against
+the merged reference is measured too: a column of the points CSVs and of the tables, and
+best_hdr_flip in summary.csv. Each stage's wall-clock and CPU seconds are kept in
+out/equal_time/stages.json for the doc.
+
+The modules: study (the scenes, Layout, batches, the runs' charged seconds), measure (the compares,
+edges, frontiers, figures, scaling and analyse()), tables (the CSVs, Markdown and the doc's blocks).
+"""
+from .measure import analyse, analyse_scene, compare_with_full, compare_with_reference, edge_analysis, scaling
+from .study import (METHODS, SCALING, SCALING_SCENE, SCENES, STUDIES, TARGETS, Layout, Stopwatch, charge_seconds,
+                    load_study, record_stage, run_batch)
+from .tables import (markdown, path_time, points_csv, scaling_markdown, stage_table, verdict, verdict_table,
+                     write_summaries)
+
+__all__ = ["METHODS", "SCALING", "SCALING_SCENE", "SCENES", "STUDIES", "TARGETS", "Layout", "Stopwatch", "analyse",
+           "analyse_scene", "charge_seconds", "compare_with_full", "compare_with_reference", "edge_analysis",
+           "load_study", "markdown", "path_time", "points_csv", "record_stage", "run_batch", "scaling",
+           "scaling_markdown", "stage_table", "verdict", "verdict_table", "write_summaries"]
