@@ -5,8 +5,8 @@
 # whole image at 512 to 640 pixels wide, with and without --edge-spp, against a sparse converged
 # reference (the mean of its two halves, on 512 to 1024 sampled pixels), and the Cornell box at three
 # sizes. It compares every run with the reference and every VPL method's run with the full render of
-# the same VPLs, and writes the plots, crops and tables to docs/equal_time_large/ and the generated
-# parts of docs/EQUAL_TIME.md. Each stage prints its wall-clock and CPU seconds
+# the same VPLs, and writes the plots, crops and tables to docs/equal_time_large/ (summary.md) and the
+# verdict and scaling tables of docs/EQUAL_TIME.md. Each stage prints its wall-clock and CPU seconds
 # (out/equal_time_large/stages.json). It takes about 65 minutes on two idle cores (the thumbnails
 # study, 91).
 #

@@ -33,7 +33,7 @@ STUDY = {
          "sweep": {"columns": [10, 40]}},
     ],
 }
-DOC = "# Equal time\n\n<!-- generated:cornell_box -->\nold\n<!-- end:cornell_box -->\n\n<!-- generated:stages -->\n<!-- end:stages -->\n"
+DOC = "# Equal time\n\n<!-- generated:verdicts -->\nold\n<!-- end:verdicts -->\n"
 
 
 @pytest.fixture(scope="module")
@@ -96,10 +96,11 @@ def test_the_analysis_writes_its_tables_from_the_librarys_errors(study):
     assert full["relative_rmse"] == pytest.approx(expected, rel=1e-12)
     assert 0 < full["edge_share"] < 1 and 0 < edges["edge_pixels"] < edges["pixels_compared"]
     assert "path-64spp" in edges["runs"]
-    doc = open(study.doc).read()
-    assert "\nold\n" not in doc and "| method | runs | best error" in doc and "Verdict from the numbers: " in doc
-    # Run again: every compare comes from the caches, and the same tables.
     summary = open(os.path.join(study.docs, "summary.md")).read()
+    assert "| method | runs | best error" in summary and "Verdict from the numbers: " in summary
+    doc = open(study.doc).read()
+    assert "\nold\n" not in doc and "| Cornell box | 24x16 | %.3f%%" % (100 * results[0]["reference"]["noise"]) in doc
+    # Run again: every compare comes from the caches, and the same tables.
     assert equal_time.analyse(study, ["cornell_box"])[0]["reference"]["compares_run"] == 0
     assert open(os.path.join(study.docs, "summary.md")).read() == summary
 
@@ -152,7 +153,7 @@ def test_hdr_flip_is_an_extra_column(study):
     with open(os.path.join(study.docs, "summary.csv"), newline="") as f:
         summary = list(csv.DictReader(f))
     assert all(math.isfinite(float(r["best_hdr_flip"])) for r in summary)
-    assert "HDR-FLIP of the best error's run |" in open(study.doc).read()
+    assert "HDR-FLIP of the best error's run |" in open(os.path.join(study.docs, "summary.md")).read()
 
 
 # The large study's analysis (issue 17): whole images against a sparse reference, with --edge-spp
@@ -178,8 +179,7 @@ SCALES = {
     "runs": [{"id": "full-as4-spp1-w%d" % w, "method": "full", "area-samples": 4, "width": w, "height": w * 3 // 4}
              for w in (16, 64)],
 }
-LARGE_DOC = DOC + "\n<!-- generated:large:cornell_box -->\nold\n<!-- end:large:cornell_box -->\n" \
-                  "<!-- generated:large:scaling -->\nold\n<!-- end:large:scaling -->\n" \
+LARGE_DOC = DOC + "\n<!-- generated:large:scaling -->\nold\n<!-- end:large:scaling -->\n" \
                   "<!-- generated:large:verdicts -->\nold\n<!-- end:large:verdicts -->\n"
 
 
@@ -216,10 +216,10 @@ def test_the_large_study_measures_whole_images_on_the_sparse_references_pixels(l
     assert rows["full-as4-spp1-edge4"]["edge-spp"] == "4" and rows["full-as4-spp1"]["edge-spp"] == "0"
     assert rows["mrcs-point-as4-spp1-edge4-c10"]["full_render"] == "full-as4-spp1-edge4"
     assert rows["lightslice-point-as4-spp1-c10"]["method"] == "LightSlice, point rows"
+    summary = open(os.path.join(large.docs, "summary.md")).read()
+    assert "the reference is sparse" in summary and "--pixels 96 --pixel-seed 5" in summary and " ± " in summary
     doc = open(large.doc).read()
-    assert "\nold\n<!-- end:cornell_box -->" in doc  # the thumbnails' block is the other study's
-    block = doc.split("<!-- generated:large:cornell_box -->")[1].split("<!-- end:large:cornell_box -->")[0]
-    assert "the reference is sparse" in block and "--pixels 96 --pixel-seed 5" in block and " ± " in block
+    assert "\nold\n<!-- end:verdicts -->" in doc  # the thumbnails' block is the other study's
     verdicts = doc.split("<!-- generated:large:verdicts -->")[1].split("<!-- end:large:verdicts -->")[0]
     assert "| Cornell box | 32x24 | %.3f%%" % (100 * result["reference"]["noise"]) in verdicts
 
@@ -234,3 +234,14 @@ def test_the_scaling_table_fits_seconds_against_pixels(large):
                                                    abs=1e-3)
     doc = open(large.doc).read()
     assert "| full VPL render | " in doc.split("<!-- generated:large:scaling -->")[1]
+
+
+def test_the_doc_has_the_blocks_the_analysis_writes_and_no_other():
+    doc = open(os.path.join(ROOT, "docs", "EQUAL_TIME.md")).read()
+    written = {equal_time.Layout(ROOT, study).block(name) for study in equal_time.STUDIES for name in equal_time.DOC_BLOCKS}
+    blocks = re.findall(r"^<!-- generated:(\S+) -->$", doc, re.M)
+    assert blocks and set(blocks) <= written
+    # Each marker once: the analysis replaces what follows a block's first marker, a mention in the prose too.
+    assert all(doc.count("<!-- generated:%s -->" % b) == 1 and doc.count("<!-- end:%s -->" % b) == 1 for b in blocks)
+    large = equal_time.Layout(ROOT, "large")  # the study scripts/equal_time.py runs by default
+    assert {large.block(name) for name in equal_time.DOC_BLOCKS} <= set(blocks)

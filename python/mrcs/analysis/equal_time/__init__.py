@@ -37,8 +37,9 @@ out: `load` and `bvh` (the same for every method of a scene) and writing the out
 
 Writes docs/equal_time/: SCENE_error_vs_time.png, SCENE_crops.png, SCENE_points.csv (every run),
 summary.csv (per scene and method: best error, time to each target), crossings.csv, spp.csv,
-summary.json, summary.md, and the generated parts of docs/EQUAL_TIME.md (between
-`<!-- generated:NAME -->` and `<!-- end:NAME -->`). With hdr_flip=True every run's HDR-FLIP against
+summary.json, summary.md (every scene's tables and verdict, and the stages' seconds), and the
+generated blocks of docs/EQUAL_TIME.md (tables.DOC_BLOCKS, between `<!-- generated:NAME -->` and
+`<!-- end:NAME -->`): the verdict table, and the large study's scaling table. With hdr_flip=True every run's HDR-FLIP against
 the merged reference is measured too: a column of the points CSVs and of the tables, and
 best_hdr_flip in summary.csv. Each stage's wall-clock and CPU seconds are kept in
 out/equal_time/stages.json for the doc.
@@ -49,10 +50,10 @@ edges, frontiers, figures, scaling and analyse()), tables (the CSVs, Markdown an
 from .measure import analyse, analyse_scene, compare_with_full, compare_with_reference, edge_analysis, scaling
 from .study import (METHODS, SCALING, SCALING_SCENE, SCENES, STUDIES, TARGETS, Layout, Stopwatch, charge_seconds,
                     load_study, record_stage, run_batch)
-from .tables import (markdown, path_time, points_csv, scaling_markdown, stage_table, verdict, verdict_table,
-                     write_summaries)
+from .tables import (DOC_BLOCKS, markdown, path_time, points_csv, scaling_markdown, stage_table, verdict,
+                     verdict_table, write_summaries)
 
-__all__ = ["METHODS", "SCALING", "SCALING_SCENE", "SCENES", "STUDIES", "TARGETS", "Layout", "Stopwatch", "analyse",
-           "analyse_scene", "charge_seconds", "compare_with_full", "compare_with_reference", "edge_analysis",
-           "load_study", "markdown", "path_time", "points_csv", "record_stage", "run_batch", "scaling",
-           "scaling_markdown", "stage_table", "verdict", "verdict_table", "write_summaries"]
+__all__ = ["DOC_BLOCKS", "METHODS", "SCALING", "SCALING_SCENE", "SCENES", "STUDIES", "TARGETS", "Layout", "Stopwatch",
+           "analyse", "analyse_scene", "charge_seconds", "compare_with_full", "compare_with_reference",
+           "edge_analysis", "load_study", "markdown", "path_time", "points_csv", "record_stage", "run_batch",
+           "scaling", "scaling_markdown", "stage_table", "verdict", "verdict_table", "write_summaries"]

@@ -14,6 +14,9 @@ from ..results import Run
 from .study import SCALING, SCENES, TARGETS, Layout
 
 Result = dict[str, Any]  # analyse_scene()'s result for one scene
+# The blocks of docs/EQUAL_TIME.md that write_summaries() writes, each under the study's prefix
+# (Layout.block); every other table is in the study's summary.md, which the doc links.
+DOC_BLOCKS = ("verdicts", SCALING)
 
 
 def fmt_s(seconds: float | None) -> str:
@@ -218,7 +221,8 @@ def verdict_table(results: Sequence[Result]) -> str:
 def write_summaries(layout: Layout, results: Sequence[Result], stages: Mapping[str, Any],
                     scaling_rows: Sequence[Mapping[str, Any]] | None = None) -> None:
     """summary.csv, crossings.csv, spp.csv, summary.json and summary.md of analyse_scene()'s results,
-    and their blocks in the doc (where it exists), with scaling()'s rows where given."""
+    and the doc's blocks (DOC_BLOCKS, where the doc has them): the verdicts, and scaling()'s table
+    where its rows are given."""
     rows = [m for r in results for m in r["methods"]]
     keys = ["scene", "method", "runs", "best_error", "best_seconds", "best_settings", "fastest_seconds",
             "fastest_error", "t_10pct", "t_10pct_how", "t_10pct_settings", "t_10pct_extrapolated", "t_5pct", "t_5pct_how", "t_5pct_settings", "t_5pct_extrapolated", "t_2pct", "t_2pct_how",
@@ -240,13 +244,9 @@ def write_summaries(layout: Layout, results: Sequence[Result], stages: Mapping[s
                                           "numbers: " + r["verdict"]))
     md.append(stage_table(stages))
     write_text(os.path.join(docs, "summary.md"), "\n".join(md))
-    if os.path.exists(layout.doc):
+    if os.path.exists(layout.doc):  # the doc links summary.md for the rest
         with open(layout.doc) as f:
             doc = f.read()
-        for r in results:
-            doc = replace_block(doc, layout.block(r["scene"]),
-                                markdown(r, stages) + "\n\nVerdict from the numbers: " + r["verdict"])
-        doc = replace_block(doc, layout.block("stages"), stage_table(stages))
         doc = replace_block(doc, layout.block("verdicts"), verdict_table(results))
         if scaling_rows:
             doc = replace_block(doc, layout.block(SCALING), scaling_markdown(scaling_rows))
