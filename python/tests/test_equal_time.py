@@ -4,6 +4,8 @@ import csv
 import json
 import math
 import os
+import re
+import shutil
 import subprocess
 import sys
 
@@ -13,6 +15,7 @@ import pytest
 import mrcs
 from mrcs.analysis import equal_time
 from mrcs.analysis import read_exr
+from mrcs.analysis.results import Registry
 from conftest import ROOT
 
 STUDY = {
@@ -30,7 +33,7 @@ STUDY = {
          "sweep": {"columns": [10, 40]}},
     ],
 }
-DOC = "# Equal time\n\n<!-- generated:cornell_box -->\nold\n<!-- end:cornell_box -->\n\n<!-- generated:stages -->\n<!-- end:stages -->\n"
+DOC = "# Equal time\n\n<!-- generated:verdicts -->\nold\n<!-- end:verdicts -->\n"
 
 
 @pytest.fixture(scope="module")
@@ -42,7 +45,28 @@ def study(tmp_path_factory):
     (root / "docs" / "EQUAL_TIME.md").write_text(DOC)
     layout = equal_time.Layout(str(root))
     mrcs.batch(layout.study("cornell_box"), progress=False)
+    layout.stand_in_keys = stand_in_cache_keys(layout.output("cornell_box"))
     return layout
+
+
+NO_CACHE_KEYS = "this build's reports have no cache_keys (core's change of issue 24 adds them)"
+
+
+def stand_in_cache_keys(folder):
+    """Until the build writes each report's cache_keys: every VPL run given sets of its own, so
+    that the analysis runs; whether it did (the tests of shared sets then skip)."""
+    vpl_methods = Registry().vpl_methods
+    stood_in = False
+    for name in os.listdir(folder):
+        if not name.endswith(".json") or name in ("results.json", "vs_reference.json", "vs_full.json", "edges.json"):
+            continue
+        path = os.path.join(folder, name)
+        report = json.load(open(path))
+        if report["method"] in vpl_methods and "cache_keys" not in report:
+            report["cache_keys"] = {"vpls": path, "gather_points": path}
+            open(path, "w").write(json.dumps(report))
+            stood_in = True
+    return stood_in
 
 
 def points(layout):
@@ -72,12 +96,47 @@ def test_the_analysis_writes_its_tables_from_the_librarys_errors(study):
     assert full["relative_rmse"] == pytest.approx(expected, rel=1e-12)
     assert 0 < full["edge_share"] < 1 and 0 < edges["edge_pixels"] < edges["pixels_compared"]
     assert "path-64spp" in edges["runs"]
-    doc = open(study.doc).read()
-    assert "\nold\n" not in doc and "| method | runs | best error" in doc and "Verdict from the numbers: " in doc
-    # Run again: every compare comes from the caches, and the same tables.
     summary = open(os.path.join(study.docs, "summary.md")).read()
+    assert "| method | runs | best error" in summary and "Verdict from the numbers: " in summary
+    doc = open(study.doc).read()
+    assert "\nold\n" not in doc and "| Cornell box | 24x16 | %.3f%%" % (100 * results[0]["reference"]["noise"]) in doc
+    # Run again: every compare comes from the caches, and the same tables.
     assert equal_time.analyse(study, ["cornell_box"])[0]["reference"]["compares_run"] == 0
     assert open(os.path.join(study.docs, "summary.md")).read() == summary
+
+
+def test_runs_sharing_a_set_are_charged_the_seconds_of_the_run_that_made_it(study):
+    if study.stand_in_keys:
+        pytest.skip(NO_CACHE_KEYS)
+    runs, _ = equal_time.load_study(study, "cornell_box", Registry())
+    vpl_runs = [r for r in runs if r.vpl_method]
+    for what, timing, charged in (("vpls", "vpls", "charged_vpls"), ("gather_points", "gather", "charged_gather")):
+        makers = {r.cache_key(what): r.timings[timing] for r in vpl_runs if what not in r.reused}
+        assert all(makers.values())
+        assert all(getattr(r, charged) == makers[r.cache_key(what)] for r in vpl_runs)
+    # One VPL set (every VPL run has --area-samples 4 and the same seed); gather points per spp.
+    assert len({r.cache_key("vpls") for r in vpl_runs}) == 1
+    assert len({r.cache_key("gather_points") for r in vpl_runs}) == 2
+    shared = next(r for r in vpl_runs if r.id == "mrcs-point-as4-spp4-c40")
+    assert shared.reused == ["scene", "vpls", "gather_points"] and shared.timings["vpls"] == 0
+    assert shared.seconds == pytest.approx(shared.charged_vpls + shared.charged_gather + shared.timings["rows"] +
+                                           shared.timings["clustering"] + shared.timings["columns"])
+
+
+def test_a_report_without_cache_keys_is_an_error_naming_it(study, tmp_path):
+    root = tmp_path / "root"
+    shutil.copytree(study.root, root)
+    layout = equal_time.Layout(str(root))
+    report = os.path.join(layout.output("cornell_box"), "mrcs-point-as4-spp1-c10.json")
+    old = json.load(open(report))
+    del old["cache_keys"]
+    open(report, "w").write(json.dumps(old))
+    with pytest.raises(mrcs.analysis.ReportError, match="^%s: made before cache_keys; rerun with this build$" % re.escape(report)):
+        equal_time.analyse(layout, ["cornell_box"])
+    run = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "equal_time.py"), "analyse", "cornell_box",
+                          "--root", str(root), "--study", "thumbnails"], capture_output=True, text=True)
+    assert run.returncode == 1
+    assert run.stderr == "equal_time.py: error: %s: made before cache_keys; rerun with this build\n" % report
 
 
 def test_hdr_flip_is_an_extra_column(study):
@@ -94,7 +153,7 @@ def test_hdr_flip_is_an_extra_column(study):
     with open(os.path.join(study.docs, "summary.csv"), newline="") as f:
         summary = list(csv.DictReader(f))
     assert all(math.isfinite(float(r["best_hdr_flip"])) for r in summary)
-    assert "HDR-FLIP of the best error's run |" in open(study.doc).read()
+    assert "HDR-FLIP of the best error's run |" in open(os.path.join(study.docs, "summary.md")).read()
 
 
 # The large study's analysis (issue 17): whole images against a sparse reference, with --edge-spp
@@ -120,8 +179,7 @@ SCALES = {
     "runs": [{"id": "full-as4-spp1-w%d" % w, "method": "full", "area-samples": 4, "width": w, "height": w * 3 // 4}
              for w in (16, 64)],
 }
-LARGE_DOC = DOC + "\n<!-- generated:large:cornell_box -->\nold\n<!-- end:large:cornell_box -->\n" \
-                  "<!-- generated:large:scaling -->\nold\n<!-- end:large:scaling -->\n" \
+LARGE_DOC = DOC + "\n<!-- generated:large:scaling -->\nold\n<!-- end:large:scaling -->\n" \
                   "<!-- generated:large:verdicts -->\nold\n<!-- end:large:verdicts -->\n"
 
 
@@ -136,6 +194,7 @@ def large(tmp_path_factory):
     layout = equal_time.Layout(str(root), "large")
     for study in ("cornell_box", "scaling"):
         mrcs.batch(layout.study(study), progress=False)
+        stand_in_cache_keys(layout.output(study))
     return layout
 
 
@@ -157,10 +216,10 @@ def test_the_large_study_measures_whole_images_on_the_sparse_references_pixels(l
     assert rows["full-as4-spp1-edge4"]["edge-spp"] == "4" and rows["full-as4-spp1"]["edge-spp"] == "0"
     assert rows["mrcs-point-as4-spp1-edge4-c10"]["full_render"] == "full-as4-spp1-edge4"
     assert rows["lightslice-point-as4-spp1-c10"]["method"] == "LightSlice, point rows"
+    summary = open(os.path.join(large.docs, "summary.md")).read()
+    assert "the reference is sparse" in summary and "--pixels 96 --pixel-seed 5" in summary and " ± " in summary
     doc = open(large.doc).read()
-    assert "\nold\n<!-- end:cornell_box -->" in doc  # the thumbnails' block is the other study's
-    block = doc.split("<!-- generated:large:cornell_box -->")[1].split("<!-- end:large:cornell_box -->")[0]
-    assert "the reference is sparse" in block and "--pixels 96 --pixel-seed 5" in block and " ± " in block
+    assert "\nold\n<!-- end:verdicts -->" in doc  # the thumbnails' block is the other study's
     verdicts = doc.split("<!-- generated:large:verdicts -->")[1].split("<!-- end:large:verdicts -->")[0]
     assert "| Cornell box | 32x24 | %.3f%%" % (100 * result["reference"]["noise"]) in verdicts
 
@@ -175,3 +234,14 @@ def test_the_scaling_table_fits_seconds_against_pixels(large):
                                                    abs=1e-3)
     doc = open(large.doc).read()
     assert "| full VPL render | " in doc.split("<!-- generated:large:scaling -->")[1]
+
+
+def test_the_doc_has_the_blocks_the_analysis_writes_and_no_other():
+    doc = open(os.path.join(ROOT, "docs", "EQUAL_TIME.md")).read()
+    written = {equal_time.Layout(ROOT, study).block(name) for study in equal_time.STUDIES for name in equal_time.DOC_BLOCKS}
+    blocks = re.findall(r"^<!-- generated:(\S+) -->$", doc, re.M)
+    assert blocks and set(blocks) <= written
+    # Each marker once: the analysis replaces what follows a block's first marker, a mention in the prose too.
+    assert all(doc.count("<!-- generated:%s -->" % b) == 1 and doc.count("<!-- end:%s -->" % b) == 1 for b in blocks)
+    large = equal_time.Layout(ROOT, "large")  # the study scripts/equal_time.py runs by default
+    assert {large.block(name) for name in equal_time.DOC_BLOCKS} <= set(blocks)
