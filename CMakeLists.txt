@@ -64,6 +64,7 @@ add_library(mrcs_core
   src/methods/random_method.cpp
   src/mrcs.cpp
   src/npy.cpp
+  src/output_paths.cpp
   src/overlay.cpp
   src/path_tracer.cpp
   src/pixel_blocks.cpp

@@ -3,6 +3,7 @@
 #include "mrcs/camera.h"
 #include "mrcs/error_text.h"
 
+#include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -10,6 +11,8 @@
 #include <glm/gtc/type_ptr.hpp>
 
 #include <cstring>
+#include <fstream>
+#include <iterator>
 #include <filesystem>
 #include <initializer_list>
 #include <map>
@@ -629,6 +632,28 @@ private:
 
 Scene load_gltf(const std::string& path, std::vector<std::string>* warnings) {
     return Loader(path, warnings).load();
+}
+
+std::optional<glm::ivec2> gltf_image_size(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    // A .glb: a 12-byte header, then the JSON chunk's length, its type and the JSON.
+    if (text.size() >= 20 && text.compare(0, 4, "glTF") == 0) {
+        uint32_t length = 0;
+        std::memcpy(&length, text.data() + 12, 4);
+        text = text.substr(20, length);
+    }
+    const nlohmann::json doc = nlohmann::json::parse(text, nullptr, false);
+    if (!doc.is_object() || !doc.contains("scenes") || !doc["scenes"].is_array()) return std::nullopt;
+    const nlohmann::json index = doc.value("scene", nlohmann::json(0));
+    if (!index.is_number_unsigned() || index.get<size_t>() >= doc["scenes"].size()) return std::nullopt;
+    const nlohmann::json& scene = doc["scenes"][index.get<size_t>()];
+    if (!scene.is_object() || !scene.contains("extras") || !scene["extras"].is_object()) return std::nullopt;
+    const nlohmann::json size = scene["extras"].value("image_size", nlohmann::json());
+    if (!size.is_array() || size.size() != 2 || !size[0].is_number() || !size[1].is_number()) return std::nullopt;
+    const int w = static_cast<int>(size[0].get<double>()), h = static_cast<int>(size[1].get<double>());
+    if (w <= 0 || h <= 0 || w > 65536 || h > 65536) return std::nullopt;
+    return glm::ivec2(w, h);
 }
 
 }  // namespace mrcs

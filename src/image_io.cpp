@@ -2,6 +2,7 @@
 
 #include "mrcs/error_text.h"
 #include "mrcs/interrupt.h"
+#include "mrcs/output_paths.h"
 #include "mrcs/resource_guard.h"
 
 #include <OpenImageIO/imageio.h>
@@ -18,6 +19,7 @@ namespace mrcs {
 namespace fs = std::filesystem;
 
 void write_atomically(const std::string& path, const std::function<void(const std::string&)>& write) {
+    if (is_special_file(path)) return write(path);  // /dev/null, a FIFO: nothing to rename over
     const fs::path target(path);
     if (target.has_parent_path() && !fs::is_directory(target.parent_path()))
         throw Error(path + ": the folder " + target.parent_path().string() + " does not exist");
@@ -37,9 +39,10 @@ void write_atomically(const std::string& path, const std::function<void(const st
 
 namespace {
 
-void write_oiio(const std::string& path, const OIIO::ImageSpec& spec, const void* data) {
-    auto out = OIIO::ImageOutput::create(path);
-    if (!out) throw Error(bounded_message(path + ": cannot write this image format (" + OIIO::geterror() + ")"));
+// In `format` ("openexr", "png") whatever the path's name: a device such as /dev/null has none.
+void write_oiio(const std::string& path, const char* format, const OIIO::ImageSpec& spec, const void* data) {
+    auto out = OIIO::ImageOutput::create(format);
+    if (!out) throw Error(bounded_message(path + ": cannot write " + format + " (" + OIIO::geterror() + ")"));
     if (!out->open(path, spec) || !out->write_image(spec.format, data) || !out->close())
         throw Error(bounded_message(path + ": cannot write image: " + out->geterror()));
 }
@@ -68,12 +71,12 @@ void write_exr(const std::string& path, const Image& image, const std::vector<Im
         for (const ImageLayer& l : layers)
             for (int k = 0; k < l.channels; ++k) px[c++] = l.data[p * l.channels + k];
     }
-    write_atomically(path, [&](const std::string& tmp) { write_oiio(tmp, spec, data.data()); });
+    write_atomically(path, [&](const std::string& tmp) { write_oiio(tmp, "openexr", spec, data.data()); });
 }
 
 void write_png(const std::string& path, int width, int height, const std::vector<uint8_t>& rgb) {
     OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
-    write_atomically(path, [&](const std::string& tmp) { write_oiio(tmp, spec, rgb.data()); });
+    write_atomically(path, [&](const std::string& tmp) { write_oiio(tmp, "png", spec, rgb.data()); });
 }
 
 void write_preview_png(const std::string& path, const Image& image, float exposure) {

@@ -1,12 +1,12 @@
 #include "mrcs/pipeline.h"
 
 #include "mrcs/compare.h"
+#include "mrcs/gltf_loader.h"
 #include "mrcs/image_io.h"
+#include "mrcs/output_paths.h"
 #include "mrcs/overlay.h"
 #include "mrcs/progress.h"
 #include "mrcs/threading.h"
-
-#include <filesystem>
 
 namespace mrcs {
 
@@ -33,11 +33,23 @@ void check_render_resources(const Scene& scene, const ImageCamera& camera, const
     check_resources(vpls, memory, settings.limits);
 }
 
-namespace {
-
-std::string sibling(const std::string& path, const std::string& extension) {
-    return std::filesystem::path(path).replace_extension(extension).string();
+std::unique_ptr<Method> validate_render(const RenderSettings& settings, const RenderOutputs& outputs,
+                                        const std::string& made_folder) {
+    std::unique_ptr<Method> method;
+    try {
+        method = make_method(settings, outputs);
+    } catch (const UsageError&) {
+        throw;
+    } catch (const Error& e) {  // what a method refuses when it reads its flags is their wording
+        throw UsageError(e.what());
+    }
+    const bool sized = settings.width > 0 || settings.height > 0;
+    const glm::ivec2 size = image_size(settings, sized ? std::nullopt : gltf_image_size(settings.scene));
+    method->check_run(size.x, size.y, outputs, made_folder);
+    return method;
 }
+
+namespace {
 
 ImageLayer rgb_layer(const std::string& name, const std::vector<Color>& values) {
     ImageLayer layer{name, 3, {}};
@@ -66,7 +78,7 @@ std::vector<ImageLayer> aov_layers(const GatherPoints& g) {
 }  // namespace
 
 RenderResult render(const RenderSettings& settings, const RenderOutputs& out, RenderCache& cache, const Ranks& ranks) {
-    const std::unique_ptr<Method> method = make_method(settings, out);
+    const std::unique_ptr<Method> method = validate_render(settings, out);
     RenderResult r;
     const Ranks::Traffic traffic_before = ranks.traffic();
     PreparedInput in = prepare(
@@ -123,23 +135,25 @@ RenderResult render(const RenderSettings& settings, const RenderOutputs& out, Re
 
 nlohmann::json write_render(RenderResult& r, const RenderOutputs& out) {
     throw_if_stopped();  // a render stopped after its last loop writes nothing either
+    check_render_outputs(out);  // none is written unless all can be (Python's save checks here)
     nlohmann::json& report = r.report;
     write_exr(out.exr, r.image, r.layers);
-    const std::string png = out.png.empty() ? sibling(out.exr, ".png") : out.png;
+    const std::string png = preview_path(out);
     write_preview_png(png, r.image, out.exposure);
     if (!out.overlay.empty()) write_png(out.overlay, r.image.width, r.image.height, r.overlay);
     r.timings.total = r.total.seconds();
     report["timings"] = r.timings.to_json();
     report["outputs"] = {{"exr", out.exr}, {"png", png}};
     if (!out.overlay.empty()) report["outputs"]["overlay"] = out.overlay;
-    const std::string report_path = out.report.empty() ? sibling(out.exr, ".json") : out.report;
-    report["outputs"]["report"] = report_path;
-    write_json(report_path, report);  // last: a report on disk means every other output is complete
+    const std::string report_file = report_path(out);
+    report["outputs"]["report"] = report_file;
+    write_json(report_file, report);  // last: a report on disk means every other output is complete
     return report;
 }
 
 nlohmann::json run_render(const RenderSettings& settings, const RenderOutputs& out, RenderCache& cache,
                           const Ranks& ranks) {
+    if (ranks.root()) check_render_outputs(out);  // the root writes them
     RenderResult r = render(settings, out, cache, ranks);
     if (!ranks.root()) return r.report;  // the root writes every output
     return write_render(r, out);

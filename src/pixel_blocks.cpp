@@ -14,11 +14,16 @@ uint32_t PixelBlock::uniform_pixel(int image_width, Rng& rng) const {
     return static_cast<uint32_t>(y) * image_width + x;
 }
 
-std::vector<PixelBlock> make_block_grid(int width, int height, int count, const std::string& flag) {
-    if (count < 1) throw Error(flag + " must be at least 1");
+void check_block_count(int width, int height, int count, const std::string& flag) {
+    if (count < 1) throw UsageError(flag + " must be at least 1");
     if (static_cast<int64_t>(count) > static_cast<int64_t>(width) * height)
-        throw Error(flag + " " + std::to_string(count) + " exceeds the " + std::to_string(width) + "x" +
-                    std::to_string(height) + " = " + std::to_string(static_cast<int64_t>(width) * height) + " pixels");
+        throw UsageError(flag + " " + std::to_string(count) + " exceeds the " + std::to_string(width) + "x" +
+                         std::to_string(height) + " = " + std::to_string(static_cast<int64_t>(width) * height) +
+                         " pixels");
+}
+
+std::vector<PixelBlock> make_block_grid(int width, int height, int count, const std::string& flag) {
+    check_block_count(width, height, count, flag);
     int bands = static_cast<int>(std::lround(std::sqrt(static_cast<double>(count) * height / width)));
     bands = std::clamp(bands, 1, std::min(count, height));
     // Keep every block at least one pixel wide.

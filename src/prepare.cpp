@@ -22,11 +22,15 @@ std::unique_ptr<LoadedScene> load_scene(const std::string& path, double* load_se
     return s;
 }
 
+glm::ivec2 image_size(const RenderSettings& settings, const std::optional<glm::ivec2>& scene_size) {
+    if (settings.width > 0) return glm::ivec2(settings.width, settings.height > 0 ? settings.height : settings.width);
+    if (settings.height > 0) return glm::ivec2(settings.height, settings.height);
+    return scene_size.value_or(glm::ivec2(512, 512));
+}
+
 ImageCamera make_camera(const LoadedScene& s, const RenderSettings& settings) {
     const Camera& camera = select_camera(s.scene, settings.camera, settings.scene);
-    glm::ivec2 size = s.scene.image_size.value_or(glm::ivec2(512, 512));
-    if (settings.width > 0) size = glm::ivec2(settings.width, settings.height > 0 ? settings.height : settings.width);
-    else if (settings.height > 0) size = glm::ivec2(settings.height, settings.height);
+    const glm::ivec2 size = image_size(settings, s.scene.image_size);
     return ImageCamera(camera, size.x, size.y);
 }
 

@@ -60,7 +60,8 @@ void Progress::advance(uint64_t amount) {
     const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
     if (elapsed < kQuietSeconds || done >= total_) return;
     std::unique_lock<std::mutex> lock(mutex_, std::try_to_lock);
-    if (!lock.owns_lock() || elapsed - last_print_ < (tty_ ? 0.5 : 10.0)) return;
+    // The first line at kQuietSeconds, then every half second on a terminal, every 10 s in a log.
+    if (!lock.owns_lock() || (printed_ && elapsed - last_print_ < (tty_ ? 0.5 : 10.0))) return;
     last_print_ = elapsed;
     printed_ = true;
     const double fraction = static_cast<double>(done) / static_cast<double>(total_);

@@ -5,6 +5,7 @@
 #include "mrcs/ray_tracer.h"
 
 #include <fstream>
+#include <iostream>
 
 namespace mrcs {
 
@@ -43,6 +44,11 @@ nlohmann::json platform_json(const EmbreeInfo& embree) {
 }
 
 void write_json(const std::string& path, const nlohmann::json& json) {
+    if (path == "-") {
+        std::cout << json.dump(2) << std::endl;
+        if (!std::cout) throw Error("cannot write the report to standard output");
+        return;
+    }
     write_atomically(path, [&](const std::string& tmp) {
         std::ofstream out(tmp);
         out << json.dump(2) << "\n";

@@ -1,6 +1,8 @@
 #include "mrcs/study_runner.h"
 
 #include "mrcs/common.h"
+#include "mrcs/error_text.h"
+#include "mrcs/output_paths.h"
 #include "mrcs/pipeline.h"
 #include "mrcs/ranks.h"
 #include "mrcs/report.h"
@@ -25,6 +27,16 @@ const char* const kPathKeys[] = {"scene", "env"};
 const std::pair<const char*, const char*> kOptionalOutputs[] = {
     {"overlay", "_overlay.png"}, {"rows-out", "_rows.npy"}, {"clusters-out", "_clusters.json"}};
 
+// The keys a run can set: the render command's flags by long name, and the optional outputs.
+std::vector<std::string> study_keys(const CLI::App& app) {
+    std::vector<std::string> keys;
+    for (const CLI::Option* option : app.get_options())
+        for (const std::string& name : option->get_lnames()) keys.push_back(name);
+    keys.push_back("scene");
+    for (const auto& [name, suffix] : kOptionalOutputs) keys.push_back(name);
+    return keys;
+}
+
 ParsedRun parse_run(const Study& study, const StudyRun& run) {
     const std::string where = study.file + ": run \"" + run.id + "\"";
     CLI::App app;
@@ -34,32 +46,36 @@ ParsedRun parse_run(const Study& study, const StudyRun& run) {
     const fs::path base = fs::path(study.output) / run.id;
     for (const auto& [key, value] : run.flags.items()) {
         for (const char* owned : kStudyOwned)
-            if (key == owned) throw Error(where + ": '" + key + "' is set by the study, not by a run");
+            if (key == owned) throw UsageError(where + ": '" + key + "' is set by the study, not by a run");
         const std::string text = value.is_string() ? value.get<std::string>() : std::string();
         bool output_flag = false;
         for (const auto& [name, suffix] : kOptionalOutputs)
             if (key == name) {
-                if (!value.is_boolean()) throw Error(where + ": '" + key + "' must be true or false");
+                if (!value.is_boolean()) throw UsageError(where + ": '" + key + "' must be true or false");
                 if (value.get<bool>()) tokens.insert(tokens.end(), {"--" + key, base.string() + suffix});
                 output_flag = true;
             }
         if (output_flag) continue;
         CLI::Option* option = app.get_option_no_throw(key == "scene" ? key : "--" + key);
-        if (!option || key == "help") throw Error(where + ": unknown key '" + key + "' (not a flag of mrcs render)");
+        if (!option || key == "help") {
+            const std::string nearest = nearest_name(key, study_keys(app));
+            throw UsageError(where + ": unknown key '" + key + "' (not a flag of mrcs render" +
+                             (nearest.empty() ? "" : "; did you mean " + nearest + "?") + ")");
+        }
         if (option->get_expected_max() == 0) {  // a flag without a value
-            if (!value.is_boolean()) throw Error(where + ": '" + key + "' must be true or false");
+            if (!value.is_boolean()) throw UsageError(where + ": '" + key + "' must be true or false");
             if (value.get<bool>()) tokens.push_back("--" + key);
             continue;
         }
         const bool list = value.is_array() && option->get_expected_max() > 1;
         if (!(value.is_number() || value.is_string() || list))
-            throw Error(where + ": '" + key + "' must be " +
+            throw UsageError(where + ": '" + key + "' must be " +
                         (option->get_expected_max() > 1 ? "a number, a string or a list" : "a number or a string") +
                         ", not " + value.type_name());
         if (list)
             for (const nlohmann::json& v : value)
                 if (!v.is_number() && !v.is_string())
-                    throw Error(where + ": '" + key + "' must be a list of numbers or strings");
+                    throw UsageError(where + ": '" + key + "' must be a list of numbers or strings");
         std::string token = flag_text(value);
         for (const char* path_key : kPathKeys)
             if (key == path_key && fs::path(text).is_relative()) token = (fs::path(study.folder) / text).string();
@@ -78,10 +94,20 @@ ParsedRun parse_run(const Study& study, const StudyRun& run) {
     try {
         app.parse(tokens);
     } catch (const CLI::ParseError& e) {
-        throw Error(where + ": " + e.what());
+        throw UsageError(where + ": " + e.what());
     }
     if (!fs::is_regular_file(parsed.args.settings.scene))
         throw Error(where + ": scene " + parsed.args.settings.scene + " does not exist");
+    // Checked as its render would check it at its start, at its size, with its outputs in the study's
+    // folder (made when the study starts).
+    try {
+        validate_render(parsed.args.settings, parsed.args.outputs, study.output);
+        check_render_outputs(parsed.args.outputs, study.output);
+    } catch (const UsageError& e) {
+        throw UsageError(where + ": " + e.what());
+    } catch (const Error& e) {
+        throw Error(where + ": " + e.what());
+    }
     return parsed;
 }
 
@@ -140,6 +166,7 @@ void run_study(const ParsedStudy& parsed_study, const StudyOptions& options) {
     const Study& study = parsed_study.study;
     const std::vector<ParsedRun>& parsed = parsed_study.runs;
     if (world.root()) fs::create_directories(study.output);
+    world.agree();  // the folder exists before any rank checks a run's outputs in it
 
     // A run is redone when forced, when it has no report of the same run, or when its reference is
     // redone. The root decides, from the files it sees, for every rank.

@@ -149,6 +149,113 @@ TEST(Cli, BadInputFailsWithOneClearLine) {
     expect_clean_failure("compare " + dir + "/missing.exr " + dir + "/missing.exr", "missing.exr: cannot open file");
 }
 
+// Every error is one line "mrcs: error: ...", with nothing on stdout: status 2 for a usage error (the
+// parser's and the library's checks of a flag's value), 1 for a failure; a mistyped command or flag
+// names the nearest one.
+void expect_error(const std::string& args, int status, const std::string& fragment) {
+    const RunResult r = mrcs(args);
+    EXPECT_EQ(r.status, status) << args << "\n" << r.err;
+    EXPECT_EQ(r.err.rfind("mrcs: error: ", 0), 0u) << args << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find(fragment), std::string::npos) << args << "\n" << r.err << "  expected: " << fragment;
+    EXPECT_EQ(r.out, "") << args;
+}
+
+TEST(Cli, EveryErrorIsOneLineWithStatusTwoForUsageAndOneForAFailure) {
+    const std::string dir = out_dir(), scene = test::scene_path("cornell_box") + " --width 16 -o " + dir + "/x.exr";
+    expect_error("rendr " + scene, 2, "unknown command 'rendr' (did you mean render?)");
+    expect_error("", 2, "a command is required: render, compare, batch");
+    expect_error("--verison", 2, "unknown flag --verison for mrcs (did you mean --version?)");
+    expect_error("render " + scene + " --widht 16", 2, "unknown flag --widht for mrcs render (did you mean --width?)");
+    expect_error("render " + scene + " --colums=50", 2, "unknown flag --colums for mrcs render (did you mean --columns?)");
+    expect_error("methods --jsn", 2, "unknown flag --jsn for mrcs methods (did you mean --json?)");
+    expect_error("render " + scene + " stray", 2, "unexpected argument 'stray' for mrcs render");
+    expect_error("render", 2, "scene is required (mrcs render --help)");
+    expect_error("render " + scene + " --height", 2, "--height needs a value (mrcs render --help)");
+    expect_error("render " + scene + " --width nan", 2, "--width: 'nan' is not a whole number in [1, 65536]");
+    // The library's own checks of a flag's value: a method's flag, a flag another method takes.
+    expect_error("render " + scene + " --method mrcs --phase1-method best", 2, "--phase1-method: 'best' is not one of");
+    expect_error("render " + scene + " --method full --seeds 3", 2, "--seeds needs --method mrcs");
+    expect_error("render " + scene + " --method mrcs", 2, "--rows 300 exceeds the 16x16 = 256 pixels");
+    // Failures: the input or the machine, not the wording.
+    expect_error("render " + dir + "/none.gltf -o " + dir + "/x.exr", 1, "none.gltf: cannot open file");
+    expect_error("compare " + dir + "/none.exr " + dir + "/none.exr", 1, "none.exr: cannot open file");
+    EXPECT_FALSE(fs::exists(dir + "/x.exr"));
+}
+
+// Outputs are checked before anything is loaded: with a scene that does not exist, only a check
+// made first can name the output.
+TEST(Cli, OutputsAreRefusedBeforeAnyWork) {
+    const std::string dir = out_dir(), missing = "render " + dir + "/none.gltf --width 16 ";
+    fs::remove_all(dir + "/files");
+    fs::create_directories(dir + "/files");
+    const std::string f = dir + "/files/";
+    expect_error(missing + "-o " + f + "x.png", 2, "-o " + f + "x.png: the EXR (float RGB with its emission layer and AOVs) must be a .exr file");
+    expect_error(missing + "-o " + f + "x.exr --png " + f + "x.jpg", 2, "--png " + f + "x.jpg: a PNG image must be a .png file");
+    expect_error(missing + "-o " + f + "x.exr --report " + f + "x.txt", 2, "--report " + f + "x.txt: a JSON report must be a .json file (or - for standard output)");
+    expect_error(missing + "-o " + f + "x.exr --overlay " + f + "o.exr", 2, "--overlay " + f + "o.exr: a PNG image must be a .png file");
+    expect_error(missing + "-o " + f, 2, "-o " + f + ": is a folder");
+    expect_error(missing + "-o " + dir + "/no/such/x.exr", 1, "-o " + dir + "/no/such/x.exr: the folder " + dir + "/no/such does not exist");
+    expect_error(missing + "--method lightcuts --cut-map " + dir + "/no/c.png -o " + f + "x.exr", 1, "--cut-map " + dir + "/no/c.png: the folder");
+    expect_error(missing + "--method mrcs --rows 20 --rows-out " + f + "R.json -o " + f + "x.exr", 2, "--rows-out " + f + "R.json: a NumPy array must be a .npy file");
+    // A 6-channel render to a PNG is refused before it renders.
+    expect_error("render " + test::scene_path("cornell_box") + " --width 16 -o " + f + "w.png", 2, "-o " + f + "w.png: the EXR");
+    for (const auto& entry : fs::directory_iterator(f)) ADD_FAILURE() << "written: " << entry.path();
+}
+
+// --report - writes the report to standard output, and nothing else goes there.
+TEST(Cli, AReportToStandardOutputIsTheOnlyThingThere) {
+    const std::string dir = out_dir();
+    fs::remove(dir + "/-");
+    const RunResult r = test::run_mrcs("render " + test::scene_path("cornell_box") + " --width 16 --levels 1 -o " + dir +
+                                           "/r.exr --report -", dir);
+    ASSERT_EQ(r.status, 0) << r.err;
+    const nlohmann::json report = nlohmann::json::parse(r.out);
+    EXPECT_EQ(report["width"], 16);
+    EXPECT_EQ(report["outputs"]["report"], "-");
+    EXPECT_EQ(report["outputs"]["exr"], dir + "/r.exr");
+    EXPECT_NE(r.err.find("wrote " + dir + "/r.exr, " + dir + "/r.png, -"), std::string::npos) << r.err;  // the summary
+    EXPECT_TRUE(fs::is_regular_file(dir + "/r.exr"));
+    EXPECT_FALSE(fs::exists(dir + "/r.json"));
+    EXPECT_FALSE(fs::exists("-"));
+    EXPECT_FALSE(fs::exists(dir + "/-"));
+}
+
+// A device cannot take a temporary file renamed over it: /dev/null is written directly, and takes
+// the PNG and the report too, which default to the device itself.
+TEST(Cli, DevNullTakesEveryOutput) {
+    const RunResult r = mrcs("render " + test::scene_path("cornell_box") + " --width 16 --levels 1 -o /dev/null");
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.out.find("wrote /dev/null, /dev/null, /dev/null"), std::string::npos) << r.out;
+    EXPECT_TRUE(fs::is_character_file("/dev/null"));
+    for (const auto& entry : fs::directory_iterator("/dev"))
+        EXPECT_EQ(entry.path().filename().string().find(".null.tmp"), std::string::npos) << entry.path();
+}
+
+TEST(Cli, MethodsListsItsColumnsAligned) {
+    const RunResult r = mrcs("methods");
+    ASSERT_EQ(r.status, 0) << r.err;
+    std::istringstream in(r.out);
+    size_t summary_column = std::string::npos, flag_column = std::string::npos, methods = 0, flags = 0;
+    for (std::string line; std::getline(in, line);) {
+        if (line[0] != ' ') {  // a method: its name, then its summary
+            const size_t at = line.find_first_not_of(' ', line.find(' '));
+            if (summary_column == std::string::npos) summary_column = at;
+            EXPECT_EQ(at, summary_column) << line;
+            ++methods;
+            continue;
+        }
+        const size_t at = line.find("--");  // a flag, under the summary, then what it takes
+        EXPECT_EQ(at, summary_column) << line;
+        const size_t allowed = line.find_first_not_of(' ', line.find(' ', at));
+        if (flag_column == std::string::npos) flag_column = allowed;
+        EXPECT_EQ(allowed, flag_column) << line;
+        ++flags;
+    }
+    EXPECT_EQ(methods, 6u);
+    EXPECT_GT(flags, 10u);
+}
+
 // A file without lights is refused, unless the command line gives it a sky; then the report
 // counts the lights by kind and the sky's pixels are emission.
 TEST(Cli, ASceneWithoutLightsRendersOnlyUnderASky) {
@@ -205,11 +312,11 @@ TEST(Cli, AtriumAndOfficeRenderWithFullAndMrcs) {
 
 TEST(Cli, SkyFlagsAreChecked) {
     const std::string dir = out_dir(), scene = test::scene_path("cornell_box") + " --width 8 -o " + dir + "/x.exr";
-    // Refused by the flag parser, which starts with the flag's name (and adds its --help hint).
+    // Refused by the flag parser, with the flag's name first, as a usage error.
     auto refused = [&](const std::string& flags, const std::string& start) {
         const RunResult r = mrcs("render " + scene + " " + flags);
-        EXPECT_NE(r.status, 0) << flags;
-        EXPECT_EQ(r.err.rfind(start, 0), 0u) << r.err;
+        EXPECT_EQ(r.status, 2) << flags;
+        EXPECT_EQ(r.err.rfind("mrcs: error: " + start, 0), 0u) << r.err;
         EXPECT_FALSE(fs::exists(dir + "/x.exr"));
     };
     refused("--env-color 1,nan,1", "--env-color:");
@@ -356,6 +463,29 @@ TEST(Cli, BadStudiesAreRefusedBeforeAnythingRuns) {
         fs::remove_all(dir + "/refused");
         expect_clean_failure("batch " + write_study(dir, study), message);
         EXPECT_FALSE(fs::exists(dir + "/refused")) << message;
+    }
+}
+
+// A run that passes the study's reading but that its render would refuse is refused, by id, by
+// --list and before the first run renders: at the run's size, with its method made.
+TEST(Cli, ABatchRefusesABadRunByIdBeforeAnyRunRenders) {
+    const std::string dir = out_dir();
+    const std::pair<nlohmann::json, std::string> cases[] = {
+        {{{"id", "m"}, {"method", "mrcs"}}, "run \"m\": --rows 300 exceeds the 16x16 = 256 pixels"},
+        {{{"id", "s"}, {"method", "full"}, {"seeds", 3}}, "run \"s\": --seeds needs --method mrcs"},
+        {{{"id", "c"}, {"method", "mrcs"}, {"rows", 20}, {"cut-map", dir + "/c.png"}}, "run \"c\": --cut-map needs --method lightcuts"},
+        {{{"id", "p"}, {"method", "path"}, {"pixels", 300}}, "run \"p\": --pixels 300 exceeds the 16x16 = 256 pixels"},
+        {{{"id", "o"}, {"method", "mrcs"}, {"rows", 20}, {"columns", "0"}}, "run \"o\": --columns: '0' is not a whole number"},
+    };
+    for (const auto& [bad, message] : cases) {
+        const nlohmann::json study = {{"output", "refused"},
+                                      {"defaults", {{"scene", test::scene_path("cornell_box")}, {"width", 16}, {"levels", 1}}},
+                                      {"runs", {{{"id", "full"}, {"method", "full"}}, bad}}};
+        fs::remove_all(dir + "/refused");
+        const std::string path = write_study(dir, study);
+        expect_error("batch " + path + " --list", 2, path + ": " + message);
+        expect_error("batch " + path, 2, path + ": " + message);
+        EXPECT_FALSE(fs::exists(dir + "/refused")) << message;  // nothing rendered, no results
     }
 }
 

@@ -35,5 +35,17 @@ TEST(ErrorText, TheCutNeverSplitsAUtf8Character) {
     EXPECT_EQ((m.size() - 3) % 2, 0u) << m;  // whole characters before the "..."
 }
 
+// "did you mean": the name fewest edits away, if it is close enough to be a slip.
+TEST(ErrorText, TheNearestNameIsTheOneFewestEditsAway) {
+    const std::vector<std::string> flags = {"--width", "--height", "--seed", "--spp", "--seeds"};
+    EXPECT_EQ(nearest_name("--widht", flags), "--width");  // two letters swapped: two edits
+    EXPECT_EQ(nearest_name("--heigth", flags), "--height");
+    EXPECT_EQ(nearest_name("--seds", flags), "--seeds");  // one edit; --seed is two
+    EXPECT_EQ(nearest_name("--sed", flags), "--seed");
+    EXPECT_EQ(nearest_name("--xyzzy-plugh", flags), "");  // nothing close
+    EXPECT_EQ(did_you_mean("rendr", {"render", "compare", "batch"}), " (did you mean render?)");
+    EXPECT_EQ(did_you_mean("frobnicate", {"render", "compare", "batch"}), "");
+}
+
 }  // namespace
 }  // namespace mrcs

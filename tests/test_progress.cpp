@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <memory>
 #include <thread>
 
@@ -55,6 +56,17 @@ TEST(Progress, AThreadInNoScopeIsNeverStopped) {
     Progress loop("loop", 2);
     EXPECT_NO_THROW(loop.advance());
     EXPECT_NO_THROW(throw_if_stopped());
+}
+
+// The first line comes after two seconds whether or not stderr is a terminal (README), not after
+// the ten seconds between lines in a log.
+TEST(Progress, TheFirstLineComesAfterTwoSeconds) {
+    Progress loop("slow loop", 4);
+    std::this_thread::sleep_for(std::chrono::milliseconds(2100));
+    testing::internal::CaptureStderr();
+    loop.advance();
+    const std::string err = testing::internal::GetCapturedStderr();
+    EXPECT_NE(err.find("slow loop:  25.0%"), std::string::npos) << err;
 }
 
 }  // namespace

@@ -4,9 +4,12 @@
 #include "mrcs/common.h"
 #include "mrcs/study_runner.h"
 
+#include "gltf_writer.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 
 namespace mrcs {
 namespace {
@@ -115,6 +118,33 @@ TEST(Study, EveryShippedStudyParses) {
         }
     }
     EXPECT_GE(studies, 10u);
+}
+
+// A run is checked at its size before any run renders: the scene's extras.image_size read from its
+// header (.gltf or .glb) when the run gives none, and the error names the run.
+TEST(Study, ARunIsCheckedAtTheScenesOwnSizeNamingTheRun) {
+    test::GltfWriter w = test::lit_quad();
+    w.doc["scenes"][0]["extras"]["image_size"] = {8, 6};
+    const std::string dir = (std::filesystem::temp_directory_path() / "mrcs_tests" / "study_size").string();
+    std::filesystem::create_directories(dir);
+    for (const std::string& scene : {w.write("sized_quad"), w.write_glb("sized_quad")}) {
+        for (int rows : {48, 49}) {
+            const std::string path = dir + "/study.json";
+            std::ofstream(path) << json{{"output", "out"},
+                                        {"defaults", {{"scene", scene}}},
+                                        {"runs", {{{"id", "m"}, {"method", "mrcs"}, {"rows", rows}}}}}.dump();
+            if (rows == 48) {
+                EXPECT_EQ(parse_study(path).runs.size(), 1u) << scene;
+                continue;
+            }
+            try {
+                parse_study(path);
+                ADD_FAILURE() << "accepted: " << scene;
+            } catch (const UsageError& e) {
+                EXPECT_EQ(std::string(e.what()), path + ": run \"m\": --rows 49 exceeds the 8x6 = 48 pixels");
+            }
+        }
+    }
 }
 
 }  // namespace

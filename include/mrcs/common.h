@@ -24,6 +24,13 @@ public:
     using std::runtime_error::runtime_error;
 };
 
+// A failure that is the caller's wording (an unknown flag, a bad value, a flag or an output a run
+// cannot take): the command line exits 2 for it, 1 for any other Error.
+class UsageError : public Error {
+public:
+    using Error::Error;
+};
+
 constexpr float kPi = 3.14159265358979323846f;
 constexpr float kInvPi = 1.0f / kPi;
 

@@ -3,6 +3,7 @@
 
 #include "mrcs/scene.h"
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -13,5 +14,10 @@ namespace mrcs {
 // without lights loads (a sky may light it; the pipeline checks). Throws Error with one line
 // "PATH: what is wrong" on any bad input; non-fatal oddities go to warnings.
 Scene load_gltf(const std::string& path, std::vector<std::string>* warnings = nullptr);
+
+// The default scene's extras.image_size, read from the file's JSON alone (no buffer, image or
+// mesh is read), so that a run can be checked at its size before it is loaded; none where the
+// file does not give one (or cannot be read: its load then says why).
+std::optional<glm::ivec2> gltf_image_size(const std::string& path);
 
 }  // namespace mrcs

@@ -29,7 +29,8 @@ Image read_image(const std::string& path);
 // The channels NAME.R/G/B of a file (an EXR layer), if it has them.
 std::optional<Image> read_image_layer(const std::string& path, const std::string& layer);
 
-// Calls write(tmp) with a temporary path next to `path` and renames it over `path` on success.
+// Calls write(tmp) with a temporary path next to `path` and renames it over `path` on success;
+// a device or FIFO (/dev/null) is written directly.
 void write_atomically(const std::string& path, const std::function<void(const std::string&)>& write);
 
 }  // namespace mrcs

@@ -70,6 +70,10 @@ public:
     virtual nlohmann::json parameters() const = 0;
     // Adds what it holds beyond the images, VPL set and gather points that every run counts.
     virtual void add_memory(const RunSize&, MemoryEstimate&) const {}
+    // Refuses, before any work, what it cannot do at this image size (an Error naming the flag:
+    // "--rows 300 exceeds the 16x16 = 256 pixels") and its own outputs where they could not be
+    // written (check_output_path, with its made_folder).
+    virtual void check_run(int /*width*/, int /*height*/, const RenderOutputs&, const std::string& /*made_folder*/) const {}
     // Renders the prepared input. Every rank calls it alike (docs/DESIGN.md section 10); the image is
     // the root's, the counts every rank's.
     virtual MethodResult render(const PreparedInput& input, const RenderOutputs& outputs) const = 0;

@@ -17,6 +17,15 @@ namespace mrcs {
 void check_render_resources(const Scene& scene, const ImageCamera& camera, const RenderSettings& settings,
                             const Method& method, const RenderOutputs& outputs);
 
+// Everything a render can be refused for before any work (docs/DESIGN.md sections 6 and 9): its
+// method made from the settings (a bad flag value, a flag the method does not take: a UsageError)
+// and the method's own checks at the image size (the settings', else the scene file's
+// extras.image_size, read from its header alone) and of its outputs (Method::check_run, with
+// made_folder as check_output_path takes it). render() calls it first; a study calls it for every
+// run, with check_render_outputs, before its first render.
+std::unique_ptr<Method> validate_render(const RenderSettings& settings, const RenderOutputs& outputs,
+                                        const std::string& made_folder = {});
+
 // A render held in memory: everything run_render writes, before it is written.
 struct RenderResult {
     Image image;
@@ -36,11 +45,13 @@ struct RenderResult {
 RenderResult render(const RenderSettings& settings, const RenderOutputs& outputs, RenderCache& cache,
                     const Ranks& ranks = Ranks::world());
 
-// Writes the EXR, the PNG, the overlay and, last, the report, each atomically (docs/DESIGN.md section 7),
-// and returns the report as written: the result's, with `outputs` and the total time.
+// Checks the outputs (check_render_outputs), then writes the EXR, the PNG, the overlay and, last, the
+// report, each atomically (docs/DESIGN.md section 7), and returns the report as written: the
+// result's, with `outputs` and the total time.
 nlohmann::json write_render(RenderResult& result, const RenderOutputs& outputs);
 
-// render() and, on the root, write_render(); the report as written (the other ranks': theirs).
+// check_render_outputs() before any work, render() and, on the root, write_render(); the report as
+// written (the other ranks': theirs).
 nlohmann::json run_render(const RenderSettings& settings, const RenderOutputs& outputs, RenderCache& cache,
                           const Ranks& ranks = Ranks::world());
 

@@ -20,8 +20,11 @@ struct PixelBlock {
 // Exactly `count` blocks covering every pixel once: B = round(sqrt(count H / W)) bands (kept within
 // [1, min(count, H)], and raised until no block is narrower than a pixel) of equal height to a
 // pixel, band b cut into count / B blocks, one more for the first count mod B bands, of equal
-// width to a pixel. An Error naming `flag` unless 1 <= count <= W H.
+// width to a pixel. A UsageError naming `flag` unless 1 <= count <= W H (check_block_count).
 std::vector<PixelBlock> make_block_grid(int width, int height, int count, const std::string& flag);
+// Refuses `count` blocks of a W x H image, naming `flag`, unless 1 <= count <= W H: what
+// make_block_grid needs, checked before any work.
+void check_block_count(int width, int height, int count, const std::string& flag);
 
 // A sparse reference's pixels: one uniform pixel in each block of make_block_grid(width, height,
 // count), keyed by (seed, block), in the blocks' order.

@@ -18,6 +18,7 @@
 #include <functional>
 #include <list>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,8 @@ struct LoadedScene {
 
 // Loads a glTF scene and builds its BVH; warnings go to stderr.
 std::unique_ptr<LoadedScene> load_scene(const std::string& path, double* load_seconds, double* bvh_seconds);
+// The image size of the settings (--width, --height), else the scene's extras.image_size, else 512.
+glm::ivec2 image_size(const RenderSettings& settings, const std::optional<glm::ivec2>& scene_size);
 // The camera of the settings, over the settings' image size.
 ImageCamera make_camera(const LoadedScene& scene, const RenderSettings& settings);
 // The settings' sky, scaled by --env-scale; null without one.

@@ -34,7 +34,7 @@ double mrays_per_second(const ShadowRayCounts& rays, const Timings& t);
 nlohmann::json platform_json(const EmbreeInfo& embree);
 std::string cpu_model();
 
-// Writes indented JSON atomically.
+// Writes indented JSON atomically; "-" writes it to standard output.
 void write_json(const std::string& path, const nlohmann::json& json);
 
 // Seconds since construction.

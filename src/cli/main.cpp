@@ -9,7 +9,10 @@
 #include "mrcs/report.h"
 #include "mrcs/threading.h"
 
+#include <algorithm>
 #include <iostream>
+#include <string>
+#include <vector>
 
 namespace {
 // Above the library's own bound (kMessageLimit): messages that name long paths twice stay whole.
@@ -18,12 +21,76 @@ constexpr size_t kLastResortLimit = 500;
 
 namespace {
 
-// Under MPI every rank runs the command; a failure on any of them ends all of them with its
-// message, printed once by the root.
-int fail(const char* prefix, const std::string& message, const char* suffix, int code) {
+// Exit statuses (docs/DESIGN.md section 6): a usage error (an unknown command or flag, a bad value,
+// a missing argument) and any other failure.
+constexpr int kUsageStatus = 2;
+constexpr int kFailureStatus = 1;
+
+// Every error is one line "mrcs: error: ...". Under MPI every rank runs the command; a failure on
+// any of them ends all of them with its message, printed once by the root.
+int fail(const std::string& message, int code) {
     const std::string agreed = mrcs::Ranks::world().fail(mrcs::bounded_message(message, kLastResortLimit));
-    if (mrcs::Ranks::world().root()) std::cerr << prefix << agreed << suffix << "\n";
+    if (mrcs::Ranks::world().root()) std::cerr << "mrcs: error: " << agreed << "\n";
     return code;
+}
+
+std::vector<std::string> command_names(const CLI::App& app) {
+    std::vector<std::string> names;
+    for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) names.push_back(sub->get_name());
+    return names;
+}
+
+// "a, b or c".
+std::string either(const std::vector<std::string>& names) {
+    std::string text;
+    for (size_t i = 0; i < names.size(); ++i) text += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
+    return text;
+}
+
+// The long and short names of a command's flags ("--width", "-o").
+std::vector<std::string> flag_names(const CLI::App& command) {
+    std::vector<std::string> names;
+    for (const CLI::Option* option : command.get_options()) {
+        for (const std::string& n : option->get_lnames()) names.push_back("--" + n);
+        for (const std::string& n : option->get_snames()) names.push_back("-" + n);
+    }
+    return names;
+}
+
+// What is wrong with a command line that does not name a command, if anything (CLI11 would only
+// say "A subcommand is required").
+std::string command_error(const CLI::App& app, int argc, char** argv) {
+    const std::vector<std::string> names = command_names(app);
+    if (argc < 2) return "a command is required: " + either(names) + " (mrcs --help)";
+    const std::string first = argv[1];
+    if (std::find(names.begin(), names.end(), first) != names.end()) return {};
+    if (first.size() > 1 && first[0] == '-') {
+        const std::vector<std::string> flags = flag_names(app);
+        if (std::find(flags.begin(), flags.end(), first) != flags.end()) return {};  // --help, --version
+        return "unknown flag " + first + " for mrcs" + mrcs::did_you_mean(first, flags) + "; a command comes first: " +
+               either(names);
+    }
+    return "unknown command '" + first + "'" + mrcs::did_you_mean(first, names);
+}
+
+// CLI11's error as one line: an argument no flag takes names the nearest flag of its command, a
+// missing argument the command's --help.
+std::string parse_error_text(const CLI::App& app, const CLI::ParseError& e) {
+    const CLI::App* command = &app;
+    for (const CLI::App* sub : app.get_subcommands()) command = sub;  // the command that was parsed
+    const std::string name = command == &app ? "mrcs" : "mrcs " + command->get_name();
+    if (dynamic_cast<const CLI::RequiredError*>(&e)) return e.what() + (" (" + name + " --help)");
+    const std::string what = e.what();
+    // "--width: 1 required INT in [1, 65536] missing": the flag ends its command line.
+    if (dynamic_cast<const CLI::ArgumentMismatch*>(&e) && what.size() > 8 && what.compare(what.size() - 8, 8, " missing") == 0)
+        return what.substr(0, what.find(':')) + " needs a value (" + name + " --help)";
+    if (dynamic_cast<const CLI::ExtrasError*>(&e) == nullptr) return what;
+    for (const std::string& extra : command->remaining()) {
+        if (extra.size() < 2 || extra[0] != '-') return "unexpected argument '" + extra + "' for " + name;
+        const std::string flag = extra.substr(0, extra.find('='));
+        return "unknown flag " + flag + " for " + name + mrcs::did_you_mean(flag, flag_names(*command));
+    }
+    return e.what();
 }
 
 std::string version_text() {
@@ -61,14 +128,14 @@ int run(int argc, char** argv) {
         mrcs::cli::add_bench_command);
     add("methods", "list the rendering methods (--method NAME) and their own flags", mrcs::cli::add_methods_command);
     const mrcs::Ranks& world = mrcs::Ranks::world();
+    if (const std::string wrong = command_error(app, argc, argv); !wrong.empty()) return fail(wrong, kUsageStatus);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
         if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
-        // The last bound on a message: a flag's value can be any length.
-        return fail("", e.what(), "\nRun with --help or --help-all for more information.", e.get_exit_code());
+        return fail(parse_error_text(app, e), kUsageStatus);
     } catch (const std::exception& e) {  // --version on a config Embree refuses
-        return fail("mrcs: error: ", e.what(), "", 1);
+        return fail(e.what(), kFailureStatus);
     }
     try {
         int code = 0;
@@ -80,9 +147,11 @@ int run(int argc, char** argv) {
         return code;
     } catch (const mrcs::RankFailure& e) {
         if (world.root()) std::cerr << "mrcs: error: " << mrcs::bounded_message(e.what(), kLastResortLimit) << "\n";
-        return 1;
+        return kFailureStatus;
+    } catch (const mrcs::UsageError& e) {
+        return fail(e.what(), kUsageStatus);
     } catch (const std::exception& e) {
-        return fail("mrcs: error: ", e.what(), "", 1);
+        return fail(e.what(), kFailureStatus);
     }
 }
 

@@ -1,6 +1,7 @@
 #include "mrcs/methods/lightcuts_method.h"
 
 #include "mrcs/lightcuts.h"
+#include "mrcs/output_paths.h"
 
 #include <limits>
 
@@ -38,6 +39,10 @@ public:
         // Two trees' worth of nodes at most (2n - 1 each kind), and each thread's cut heap.
         memory.add("light trees", 2.0 * size.vpls * sizeof(LightTree::Node), "--max-vpls");
         memory.add("cut sizes", size.pixels * sizeof(uint32_t), "--width");
+    }
+
+    void check_run(int, int, const RenderOutputs&, const std::string& made_folder) const override {
+        if (!cut_map_.empty()) check_output_path("--cut-map", cut_map_, OutputKind::Png, made_folder);
     }
 
     MethodResult render(const PreparedInput& in, const RenderOutputs&) const override {

@@ -4,6 +4,8 @@
 #include "mrcs/image_io.h"
 #include "mrcs/mrcs.h"
 #include "mrcs/npy.h"
+#include "mrcs/output_paths.h"
+#include "mrcs/pixel_blocks.h"
 
 #include <map>
 
@@ -208,6 +210,13 @@ public:
                                            3.0 * rows * columns * sizeof(float) + std::min(row_pixels, size.pixels) * 4.0,
                    "--rows, " + std::string(kVplFlags));
         memory.add("representatives", columns * sizeof(Vpl), "--columns");
+    }
+
+    void check_run(int width, int height, const RenderOutputs& out, const std::string& made_folder) const override {
+        check_block_count(width, height, o_.rows.rows, "--rows");
+        if (!out.rows_out.empty()) check_output_path("--rows-out", out.rows_out, OutputKind::Npy, made_folder);
+        if (!out.clusters_out.empty())
+            check_output_path("--clusters-out", out.clusters_out, OutputKind::Json, made_folder);
     }
 
     MethodResult render(const PreparedInput& in, const RenderOutputs& out) const override {

@@ -67,6 +67,10 @@ public:
         if (pixels_) memory.add("sampled layer", size.pixels * (sizeof(Color) + 6 * sizeof(float)), kImageFlags);
     }
 
+    void check_run(int width, int height, const RenderOutputs&, const std::string&) const override {
+        if (pixels_) check_block_count(width, height, *pixels_, "--pixels");
+    }
+
     MethodResult render(const PreparedInput& in, const RenderOutputs&) const override {
         MethodResult result;
         PathTracerOptions options{in.settings.spp, max_bounces_, in.settings.seed, in.sky.get()};
