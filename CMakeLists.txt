@@ -66,6 +66,7 @@ add_library(mrcs_core
   src/npy.cpp
   src/output_paths.cpp
   src/overlay.cpp
+  src/parse_error.cpp
   src/path_tracer.cpp
   src/pixel_blocks.cpp
   src/pipeline.cpp

@@ -3,6 +3,7 @@
 #include "mrcs/common.h"
 #include "mrcs/error_text.h"
 #include "mrcs/output_paths.h"
+#include "mrcs/parse_error.h"
 #include "mrcs/pipeline.h"
 #include "mrcs/ranks.h"
 #include "mrcs/report.h"
@@ -94,7 +95,7 @@ ParsedRun parse_run(const Study& study, const StudyRun& run) {
     try {
         app.parse(tokens);
     } catch (const CLI::ParseError& e) {
-        throw UsageError(where + ": " + e.what());
+        throw UsageError(where + ": " + parse_error_text(app, "mrcs render", e));
     }
     if (!fs::is_regular_file(parsed.args.settings.scene))
         throw Error(where + ": scene " + parsed.args.settings.scene + " does not exist");

@@ -4,6 +4,8 @@
 #include "mrcs/compare.h"
 #include "mrcs/matrix.h"
 #include "mrcs/method.h"
+#include "mrcs/output_paths.h"
+#include "mrcs/parse_error.h"
 #include "mrcs/pipeline.h"
 #include "mrcs/progress.h"
 #include "mrcs/render_flags.h"
@@ -114,7 +116,7 @@ std::vector<std::string> command_line(const std::string& scene, const nb::dict& 
 // The command line parsed by the command's own CLI11 flags (add_render_flags, add_matrix_flags),
 // so the checks and their messages are the command line's.
 template <class Args>
-Args parse(std::vector<std::string> tokens, void (*add_flags)(CLI::App&, Args&)) {
+Args parse(std::vector<std::string> tokens, void (*add_flags)(CLI::App&, Args&), const char* command) {
     Args args;
     CLI::App app;
     add_flags(app, args);
@@ -122,7 +124,7 @@ Args parse(std::vector<std::string> tokens, void (*add_flags)(CLI::App&, Args&))
     try {
         app.parse(tokens);
     } catch (const CLI::ParseError& e) {
-        throw Error(e.what());
+        throw UsageError(parse_error_text(app, command, e));
     }
     return args;
 }
@@ -176,9 +178,10 @@ PyRender render_scene(const PyScene& scene, const std::string& method, const nb:
                       const nb::dict& flags, const std::shared_ptr<ReducedMatrixData>& reduced = nullptr) {
     std::vector<std::string> tokens = command_line(scene.path, flags);
     tokens.insert(tokens.begin() + 1, {"--method", method});
-    RenderArgs args = parse<RenderArgs>(tokens, add_render_flags);
+    RenderArgs args = parse<RenderArgs>(tokens, add_render_flags, "mrcs render");
     args.outputs.reduced_matrix = reduced;
     const bool write = flags.contains("output");
+    if (write) check_render_outputs(args.outputs);  // before the work, as the command line
     std::shared_ptr<RenderCache> cache = scene.cache;
     PyRender r = run_watched(
         [&] {
@@ -278,7 +281,7 @@ NB_MODULE(_mrcs, m) {
     }, "scene"_a, "method"_a, "progress"_a.none(), "flags"_a);
 
     m.def("_matrix", [](const PyScene& scene, const nb::object& progress, const nb::dict& flags) {
-        const MatrixArgs args = parse<MatrixArgs>(command_line(scene.path, flags), add_matrix_flags);
+        const MatrixArgs args = parse<MatrixArgs>(command_line(scene.path, flags), add_matrix_flags, "mrcs matrix");
         std::shared_ptr<RenderCache> cache = scene.cache;
         auto [values, pixels, vpls] = run_watched(
             [&] {

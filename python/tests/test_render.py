@@ -45,6 +45,17 @@ def test_output_flag_writes_at_once(tmp_path):
     assert r.report["outputs"]["exr"] == str(tmp_path / "a.exr")
 
 
+def test_outputs_are_checked_before_anything_is_written(tmp_path):
+    r = mrcs.render(CORNELL, width=16, area_samples=4, hemicube=[4])
+    with pytest.raises(mrcs.Error, match=r"x\.png: the EXR .* must be a \.exr file"):
+        r.save(str(tmp_path / "x.png"))
+    with pytest.raises(mrcs.Error, match=r"--report .*r\.txt: a JSON report must be a \.json file"):
+        r.save(str(tmp_path / "x.exr"), report=str(tmp_path / "r.txt"))
+    with pytest.raises(mrcs.Error, match=r"-o .*w\.png: the EXR"):  # before the render
+        mrcs.render(CORNELL, output=str(tmp_path / "w.png"), width=16)
+    assert os.listdir(tmp_path) == []
+
+
 def test_render_writes_nothing_until_saved(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     r = mrcs.render(CORNELL, width=16, area_samples=4, hemicube=[4])

@@ -3,6 +3,7 @@
 #include "mrcs/compare.h"
 #include "mrcs/full_renderer.h"
 #include "mrcs/image_io.h"
+#include "mrcs/output_paths.h"
 #include "mrcs/pipeline.h"
 #include "mrcs/progress.h"
 #include "mrcs/render_flags.h"
@@ -303,6 +304,7 @@ Action add_bench_command(CLI::App& app) {
             args->settings.height = mrcs_case ? 1440 : 192;
         }
         if (app.count("--area-samples") == 0) args->settings.vpl.area_samples = mrcs_case ? 700 : 32;
+        if (!args->json.empty()) check_output_path("--json", args->json, OutputKind::Json);
         return mrcs_case ? run_mrcs_bench(*args) : run_full_bench(*args);
     };
 }

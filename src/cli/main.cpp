@@ -4,6 +4,7 @@
 #include "mrcs/common.h"
 #include "mrcs/error_text.h"
 #include "mrcs/interrupt.h"
+#include "mrcs/parse_error.h"
 #include "mrcs/ranks.h"
 #include "mrcs/ray_tracer.h"
 #include "mrcs/report.h"
@@ -47,16 +48,6 @@ std::string either(const std::vector<std::string>& names) {
     return text;
 }
 
-// The long and short names of a command's flags ("--width", "-o").
-std::vector<std::string> flag_names(const CLI::App& command) {
-    std::vector<std::string> names;
-    for (const CLI::Option* option : command.get_options()) {
-        for (const std::string& n : option->get_lnames()) names.push_back("--" + n);
-        for (const std::string& n : option->get_snames()) names.push_back("-" + n);
-    }
-    return names;
-}
-
 // What is wrong with a command line that does not name a command, if anything (CLI11 would only
 // say "A subcommand is required").
 std::string command_error(const CLI::App& app, int argc, char** argv) {
@@ -65,32 +56,12 @@ std::string command_error(const CLI::App& app, int argc, char** argv) {
     const std::string first = argv[1];
     if (std::find(names.begin(), names.end(), first) != names.end()) return {};
     if (first.size() > 1 && first[0] == '-') {
-        const std::vector<std::string> flags = flag_names(app);
+        const std::vector<std::string> flags = mrcs::flag_names(app);
         if (std::find(flags.begin(), flags.end(), first) != flags.end()) return {};  // --help, --version
         return "unknown flag " + first + " for mrcs" + mrcs::did_you_mean(first, flags) + "; a command comes first: " +
                either(names);
     }
     return "unknown command '" + first + "'" + mrcs::did_you_mean(first, names);
-}
-
-// CLI11's error as one line: an argument no flag takes names the nearest flag of its command, a
-// missing argument the command's --help.
-std::string parse_error_text(const CLI::App& app, const CLI::ParseError& e) {
-    const CLI::App* command = &app;
-    for (const CLI::App* sub : app.get_subcommands()) command = sub;  // the command that was parsed
-    const std::string name = command == &app ? "mrcs" : "mrcs " + command->get_name();
-    if (dynamic_cast<const CLI::RequiredError*>(&e)) return e.what() + (" (" + name + " --help)");
-    const std::string what = e.what();
-    // "--width: 1 required INT in [1, 65536] missing": the flag ends its command line.
-    if (dynamic_cast<const CLI::ArgumentMismatch*>(&e) && what.size() > 8 && what.compare(what.size() - 8, 8, " missing") == 0)
-        return what.substr(0, what.find(':')) + " needs a value (" + name + " --help)";
-    if (dynamic_cast<const CLI::ExtrasError*>(&e) == nullptr) return what;
-    for (const std::string& extra : command->remaining()) {
-        if (extra.size() < 2 || extra[0] != '-') return "unexpected argument '" + extra + "' for " + name;
-        const std::string flag = extra.substr(0, extra.find('='));
-        return "unknown flag " + flag + " for " + name + mrcs::did_you_mean(flag, flag_names(*command));
-    }
-    return e.what();
 }
 
 std::string version_text() {
@@ -133,7 +104,7 @@ int run(int argc, char** argv) {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
         if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
-        return fail(parse_error_text(app, e), kUsageStatus);
+        return fail(mrcs::parse_error_text(app, "mrcs", e), kUsageStatus);
     } catch (const std::exception& e) {  // --version on a config Embree refuses
         return fail(e.what(), kFailureStatus);
     }

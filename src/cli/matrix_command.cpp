@@ -2,6 +2,7 @@
 
 #include "mrcs/matrix.h"
 #include "mrcs/npy.h"
+#include "mrcs/output_paths.h"
 #include "mrcs/threading.h"
 
 #include <cstdio>
@@ -15,6 +16,7 @@ Action add_matrix_command(CLI::App& app) {
     add_matrix_flags(app, *args);
     app.add_option("--out", *out, "the .npy file to write: A[pixel, vpl, channel], pixel = y * width + x")->required();
     return [args, out] {
+        check_output_path("--out", *out, OutputKind::Npy);
         ThreadScope threads(args->threads);
         RenderCache cache;
         const PreparedMatrix m = prepare_matrix(*args, cache);
