@@ -134,7 +134,7 @@ struct BenchSetup {
     PreparedInput in;
 
     explicit BenchSetup(const BenchArgs& args)
-        : threads(args.threads), method(make_method(args.settings, RenderOutputs{})), in(prepare_bench(args, *method)) {}
+        : threads(args.threads), method(validate_render(args.settings, RenderOutputs{})), in(prepare_bench(args, *method)) {}
     const LoadedScene& scene() const { return *in.scene; }
     const GatherPoints& gather() const { return *in.gather; }
     const std::vector<Vpl>& vpls() const { return in.vpls->vpls; }
