@@ -52,6 +52,7 @@ add_library(mrcs_core
   src/interrupt.cpp
   src/lightcuts.cpp
   src/lightslice.cpp
+  src/log.cpp
   src/matrix.cpp
   src/method.cpp
   src/method_flags.cpp

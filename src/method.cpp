@@ -4,9 +4,9 @@
 #include "mrcs/compare.h"
 #include "mrcs/full_renderer.h"
 #include "mrcs/image_io.h"
+#include "mrcs/log.h"
 
 #include <cmath>
-#include <cstdio>
 
 namespace mrcs {
 
@@ -62,7 +62,8 @@ nlohmann::json seed_study(const PreparedInput& in, const RenderOutputs& out, uin
     double mean = 0.0, var = 0.0;
     for (double e : errors) mean += e / errors.size();
     for (double e : errors) var += (e - mean) * (e - mean) / std::max<size_t>(1, errors.size() - 1);
-    std::printf("relative RMSE over %d %s seeds: %.4f +- %.4f\n", seeds, in.settings.method.c_str(), mean, std::sqrt(var));
+    log_info(formatted("relative RMSE over %d %s seeds: %.4f +- %.4f", seeds, in.settings.method.c_str(), mean,
+                       std::sqrt(var)));
     return {{"mrcs_seeds", used}, {"relative_rmse", errors}, {"mean", mean}, {"std", std::sqrt(var)},
             {"seconds", time.seconds()}};
 }

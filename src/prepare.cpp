@@ -1,9 +1,9 @@
 #include "mrcs/prepare.h"
 
 #include "mrcs/gltf_loader.h"
+#include "mrcs/log.h"
 
 #include <filesystem>
-#include <iostream>
 
 namespace mrcs {
 
@@ -13,7 +13,7 @@ std::unique_ptr<LoadedScene> load_scene(const std::string& path, double* load_se
     std::vector<std::string> warnings;
     s->scene = load_gltf(path, &warnings);
     if (Ranks::world().root())  // every rank loads the scene; one says what is odd about it
-        for (const std::string& w : warnings) std::cerr << "warning: " << w << "\n";
+        for (const std::string& w : warnings) log_warning(w);
     if (load_seconds) *load_seconds = load.seconds();
     Stopwatch bvh;
     s->tracer = std::make_unique<RayTracer>(s->scene);
@@ -23,7 +23,8 @@ std::unique_ptr<LoadedScene> load_scene(const std::string& path, double* load_se
 }
 
 ImageCamera make_camera(const LoadedScene& s, const RenderSettings& settings) {
-    const Camera& camera = select_camera(s.scene, settings.camera, settings.scene);
+    const std::optional<Camera> look_at = parse_look_at(settings.camera);
+    const Camera& camera = look_at ? *look_at : select_camera(s.scene, settings.camera, settings.scene);
     glm::ivec2 size = s.scene.image_size.value_or(glm::ivec2(512, 512));
     if (settings.width > 0) size = glm::ivec2(settings.width, settings.height > 0 ? settings.height : settings.width);
     else if (settings.height > 0) size = glm::ivec2(settings.height, settings.height);

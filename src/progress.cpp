@@ -1,8 +1,6 @@
 #include "mrcs/progress.h"
 
-#include <unistd.h>
-
-#include <cstdio>
+#include "mrcs/log.h"
 
 namespace mrcs {
 
@@ -30,7 +28,7 @@ void throw_if_stopped() {
 void Progress::silence() { silenced = true; }
 
 Progress::Progress(std::string label, uint64_t total)
-    : label_(std::move(label)), total_(total), start_(Clock::now()), tty_(isatty(STDERR_FILENO)),
+    : label_(std::move(label)), total_(total), start_(Clock::now()), tty_(log_to_terminal()),
       stop_(this_thread_stop) {
     const std::lock_guard<std::mutex> lock(current_mutex);
     previous_ = current;
@@ -47,7 +45,7 @@ Progress::~Progress() {
     }
     if (printed_) {
         const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
-        std::fprintf(stderr, "%s%s: done in %.1f s\n", tty_ ? "\r\033[K" : "", label_.c_str(), elapsed);
+        log_info(formatted("%s: done in %.1f s", label_.c_str(), elapsed));
     }
 }
 
@@ -65,9 +63,8 @@ void Progress::advance(uint64_t amount) {
     printed_ = true;
     const double fraction = static_cast<double>(done) / static_cast<double>(total_);
     const double left = elapsed * (1.0 - fraction) / fraction;
-    std::fprintf(stderr, "%s%s: %5.1f%%  %.0f s elapsed, about %.0f s left%s", tty_ ? "\r\033[K" : "", label_.c_str(),
-                 100.0 * fraction, elapsed, left, tty_ ? "" : "\n");
-    std::fflush(stderr);
+    log(LogLevel::Progress, formatted("%s: %5.1f%%  %.0f s elapsed, about %.0f s left", label_.c_str(), 100.0 * fraction,
+                                      elapsed, left));
 }
 
 }  // namespace mrcs

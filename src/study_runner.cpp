@@ -1,6 +1,7 @@
 #include "mrcs/study_runner.h"
 
 #include "mrcs/common.h"
+#include "mrcs/log.h"
 #include "mrcs/pipeline.h"
 #include "mrcs/ranks.h"
 #include "mrcs/report.h"
@@ -111,8 +112,8 @@ void print_done(size_t i, size_t n, const StudyRun& run, const nlohmann::json& r
     std::string error;
     if (report.contains("error"))
         error = ", relative RMSE " + std::to_string(100.0 * report["error"]["relative_rmse"].get<double>()) + "%";
-    std::fprintf(stderr, "[%zu/%zu] %s%s: done in %s%s; study ETA %s\n", i + 1, n, who.c_str(), run.id.c_str(),
-                 duration(report["timings"]["total"].get<double>()).c_str(), error.c_str(), duration(eta).c_str());
+    log_info(formatted("[%zu/%zu] %s%s: done in %s%s; study ETA %s", i + 1, n, who.c_str(), run.id.c_str(),
+                       duration(report["timings"]["total"].get<double>()).c_str(), error.c_str(), duration(eta).c_str()));
 }
 
 // How many references lie between a run and the study's first runs: runs of one wave depend only on
@@ -157,12 +158,12 @@ void run_study(const ParsedStudy& parsed_study, const StudyOptions& options) {
     world.broadcast(redo);
     const size_t to_run = static_cast<size_t>(std::count(redo.begin(), redo.end(), 1));
     if (world.root())
-        std::fprintf(stderr, "batch: %s: %zu runs, %zu to render, %zu done before%s\n", study.file.c_str(), n, to_run,
-                 n - to_run,
-                 world.size() == 1 ? ""
-                 : options.distribute == Distribute::Runs
-                     ? (", dealt to " + std::to_string(world.size()) + " ranks").c_str()
-                     : (", each on all " + std::to_string(world.size()) + " ranks").c_str());
+        log_info(formatted("batch: %s: %zu runs, %zu to render, %zu done before%s", study.file.c_str(), n, to_run,
+                           n - to_run,
+                           world.size() == 1 ? ""
+                           : options.distribute == Distribute::Runs
+                               ? (", dealt to " + std::to_string(world.size()) + " ranks").c_str()
+                               : (", each on all " + std::to_string(world.size()) + " ranks").c_str()));
 
     ThreadScope threads(options.threads);
     RenderCache cache;
@@ -185,12 +186,12 @@ void run_study(const ParsedStudy& parsed_study, const StudyOptions& options) {
         for (size_t i = 0; i < n; ++i) {
             const StudyRun& run = study.runs[i];
             if (redo[i]) {
-                if (world.root()) std::fprintf(stderr, "[%zu/%zu] %s: started\n", i + 1, n, run.id.c_str());
+                if (world.root()) log_info(formatted("[%zu/%zu] %s: started", i + 1, n, run.id.c_str()));
                 reports[i] = render(i, world);
                 ++done;
                 if (world.root()) print_done(i, n, run, reports[i], "", eta());
             } else if (world.root()) {
-                std::fprintf(stderr, "[%zu/%zu] %s: done before, skipped\n", i + 1, n, run.id.c_str());
+                log_info(formatted("[%zu/%zu] %s: done before, skipped", i + 1, n, run.id.c_str()));
             }
             if (!world.root()) continue;
             rows[i] = result_row(run, reports[i]);
@@ -209,7 +210,7 @@ void run_study(const ParsedStudy& parsed_study, const StudyOptions& options) {
             for (size_t k = 0; k < todo.size(); ++k) {
                 if (!world.owns(k)) continue;
                 const size_t i = todo[k];
-                std::fprintf(stderr, "[%zu/%zu] %s%s: started\n", i + 1, n, who.c_str(), study.runs[i].id.c_str());
+                log_info(formatted("[%zu/%zu] %s%s: started", i + 1, n, who.c_str(), study.runs[i].id.c_str()));
                 mine[std::to_string(i)] = render(i, Ranks::self());
                 ++done;
                 print_done(i, n, study.runs[i], mine[std::to_string(i)], who, eta());
@@ -224,8 +225,9 @@ void run_study(const ParsedStudy& parsed_study, const StudyOptions& options) {
             write_results(study.output, rows);
         }
     }
-    std::printf("batch: %zu runs (%zu rendered) in %s; results in %s/results.csv and results.json\n", n, to_run,
-                duration(elapsed.seconds()).c_str(), study.output.c_str());
+    if (world.root())
+        log_info(formatted("batch: %zu runs (%zu rendered) in %s; results in %s/results.csv and results.json", n, to_run,
+                           duration(elapsed.seconds()).c_str(), study.output.c_str()));
 }
 
 

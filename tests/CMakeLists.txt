@@ -17,6 +17,7 @@ add_executable(mrcs_tests
   test_lightcuts.cpp
   test_lightcuts_method.cpp
   test_lightslice.cpp
+  test_log.cpp
   test_method_registry.cpp
   test_progress.cpp
   test_mrcs.cpp

@@ -30,7 +30,7 @@ struct LoadedScene {
     float diagonal = 0.0f;
 };
 
-// Loads a glTF scene and builds its BVH; warnings go to stderr.
+// Loads a glTF scene and builds its BVH; its warnings go to the log (log.h).
 std::unique_ptr<LoadedScene> load_scene(const std::string& path, double* load_seconds, double* bvh_seconds);
 // The camera of the settings, over the settings' image size.
 ImageCamera make_camera(const LoadedScene& scene, const RenderSettings& settings);

@@ -1,5 +1,6 @@
-// Progress of a long loop on stderr: silent for the first seconds, then a line every few seconds
-// (or in place on a terminal) with the fraction done and the time left. Thread safe.
+// Progress of a long loop, as lines of the log sink (log.h): silent for the first seconds, then a
+// line every few seconds (or more often, redrawn in place, on a terminal) with the fraction done and
+// the time left, and one when it is done. Thread safe.
 #pragma once
 
 #include "mrcs/common.h"

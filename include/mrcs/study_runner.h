@@ -34,7 +34,7 @@ struct ParsedStudy {
 ParsedStudy parse_study(const std::string& path);
 
 // Renders the runs not done before, writing each run's files and the study's results.csv and
-// results.json as it goes; progress and the ETA on stderr, a last line on stdout.
+// results.json as it goes; progress, the ETA and a last line to the log (log.h).
 void run_study(const ParsedStudy& study, const StudyOptions& options);
 
 }  // namespace mrcs
