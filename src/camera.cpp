@@ -1,6 +1,9 @@
 #include "mrcs/camera.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
 
 namespace mrcs {
 
@@ -68,6 +71,78 @@ Camera framing_camera(const Bounds& bounds) {
 
 namespace {
 
+std::string trimmed(const std::string& s) {
+    const size_t first = s.find_first_not_of(" \t"), last = s.find_last_not_of(" \t");
+    return first == std::string::npos ? "" : s.substr(first, last - first + 1);
+}
+
+// A finite number, the whole of `text`.
+std::optional<double> number(const std::string& text) {
+    const std::string t = trimmed(text);
+    char* end = nullptr;
+    const double v = std::strtod(t.c_str(), &end);
+    if (t.empty() || end != t.c_str() + t.size() || !std::isfinite(v)) return std::nullopt;
+    return v;
+}
+
+// X,Y,Z as three finite numbers.
+std::optional<vec3> point(const std::string& text) {
+    std::vector<std::string> parts;
+    std::stringstream in(text);
+    for (std::string part; std::getline(in, part, ',');) parts.push_back(part);
+    if (parts.size() != 3) return std::nullopt;
+    vec3 p(0.0f);
+    for (int k = 0; k < 3; ++k) {
+        const std::optional<double> v = number(parts[k]);
+        p[k] = static_cast<float>(v.value_or(NAN));
+        if (!std::isfinite(p[k])) return std::nullopt;
+    }
+    return p;
+}
+
+// The look-at camera of `text`, or what is wrong with it.
+std::optional<Camera> read_look_at(const std::string& text, std::string& error) {
+    std::optional<vec3> eye, target, up;
+    std::optional<double> fov;
+    const auto fail = [&](const std::string& what) {
+        error = what;
+        return std::optional<Camera>();
+    };
+    std::stringstream in(text);
+    for (std::string field; std::getline(in, field, ';');) {
+        const size_t equals = field.find('=');
+        const std::string key = trimmed(field.substr(0, equals)), value = equals == std::string::npos ? "" : field.substr(equals + 1);
+        if (key == "fov") {
+            if (fov) return fail("fov given twice");
+            fov = number(value);
+            if (!fov || *fov <= 0.0 || *fov >= 180.0)
+                return fail("fov '" + trimmed(value) + "' is not a number of degrees in (0, 180)");
+            continue;
+        }
+        std::optional<vec3>* slot = key == "eye" ? &eye : key == "target" ? &target : key == "up" ? &up : nullptr;
+        if (!slot) return fail("unknown field '" + key + "' (eye, target, up, fov)");
+        if (*slot) return fail(key + " given twice");
+        *slot = point(value);
+        if (!*slot) return fail(key + " '" + trimmed(value) + "' is not three numbers X,Y,Z");
+    }
+    if (!eye || !target) return fail("eye=X,Y,Z and target=X,Y,Z are both needed");
+    const vec3 forward = *target - *eye;
+    if (glm::length(forward) <= 0.0f) return fail("eye and target are the same point");
+    const vec3 f = glm::normalize(forward), up_hint = up.value_or(vec3(0, 1, 0)), right = glm::cross(f, up_hint);
+    if (glm::length(right) <= 1e-6f * glm::length(up_hint)) return fail("up is zero or along the view direction");
+    Camera c;
+    c.name = "look-at";
+    c.yfov = static_cast<float>(fov.value_or(45.0) * (3.14159265358979323846 / 180.0));
+    const vec3 r = glm::normalize(right), u = glm::cross(r, f);
+    c.camera_to_world[0] = vec4(r, 0.0f);
+    c.camera_to_world[1] = vec4(u, 0.0f);
+    c.camera_to_world[2] = vec4(-f, 0.0f);
+    c.camera_to_world[3] = vec4(*eye, 1.0f);
+    return c;
+}
+
+bool is_look_at(const std::string& text) { return text.find('=') != std::string::npos; }
+
 // "0 'front', 1 'top', ...": the first few, so that the message stays one short line.
 std::string camera_list(const Scene& scene) {
     constexpr size_t kListed = 8;
@@ -79,6 +154,23 @@ std::string camera_list(const Scene& scene) {
 }
 
 }  // namespace
+
+std::optional<Camera> parse_look_at(const std::string& text) {
+    if (!is_look_at(text)) return std::nullopt;
+    std::string error;
+    std::optional<Camera> c = read_look_at(text, error);
+    if (!c) throw Error("--camera '" + text + "': " + error);
+    return c;
+}
+
+FlagCheck camera_check() {
+    return {[](std::string& value) -> std::string {
+                std::string error;
+                if (is_look_at(value) && !read_look_at(value, error)) return "'" + value + "': " + error;
+                return "";
+            },
+            "INDEX|NAME|eye=X,Y,Z;target=X,Y,Z[;up=X,Y,Z][;fov=DEG]"};
+}
 
 const Camera& select_camera(const Scene& scene, const std::string& index_or_name, const std::string& path) {
     if (scene.cameras.empty()) throw Error(path + ": the scene has no camera");

@@ -1,5 +1,6 @@
 #include "mrcs/render_flags.h"
 
+#include "mrcs/camera.h"
 #include "mrcs/method.h"
 
 #include <algorithm>
@@ -26,9 +27,10 @@ void add_scene_flags(CLI::App& app, RenderSettings& s, int& threads) {
         ->check(validator(whole_range(1, 65536)));
     app.add_option("--height", s.height, "image height in pixels (default: as --width)")->check(validator(whole_range(1, 65536)));
     app.add_option("--camera", s.camera,
-                   "camera to render: 0-based in the order of the scene's camera nodes, or a name (the node's, else the "
-                   "camera's); a scene without one gets a default camera framing it")
-        ->capture_default_str();
+                   "camera to render: 0-based in the order of the scene's camera nodes, a name (the node's, else the "
+                   "camera's), or a look-at 'eye=X,Y,Z;target=X,Y,Z;up=X,Y,Z;fov=DEG' (up default 0,1,0, fov vertical "
+                   "in degrees, default 45); a scene without one gets a default camera framing it")
+        ->check(validator(camera_check()))->capture_default_str();
     app.add_option("--spp", s.spp,
                    "samples per pixel: 1 = the pixel centre; more = stratified jittered samples, averaged "
                    "(a box-filtered pixel); for --method path, paths per pixel")

@@ -1,4 +1,5 @@
-// Cameras: perspective and orthographic projections, the default camera, choosing by index or name.
+// Cameras: perspective and orthographic projections, the default camera, choosing by index or name,
+// look-at cameras given as text.
 #include "mrcs/camera.h"
 
 #include "mrcs/full_renderer.h"
@@ -162,6 +163,52 @@ TEST(Camera, CamerasAreTheSceneCameraNodesChosenByIndexOrName) {
     w.doc["cameras"][1]["orthographic"]["ymag"] = 0;
     EXPECT_NE(error_of([&] { load_gltf(w.write("bad_ortho")); }).find("camera 1 has an ymag that is not a positive number"),
               std::string::npos);
+}
+
+TEST(Camera, ALookAtLooksFromEyeAtTargetWithUpUpAndItsFovInDegrees) {
+    const std::optional<Camera> axis = parse_look_at("eye=1,2,3;target=1,2,-5;fov=90");
+    ASSERT_TRUE(axis);
+    EXPECT_EQ(axis->camera_to_world, glm::translate(mat4(1.0f), vec3(1, 2, 3)));  // looking along -Z, +Y up
+    EXPECT_FLOAT_EQ(axis->yfov, 0.5f * kPi);
+    EXPECT_FLOAT_EQ(parse_look_at("target=0,0,0; eye=0,0,1")->yfov, 45.0f * kPi / 180.0f) << "fov defaults to 45";
+
+    // Any pose: the target at the image centre, up towards the top, the fov spanning the height.
+    const vec3 eye(2, 3, -1), target(-1, 0.5f, 4), up(0, 0, 1);
+    const Camera c = *parse_look_at("eye=2,3,-1;target=-1,0.5,4;up=0,0,1;fov=30");
+    const ImageCamera cam(c, 40, 20);
+    const vec3 forward = glm::normalize(target - eye);
+    EXPECT_LT(glm::length(cam.direction(20, 10) - forward), 1e-6f);
+    const std::optional<vec2> centre = cam.project(target);
+    ASSERT_TRUE(centre);
+    EXPECT_LT(glm::length(*centre - vec2(20, 10)), 1e-4f);
+    const vec3 top = cam.direction(20, 0);
+    EXPECT_NEAR(glm::degrees(std::acos(glm::dot(top, forward))), 15.0f, 1e-3f);
+    EXPECT_GT(glm::dot(top, up), glm::dot(forward, up)) << "the image's top leans towards up";
+    EXPECT_FALSE(parse_look_at("0")) << "an index is no look-at";
+    EXPECT_FALSE(parse_look_at("front view")) << "a name is no look-at";
+}
+
+TEST(Camera, AMalformedLookAtIsRefusedInOneLineSayingWhatIsWrong) {
+    const std::pair<const char*, const char*> cases[] = {
+        {"eye=0,0,1", "eye=X,Y,Z and target=X,Y,Z are both needed"},
+        {"eye=0,0;target=0,0,0", "eye '0,0' is not three numbers X,Y,Z"},
+        {"eye=0,0,x;target=0,0,0", "eye '0,0,x' is not three numbers X,Y,Z"},
+        {"eye=0,0,nan;target=0,0,0", "eye '0,0,nan' is not three numbers X,Y,Z"},
+        {"eye=0,0,1e39;target=0,0,0", "eye '0,0,1e39' is not three numbers X,Y,Z"},
+        {"eye=0,0,1;target=0,0,1", "eye and target are the same point"},
+        {"eye=0,0,1;target=0,0,0;up=0,0,2", "up is zero or along the view direction"},
+        {"eye=0,0,1;target=0,0,0;up=0,0,0", "up is zero or along the view direction"},
+        {"eye=0,0,1;target=0,0,0;fov=180", "fov '180' is not a number of degrees in (0, 180)"},
+        {"eye=0,0,1;target=0,0,0;fov=", "fov '' is not a number of degrees in (0, 180)"},
+        {"eye=0,0,1;target=0,0,0;eye=1,1,1", "eye given twice"},
+        {"eye=0,0,1;target=0,0,0;zoom=2", "unknown field 'zoom' (eye, target, up, fov)"},
+    };
+    for (const auto& [text, what] : cases) {
+        EXPECT_EQ(error_of([&] { parse_look_at(text); }), "--camera '" + std::string(text) + "': " + what);
+        std::string value = text;
+        EXPECT_EQ(camera_check().check(value), "'" + std::string(text) + "': " + what);
+    }
+    for (std::string fine : {"0", "front", "eye=0,0,1;target=0,0,0"}) EXPECT_EQ(camera_check().check(fine), "");
 }
 
 }  // namespace

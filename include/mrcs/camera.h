@@ -1,6 +1,7 @@
 // A scene camera over an image of given size: primary rays and the projection back to pixels.
 #pragma once
 
+#include "mrcs/flag_checks.h"
 #include "mrcs/scene.h"
 
 #include <optional>
@@ -39,8 +40,15 @@ private:
 // bounding box, far enough that the bounding sphere fits a vertical field of view of 0.8 rad.
 Camera framing_camera(const Bounds& bounds);
 
-// The camera a --camera value names: a 0-based index in the order of the scene's camera nodes, or a
-// camera's name. Errors start with `path` and list the scene's cameras.
+// A camera given as text: "eye=X,Y,Z;target=X,Y,Z;up=X,Y,Z;fov=DEG" in any order, up (default 0,1,0)
+// and fov (vertical, degrees, default 45) optional; a perspective camera at eye looking at target.
+// A text without '=' is no look-at (an index or a name): nullopt. A malformed one throws Error.
+std::optional<Camera> parse_look_at(const std::string& text);
+// --camera's check: an index or a name passes (the scene is not known yet), a look-at must parse.
+FlagCheck camera_check();
+
+// The scene camera a --camera value other than a look-at names: a 0-based index in the order of the
+// scene's camera nodes, or a camera's name. Errors start with `path` and list the scene's cameras.
 const Camera& select_camera(const Scene& scene, const std::string& index_or_name, const std::string& path);
 
 }  // namespace mrcs
