@@ -198,4 +198,40 @@ std::optional<Image> read_image_layer(const std::string& path, const std::string
     return c.pick(index);
 }
 
+ImageLayers read_layers(const std::string& path) {
+    const Channels c = read_channels(path);
+    const std::vector<std::string>& names = c.spec.channelnames;
+    const auto layer_of = [](const std::string& channel) {
+        const size_t dot = channel.rfind('.');
+        return dot == std::string::npos ? std::string() : channel.substr(0, dot);
+    };
+    const auto index_of = [&](const std::string& channel) {
+        return static_cast<int>(std::find(names.begin(), names.end(), channel) - names.begin());
+    };
+    ImageLayers result{c.spec.width, c.spec.height, {}};
+    const size_t pixels = static_cast<size_t>(c.spec.width) * c.spec.height, n = names.size();
+    const auto add = [&](const std::string& name, const std::vector<int>& index) {
+        ImageLayer l{name, static_cast<int>(index.size()), std::vector<float>(pixels * index.size())};
+        for (size_t p = 0; p < pixels; ++p)
+            for (size_t k = 0; k < index.size(); ++k) l.data[p * index.size() + k] = c.data[p * n + index[k]];
+        result.layers.push_back(std::move(l));
+    };
+    std::vector<char> taken(n, 0);
+    for (size_t i = 0; i < n; ++i) {
+        if (taken[i]) continue;
+        const std::string layer = layer_of(names[i]), prefix = layer.empty() ? "" : layer + ".";
+        std::vector<int> rgb;
+        for (const char* channel : {"R", "G", "B"}) rgb.push_back(index_of(prefix + channel));
+        const bool triplet = std::find(rgb.begin(), rgb.end(), static_cast<int>(i)) != rgb.end() &&
+                             std::all_of(rgb.begin(), rgb.end(), [&](int k) { return k < static_cast<int>(n) && !taken[k]; });
+        const bool alone = !layer.empty() && std::count_if(names.begin(), names.end(), [&](const std::string& name) {
+                                                  return layer_of(name) == layer;
+                                              }) == 1;
+        if (!triplet) rgb = {static_cast<int>(i)};
+        for (int k : rgb) taken[k] = 1;
+        add(triplet ? (layer.empty() ? "RGB" : layer) : alone ? layer : names[i], rgb);
+    }
+    return result;
+}
+
 }  // namespace mrcs

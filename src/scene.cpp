@@ -51,6 +51,16 @@ Color PunctualLight::intensity_towards(const vec3& w) const {
     return intensity * (a * a);
 }
 
+Color PunctualLight::power() const {
+    if (type == Type::Point) return 4.0f * kPi * intensity;
+    // The falloff (clamp((cos - cos_outer) / ramp, 0, 1))^2 over cos in [-1, 1], times 2 pi: its
+    // quadratic ramp from cos_outer to full_from, then 1 up to the axis.
+    const float ramp = glm::max(0.001f, cos_inner - cos_outer), full_from = glm::min(1.0f, cos_outer + ramp);
+    const float rising = (full_from - cos_outer) / ramp;
+    const float integral = ramp * rising * rising * rising / 3.0f + (1.0f - full_from);
+    return 2.0f * kPi * integral * intensity;
+}
+
 uint32_t Scene::add_material(const Material& material) {
     materials.push_back(material);
     return static_cast<uint32_t>(materials.size() - 1);

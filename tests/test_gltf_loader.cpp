@@ -118,6 +118,33 @@ TEST(GltfLoader, ReadsPunctualLights) {
     EXPECT_TRUE(warnings.empty());
 }
 
+// What Python's Scene lists as a light's power: its intensity over the sphere, or pi L A.
+TEST(Scene, ALightsPowerIsItsIntensityIntegratedOverTheSphere) {
+    PunctualLight point;
+    point.intensity = Color(1, 2, 3);
+    EXPECT_EQ(point.power(), 4.0f * kPi * Color(1, 2, 3));
+    for (const auto& [inner, outer] : {std::pair{0.2f, 0.5f}, {0.5f, 0.5f}, {0.0f, 1.5f}, {1.0f, 3.0f}}) {
+        PunctualLight spot;
+        spot.type = PunctualLight::Type::Spot;
+        spot.intensity = Color(2.0f);
+        spot.direction = vec3(0, 0, -1);
+        spot.cos_inner = std::cos(inner);
+        spot.cos_outer = std::cos(outer);
+        // The falloff depends on the angle to the axis only: 2 pi times its integral over cos.
+        constexpr int kSteps = 200000;
+        double integral = 0.0;
+        for (int k = 0; k < kSteps; ++k) {
+            const float c = -1.0f + 2.0f * (k + 0.5f) / kSteps, s = std::sqrt(1.0f - c * c);
+            integral += spot.intensity_towards(vec3(s, 0.0f, -c)).r * 2.0 / kSteps;
+        }
+        EXPECT_NEAR(spot.power().r, 2.0 * kPi * integral, 1e-4 * 2.0 * kPi * integral) << inner << " " << outer;
+    }
+    AreaLight area;
+    area.radiance = Color(40, 36, 30);
+    area.area = 0.2f;
+    EXPECT_EQ(area.power(), kPi * Color(40, 36, 30) * 0.2f);
+}
+
 TEST(GltfLoader, AlbedoIsTheBaseColorFactorTimesTheDecodedTexture) {
     // A 2x2 sRGB texture: top row red (255,0,0) and mid grey (128,128,128), bottom row black and white.
     test::GltfWriter w = test::lit_quad();

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <vector>
 
 namespace mrcs {
@@ -33,6 +34,42 @@ std::vector<float> write_test_image(const std::string& path, const std::vector<O
     EXPECT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, values.data())) << out->geterror();
     out->close();
     return values;
+}
+
+// read_layers gives back what write_exr wrote, layer by layer, and names other channels as they are.
+TEST(ImageIo, ReadLayersGivesBackWriteExrsLayersAndOtherChannelsByName) {
+    const std::string path = test_path("layers.exr");
+    Image image(4, 3);
+    ImageLayer emission{"emission", 3, std::vector<float>(4 * 3 * 3)}, depth{"depth", 1, std::vector<float>(4 * 3)};
+    for (size_t p = 0; p < image.pixels.size(); ++p) {
+        image.pixels[p] = Color(p, p + 0.25f, p + 0.5f);
+        for (int c = 0; c < 3; ++c) emission.data[3 * p + c] = -static_cast<float>(p) - c;
+        depth.data[p] = 100.0f + p;
+    }
+    write_exr(path, image, {emission, depth});
+    const ImageLayers read = read_layers(path);
+    EXPECT_EQ(read.width, 4);
+    EXPECT_EQ(read.height, 3);
+    const auto by_name = [](const std::vector<ImageLayer>& layers) {
+        std::map<std::string, std::pair<int, std::vector<float>>> named;
+        for (const ImageLayer& l : layers) named[l.name] = {l.channels, l.data};
+        return named;
+    };
+    const ImageLayer rgb{"RGB", 3, std::vector<float>(&image.pixels[0][0], &image.pixels[0][0] + 4 * 3 * 3)};
+    EXPECT_EQ(by_name(read.layers), by_name({rgb, emission, depth}));
+
+    // Another tool's channels: alpha, a two-channel layer, a layer of one.
+    const std::string other = test_path("other_channels.exr");
+    OIIO::ImageSpec spec(2, 1, 7, OIIO::TypeDesc::FLOAT);
+    spec.channelnames = {"R", "G", "B", "A", "motion.X", "motion.Y", "mask.V"};
+    const std::vector<float> values = {1, 2, 3, 4, 5, 6, 7, 11, 12, 13, 14, 15, 16, 17};
+    auto out = OIIO::ImageOutput::create(other);
+    ASSERT_TRUE(out && out->open(other, spec)) << OIIO::geterror();
+    ASSERT_TRUE(out->write_image(OIIO::TypeDesc::FLOAT, values.data())) << out->geterror();
+    out->close();
+    EXPECT_EQ(by_name(read_layers(other).layers),
+              by_name({{"RGB", 3, {1, 2, 3, 11, 12, 13}}, {"A", 1, {4, 14}}, {"motion.X", 1, {5, 15}},
+                       {"motion.Y", 1, {6, 16}}, {"mask", 1, {7, 17}}}));
 }
 
 // Channels stored as half and float side by side, as EXRs from other tools often are.

@@ -29,6 +29,16 @@ Image read_image(const std::string& path);
 // The channels NAME.R/G/B of a file (an EXR layer), if it has them.
 std::optional<Image> read_image_layer(const std::string& path, const std::string& layer);
 
+// Every channel of an image file, as layers: "RGB" (R,G,B), each layer NAME with channels NAME.R/G/B
+// (3 channels), and every other channel alone (1 channel), named by its layer when it is the layer's
+// only one (depth.Z as "depth", as write_exr writes it), else by its own name; in the order of
+// their first channels in the file.
+struct ImageLayers {
+    int width = 0, height = 0;
+    std::vector<ImageLayer> layers;
+};
+ImageLayers read_layers(const std::string& path);
+
 // Calls write(tmp) with a temporary path next to `path` and renames it over `path` on success.
 void write_atomically(const std::string& path, const std::function<void(const std::string&)>& write);
 

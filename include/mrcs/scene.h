@@ -40,6 +40,8 @@ struct PunctualLight {
     float cos_outer = -1.0f, cos_inner = -1.0f;
     // Intensity towards unit direction w (glTF's smooth spot falloff).
     Color intensity_towards(const vec3& w) const;
+    // Radiant flux (W): intensity_towards integrated over the sphere.
+    Color power() const;
 };
 
 // A sun (KHR_lights_punctual `directional`): parallel light of irradiance E (W/m^2 on a plane
@@ -54,6 +56,8 @@ struct AreaLight {
     std::vector<uint32_t> triangles;
     Color radiance{0.0f};
     float area = 0.0f;
+    // Radiant flux (W) of a Lambertian emitter radiating from one side: pi x radiance x area.
+    Color power() const { return kPi * radiance * area; }
 };
 
 // A camera node: glTF's perspective or orthographic projection. Both follow the image's aspect
