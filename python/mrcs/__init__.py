@@ -5,14 +5,20 @@
     r.image            # H x W x 3 float32
     r.report["vpls"]
     r.save("out/cornell.exr")  # the EXR, PNG and report as `mrcs render` writes them
-"""
-import json
-import os
 
-from ._mrcs import Error, Render, Scene, load, methods, registry
+The library's messages (warnings, a seed study's line, a batch's progress) are records of the
+`logging` logger "mrcs": logging.basicConfig(level=logging.INFO) shows them.
+"""
+import json as _json
+import os as _os
+
+from ._mrcs import Error, Render, methods, registry, __version__
+from ._camera import Camera
+from ._scenes import Scene, load
 from . import _mrcs
 
-__all__ = ["Error", "Render", "Scene", "load", "methods", "registry", "render", "compare", "matrix", "reduced_matrix", "batch"]
+__all__ = ["Error", "Render", "Scene", "Camera", "load", "methods", "registry", "render", "compare", "matrix",
+           "reduced_matrix", "batch", "read_exr", "write_exr"]
 
 
 class _TqdmProgress:
@@ -74,7 +80,8 @@ def render(scene, method="full", progress=None, **flags):
 
 
 def _scene(scene):
-    return scene if isinstance(scene, Scene) else Scene._fresh(os.fspath(scene))
+    """The library's scene: a loaded Scene's, else one loaded at its first render."""
+    return scene._native if isinstance(scene, Scene) else _mrcs.Scene._fresh(_os.fspath(scene))
 
 
 def matrix(scene, progress=None, **flags):
@@ -137,6 +144,25 @@ def _selection(pixels):
 
 def batch(path, force=False, threads=0, progress=None):
     """Runs the study `path` as `mrcs batch` does (resuming unless force) and returns its results.json rows."""
-    output = _watched(lambda callback: _mrcs._batch(os.fspath(path), force, threads, callback), progress)
-    with open(os.path.join(output, "results.json")) as f:
-        return json.load(f)
+    output = _watched(lambda callback: _mrcs._batch(_os.fspath(path), force, threads, callback), progress)
+    with open(_os.path.join(output, "results.json")) as f:
+        return _json.load(f)
+
+
+def read_exr(path):
+    """Every layer of an EXR (or any image file the library reads) as float32 arrays, in the file's
+    order: {"RGB": H x W x 3, "emission": H x W x 3, ...}, a layer of one channel H x W ("depth")."""
+    return _mrcs._read_exr(_os.fspath(path))
+
+
+def write_exr(path, image, layers=None):
+    """Writes `image` (H x W x 3, or a Render's image) as a 32-bit float EXR at `path` (.exr), with
+    `layers` ({name: H x W x 3, or H x W for one channel}) as mrcs writes its own (NAME.R/G/B,
+    NAME.Z), atomically (under a temporary name, then renamed)."""
+    import numpy as np
+
+    rgb = _image(image)
+    if rgb.ndim != 3 or rgb.shape[2] != 3:
+        raise Error("write_exr: the image must be H x W x 3, not %s" % " x ".join(map(str, rgb.shape)))
+    named = [(name, np.ascontiguousarray(a, dtype=np.float32)) for name, a in (layers or {}).items()]
+    _mrcs._write_exr(_os.fspath(path), rgb, named)

@@ -1,7 +1,10 @@
 // The compiled half of `import mrcs` (docs/DESIGN.md section 16): the library's render pipeline, its
-// flags, its metrics and its study runner, with every render on a thread of its own so Python
-// keeps the GIL free, hears Ctrl-C and sees the progress.
+// flags, its metrics, its study runner, its EXR files and its scenes, with every render on a thread
+// of its own so Python keeps the GIL free, hears Ctrl-C and sees the progress, and the library's
+// log in Python's `logging`.
 #include "mrcs/compare.h"
+#include "mrcs/image_io.h"
+#include "mrcs/log.h"
 #include "mrcs/matrix.h"
 #include "mrcs/method.h"
 #include "mrcs/pipeline.h"
@@ -13,6 +16,7 @@
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/optional.h>
+#include <nanobind/stl/pair.h>
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/vector.h>
 
@@ -20,6 +24,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <exception>
+#include <filesystem>
 #include <memory>
 #include <mutex>
 #include <thread>
@@ -131,11 +136,74 @@ nb::object to_python(const nlohmann::json& json) {
     return nb::module_::import_("json").attr("loads")(json.dump());
 }
 
+// The library's messages as records of the `logging` logger "mrcs" (progress lines at DEBUG), from
+// whichever thread logs them: renders run with the GIL released, so it is free to take.
+void to_logging(LogLevel level, const std::string& message) {
+#if PY_VERSION_HEX >= 0x030D0000
+    if (!Py_IsInitialized() || Py_IsFinalizing()) return;
+#else
+    if (!Py_IsInitialized() || _Py_IsFinalizing()) return;
+#endif
+    nb::gil_scoped_acquire gil;
+    const int python_level = level == LogLevel::Warning ? 30 : level == LogLevel::Info ? 20 : 10;
+    try {
+        nb::module_::import_("logging").attr("getLogger")("mrcs").attr("log")(python_level, message);
+    } catch (nb::python_error& e) {
+        e.discard_as_unraisable("mrcs's log sink");
+    }
+}
+
 // A scene loaded once, with what its renders made (BVH, VPL sets, gather points) kept for the next.
 struct PyScene {
     std::string path;
     std::shared_ptr<RenderCache> cache = std::make_shared<RenderCache>();
+    std::shared_ptr<const LoadedScene> loaded;  // by load(); a scene made at its first render has none
 };
+
+nlohmann::json xyz(const vec3& v) { return {v.x, v.y, v.z}; }
+
+// What Python's Scene lists: cameras, lights, materials, bounds (python/mrcs/_scenes.py).
+nlohmann::json describe(const Scene& s) {
+    nlohmann::json cameras = nlohmann::json::array(), lights = nlohmann::json::array(), materials = nlohmann::json::array();
+    const float aspect = s.image_size ? static_cast<float>(s.image_size->x) / static_cast<float>(s.image_size->y) : 1.0f;
+    for (const Camera& c : s.cameras) {
+        const bool perspective = c.projection == Camera::Projection::Perspective;
+        const mat4& m = c.camera_to_world;
+        cameras.push_back({{"name", c.name}, {"projection", perspective ? "perspective" : "orthographic"},
+                           {"position", xyz(vec3(m[3]))}, {"direction", xyz(-glm::normalize(vec3(m[2])))},
+                           {"up", xyz(glm::normalize(vec3(m[1])))}, {"yfov", perspective ? nlohmann::json(c.yfov) : nullptr},
+                           {"ymag", perspective ? nullptr : nlohmann::json(c.ymag)}, {"aspect", aspect}});
+    }
+    for (const AreaLight& l : s.area_lights) {
+        // Where it is: its area-weighted centroid; which way it faces: its area-weighted normal, if it
+        // has one (a closed emitter faces every way).
+        vec3 centroid(0.0f), normal(0.0f);
+        for (uint32_t t : l.triangles) {
+            const glm::uvec3& i = s.triangles[t];
+            centroid += s.triangle_area(t) / 3.0f * (s.positions[i.x] + s.positions[i.y] + s.positions[i.z]);
+            normal += s.triangle_area(t) * s.triangle_normal(t);
+        }
+        const bool faces = glm::length(normal) > 1e-3f * l.area;
+        lights.push_back({{"kind", "area"}, {"position", xyz(centroid / l.area)},
+                          {"direction", faces ? xyz(glm::normalize(normal)) : nullptr}, {"power", xyz(l.power())},
+                          {"irradiance", nullptr}, {"area", l.area}});
+    }
+    for (const PunctualLight& l : s.punctual_lights) {
+        const bool spot = l.type == PunctualLight::Type::Spot;
+        lights.push_back({{"kind", spot ? "spot" : "point"}, {"position", xyz(l.position)},
+                          {"direction", spot ? xyz(l.direction) : nullptr}, {"power", xyz(l.power())},
+                          {"irradiance", nullptr}, {"area", nullptr}});
+    }
+    for (const DirectionalLight& l : s.directional_lights)
+        lights.push_back({{"kind", "directional"}, {"position", nullptr}, {"direction", xyz(l.direction)},
+                          {"power", nullptr}, {"irradiance", xyz(l.irradiance)}, {"area", nullptr}});
+    for (const Material& m : s.materials)
+        materials.push_back({{"name", m.name}, {"base_color", xyz(m.base_color)}, {"emission", xyz(m.emission)},
+                             {"textured", m.texture >= 0}});
+    const Bounds b = s.bounds();
+    return {{"triangles", s.triangles.size()}, {"cameras", cameras}, {"lights", lights}, {"materials", materials},
+            {"bounds", {{"min", xyz(b.lower)}, {"max", xyz(b.upper)}, {"diagonal", b.diagonal()}}}};
+}
 
 // One render, in memory until saved.
 struct PyRender {
@@ -144,6 +212,8 @@ struct PyRender {
 };
 
 using FloatArray = nb::ndarray<nb::numpy, const float>;
+// Any float32 C-contiguous array, as numpy gives it after np.ascontiguousarray(x, np.float32).
+using AnyFloatArray = nb::ndarray<const float, nb::c_contig, nb::device::cpu>;
 
 // A view of `data` (rows x columns x channels floats, channels 1: rows x columns) kept alive by `owner`.
 FloatArray view(const float* data, int height, int width, int channels, nb::handle owner) {
@@ -169,6 +239,29 @@ Image to_image(const ImageArray& a) {
     Image image(static_cast<int>(a.shape(1)), static_cast<int>(a.shape(0)));
     std::copy(a.data(), a.data() + a.size(), &image.pixels[0][0]);
     return image;
+}
+
+// mrcs.write_exr's layers: H x W (one channel) or H x W x 1 or 3 arrays, named as write_exr names them.
+std::vector<ImageLayer> to_layers(const std::vector<std::pair<std::string, AnyFloatArray>>& arrays, const Image& image) {
+    std::vector<ImageLayer> layers;
+    for (const auto& [name, a] : arrays) {
+        const std::string what = "write_exr: layer '" + name + "'";
+        if (name.empty() || name == "RGB" || name.find('.') != std::string::npos)
+            throw Error(what + ": a layer's name must be non-empty, not RGB, and without '.'");
+        for (const ImageLayer& l : layers)
+            if (l.name == name) throw Error(what + " given twice");
+        const int channels = a.ndim() == 2 ? 1 : a.ndim() == 3 ? static_cast<int>(a.shape(2)) : 0;
+        if ((channels != 1 && channels != 3) || a.shape(0) != static_cast<size_t>(image.height) ||
+            a.shape(1) != static_cast<size_t>(image.width))
+        {
+            std::string shape;
+            for (size_t k = 0; k < a.ndim(); ++k) shape += (k ? " x " : "") + std::to_string(a.shape(k));
+            throw Error(what + ": expected " + std::to_string(image.height) + " x " + std::to_string(image.width) +
+                        " (x 1 or 3) as the image, not " + (shape.empty() ? "a scalar" : shape));
+        }
+        layers.push_back({name, channels, std::vector<float>(a.data(), a.data() + a.size())});
+    }
+    return layers;
 }
 
 // With `reduced`, an MRCS render keeps its reduced matrix and clustering there.
@@ -206,7 +299,8 @@ nb::ndarray<nb::numpy, float> owned_array(std::vector<float> values, const std::
 NB_MODULE(_mrcs, m) {
     using namespace mrcs;
     set_flush_denormals();  // before anything starts TBB on this thread
-    Progress::silence();    // progress goes to Python's callback, not to stderr
+    set_log_sink(to_logging);
+    m.attr("__version__") = MRCS_VERSION;
     nb::exception<Error>(m, "Error", PyExc_ValueError);
     nb::register_exception_translator([](const std::exception_ptr& p, void*) {
         try {
@@ -227,16 +321,36 @@ NB_MODULE(_mrcs, m) {
     nb::class_<PyScene>(m, "Scene")
         .def_ro("path", &PyScene::path)
         .def_static("_fresh", [](const std::string& path) { return PyScene{path}; }, "A scene loaded at its first render.")
-        .def("__repr__", [](const PyScene& s) { return "mrcs.Scene('" + s.path + "')"; });
+        .def("_describe", [](const PyScene& s) { return to_python(describe(s.loaded->scene)); },
+             "Its cameras, lights, materials and bounds (a scene from load()).");
     m.def("load", [](const std::string& path) {
         PyScene scene{path};
         RenderSettings settings;
         settings.scene = path;
         Timings timings;
         std::vector<std::string> reused;
-        scene.cache->scene(settings, timings, reused);
+        scene.loaded = scene.cache->scene(settings, timings, reused);
         return scene;
     }, "path"_a, "Loads a glTF scene and builds its BVH; its renders keep their VPL sets and gather points for the next.");
+
+    m.def("_read_exr", [](const std::string& path) {
+        ImageLayers file = read_layers(path);
+        nb::dict layers;
+        const size_t height = static_cast<size_t>(file.height), width = static_cast<size_t>(file.width);
+        for (ImageLayer& l : file.layers) {
+            std::vector<size_t> shape = {height, width};
+            if (l.channels > 1) shape.push_back(static_cast<size_t>(l.channels));
+            layers[l.name.c_str()] = owned_array(std::move(l.data), shape);
+        }
+        return layers;
+    }, "path"_a);
+    m.def("_write_exr", [](const std::string& path, const ImageArray& image,
+                           const std::vector<std::pair<std::string, AnyFloatArray>>& layers) {
+        const std::string extension = std::filesystem::path(path).extension().string();
+        if (extension != ".exr" && extension != ".EXR") throw Error(path + ": write_exr writes an EXR: give a path ending in .exr");
+        const Image rgb = to_image(image);
+        write_exr(path, rgb, to_layers(layers, rgb));
+    }, "path"_a, "image"_a, "layers"_a);
 
     nb::class_<PyRender>(m, "Render")
         .def_prop_ro("image", [](nb::handle self) {
