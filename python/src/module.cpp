@@ -241,19 +241,18 @@ Image to_image(const ImageArray& a) {
     return image;
 }
 
-// mrcs.write_exr's layers: H x W (one channel) or H x W x 1 or 3 arrays, named as write_exr names them.
+// mrcs.write_exr's layers (a dict's items: no name twice): H x W (one channel) or H x W x 1 or 3
+// arrays, named as write_exr names them.
 std::vector<ImageLayer> to_layers(const std::vector<std::pair<std::string, AnyFloatArray>>& arrays, const Image& image) {
     std::vector<ImageLayer> layers;
     for (const auto& [name, a] : arrays) {
         const std::string what = "write_exr: layer '" + name + "'";
         if (name.empty() || name == "RGB" || name.find('.') != std::string::npos)
             throw Error(what + ": a layer's name must be non-empty, not RGB, and without '.'");
-        for (const ImageLayer& l : layers)
-            if (l.name == name) throw Error(what + " given twice");
         const int channels = a.ndim() == 2 ? 1 : a.ndim() == 3 ? static_cast<int>(a.shape(2)) : 0;
-        if ((channels != 1 && channels != 3) || a.shape(0) != static_cast<size_t>(image.height) ||
-            a.shape(1) != static_cast<size_t>(image.width))
-        {
+        const bool fits = (channels == 1 || channels == 3) && a.shape(0) == static_cast<size_t>(image.height) &&
+                          a.shape(1) == static_cast<size_t>(image.width);
+        if (!fits) {
             std::string shape;
             for (size_t k = 0; k < a.ndim(); ++k) shape += (k ? " x " : "") + std::to_string(a.shape(k));
             throw Error(what + ": expected " + std::to_string(image.height) + " x " + std::to_string(image.width) +
@@ -321,8 +320,10 @@ NB_MODULE(_mrcs, m) {
     nb::class_<PyScene>(m, "Scene")
         .def_ro("path", &PyScene::path)
         .def_static("_fresh", [](const std::string& path) { return PyScene{path}; }, "A scene loaded at its first render.")
-        .def("_describe", [](const PyScene& s) { return to_python(describe(s.loaded->scene)); },
-             "Its cameras, lights, materials and bounds (a scene from load()).");
+        .def("_describe", [](const PyScene& s) {
+            if (!s.loaded) throw Error("internal: " + s.path + " is loaded at its first render, not by load()");
+            return to_python(describe(s.loaded->scene));
+        }, "Its cameras, lights, materials and bounds (a scene from load()).");
     m.def("load", [](const std::string& path) {
         PyScene scene{path};
         RenderSettings settings;
