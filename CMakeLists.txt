@@ -41,6 +41,7 @@ add_library(mrcs_core
   src/compare.cpp
   src/environment.cpp
   src/error_text.cpp
+  src/false_colour.cpp
   src/flag_checks.cpp
   src/full_renderer.cpp
   src/edge_sampling.cpp

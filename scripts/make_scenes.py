@@ -310,7 +310,12 @@ def cornell_box(folder):
     # Standing up and turned towards the camera: a node rotation (TRS) and a non-convex shape.
     q = (math.sin(math.radians(70) / 2), 0.0, 0.0, math.cos(math.radians(70) / 2))
     g.mesh("torus", t, yellow, translation=[0.45, 0.42, 0.25], rotation=list(q))
-    g.camera("front", [0, 1, 3.4], [0, 1, 0], 0.80)
+    # yfov 0.78: the frustum meets the open front (z = 1, 2.4 ahead) at 0.987 of the box's half
+    # size, so no pixel sees past the box (at 0.80 it met it at 1.015: a black rim). 0.01 right
+    # of the box's axis: centred, the creases of the walls project onto the image's diagonals, so
+    # a square image's diagonal pixel centres see exactly the crease, and which wall such a ray
+    # hits is a tie that Embree breaks differently on each ISA.
+    g.camera("front", [0.01, 1, 3.4], [0.01, 1, 0], 0.78)
     g.write(folder, "cornell_box", (512, 512))
 
 

@@ -3,6 +3,7 @@
 #include "mrcs/image_io.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace mrcs {
 
@@ -40,22 +41,41 @@ double relative_rmse_standard_error(const std::vector<double>& e, const std::vec
     return se_r / (2.0 * std::sqrt(r));
 }
 
+bool finite(const Color& c) { return std::isfinite(c.r) && std::isfinite(c.g) && std::isfinite(c.b); }
+
+size_t count_nonfinite(const Image& image) {
+    return static_cast<size_t>(std::count_if(image.pixels.begin(), image.pixels.end(), [](const Color& c) { return !finite(c); }));
+}
+
 }  // namespace
 
-ErrorMetrics compare_images(const Image& test, const Image& reference, const Image* reference_emission,
-                            const Image* pixels, bool pixels_are_a_sample) {
+ErrorMetrics compare_images(const Image& test, const Image& reference, const CompareOptions& options) {
     check_sizes(test, reference);
-    if (reference_emission) check_sizes(*reference_emission, reference);
-    if (pixels) check_sizes(*pixels, reference);
-    // A pixel is compared where it is selected and, given the emission layer, sees no emitter.
+    for (const Image* layer : {options.reference_emission, options.test_emission, options.pixels})
+        if (layer) check_sizes(*layer, reference);
+    const size_t nonfinite_test = count_nonfinite(test), nonfinite_reference = count_nonfinite(reference);
+    if (!options.allow_nonfinite)
+        for (const auto& [name, count] : {std::pair{"test", nonfinite_test}, std::pair{"reference", nonfinite_reference}})
+            if (count)
+                throw Error(std::string("the ") + name + " image has " + std::to_string(count) + " of " +
+                            std::to_string(reference.pixels.size()) +
+                            " pixels NaN or infinite (--allow-nonfinite counts them and leaves them out)");
+    // A pixel is compared where it is selected, neither image sees an emitter and both are finite.
+    auto sees_emitter = [](const Image* emission, size_t i) { return emission && !is_black(emission->pixels[i]); };
+    ErrorMetrics m;
     std::vector<uint8_t> compared(reference.pixels.size());
     size_t selected = 0;
     for (size_t i = 0; i < compared.size(); ++i) {
-        const bool in_selection = !pixels || pixels->pixels[i] != Color(0.0f);
-        selected += in_selection;
-        compared[i] = in_selection && (!reference_emission || is_black(reference_emission->pixels[i]));
+        if (options.pixels && options.pixels->pixels[i] == Color(0.0f)) continue;
+        ++selected;
+        if (sees_emitter(options.reference_emission, i) || sees_emitter(options.test_emission, i)) ++m.pixels_excluded;
+        else if (!finite(test.pixels[i]) || !finite(reference.pixels[i])) ++m.pixels_nonfinite;
+        else compared[i] = 1;
     }
-    ErrorMetrics m;
+    if (m.pixels_excluded + m.pixels_nonfinite == selected)
+        throw Error("no pixel to compare: of the " + std::to_string(selected) + " selected, " +
+                    std::to_string(m.pixels_excluded) + " see an emitter and " + std::to_string(m.pixels_nonfinite) +
+                    " are NaN or infinite");
     // Near-black reference pixels would make the relative error meaningless: skip those below
     // 1e-3 of the mean reference.
     double mean_l1 = 0.0;
@@ -66,12 +86,12 @@ ErrorMetrics compare_images(const Image& test, const Image& reference, const Ima
             mean_l1 += std::abs(c.r) + std::abs(c.g) + std::abs(c.b);
             ++n;
         }
-    const double floor_l1 = n ? 1e-3 * mean_l1 / n : 0.0;
+    const double floor_l1 = 1e-3 * mean_l1 / n;
     double sq = 0.0, ref_sq = 0.0, rel_sum = 0.0, relmse_sum = 0.0;
     size_t rel_count = 0;
     // Per compared pixel, for the sample's standard errors: sum_c (x-y)^2, sum_c y^2, its relMSE
     // and (above the floor) its relative error.
-    const bool sample = pixels && pixels_are_a_sample;
+    const bool sample = options.pixels && options.pixels_are_a_sample;
     std::vector<double> pixel_sq, pixel_ref_sq, pixel_relmse, pixel_rel;
     for (size_t i = 0; i < test.pixels.size(); ++i) {
         if (!compared[i]) continue;
@@ -98,12 +118,9 @@ ErrorMetrics compare_images(const Image& test, const Image& reference, const Ima
         }
     }
     m.pixels_compared = n;
-    m.pixels_excluded = selected - n;
-    if (n) {
-        m.mean_test /= static_cast<double>(n);
-        m.mean_reference /= static_cast<double>(n);
-        m.relmse = relmse_sum / (3.0 * n);
-    }
+    m.mean_test /= static_cast<double>(n);
+    m.mean_reference /= static_cast<double>(n);
+    m.relmse = relmse_sum / (3.0 * n);
     m.relative_rmse = ref_sq > 0.0 ? std::sqrt(sq / ref_sq) : (sq > 0.0 ? INFINITY : 0.0);
     m.mean_relative_error = rel_count ? rel_sum / rel_count : 0.0;
     if (sample)
@@ -119,6 +136,7 @@ nlohmann::json to_json(const ErrorMetrics& m) {
                         {"max_abs_error", m.max_abs_error},
                         {"pixels_compared", m.pixels_compared},
                         {"pixels_excluded", m.pixels_excluded},
+                        {"pixels_nonfinite", m.pixels_nonfinite},
                         {"mean_test", {m.mean_test.x, m.mean_test.y, m.mean_test.z}},
                         {"mean_reference", {m.mean_reference.x, m.mean_reference.y, m.mean_reference.z}}};
     if (m.sample)
@@ -129,18 +147,26 @@ nlohmann::json to_json(const ErrorMetrics& m) {
     return j;
 }
 
-ErrorMetrics Reference::measure(const Image& test) const {
-    return compare_images(test, image, emission ? &*emission : nullptr, sampled ? &*sampled : nullptr, true);
+ErrorMetrics Reference::measure(const Image& test, const Image* test_emission) const {
+    CompareOptions o;
+    if (!options.include_emitters) {
+        o.reference_emission = emission ? &*emission : nullptr;
+        o.test_emission = test_emission;
+    }
+    o.pixels = sampled ? &*sampled : nullptr;
+    o.pixels_are_a_sample = true;
+    o.allow_nonfinite = options.allow_nonfinite;
+    return compare_images(test, image, o);
 }
 
-Reference read_reference(const std::string& path, bool include_emitters) {
-    Reference r{read_image(path), std::nullopt, read_image_layer(path, "sampled")};
-    if (!include_emitters) r.emission = read_image_layer(path, "emission");
+Reference read_reference(const std::string& path, const MeasureOptions& options) {
+    Reference r{read_radiance(path), std::nullopt, read_image_layer(path, "sampled"), options};
+    if (!options.include_emitters) r.emission = read_image_layer(path, "emission");
     return r;
 }
 
-Reference read_reference(const std::string& path, bool include_emitters, int width, int height) {
-    Reference r = read_reference(path, include_emitters);
+Reference read_reference(const std::string& path, const MeasureOptions& options, int width, int height) {
+    Reference r = read_reference(path, options);
     if (r.image.width != width || r.image.height != height)
         throw Error(path + ": the reference is " + std::to_string(r.image.width) + "x" +
                     std::to_string(r.image.height) + ", the render " + std::to_string(width) + "x" +
@@ -148,15 +174,17 @@ Reference read_reference(const std::string& path, bool include_emitters, int wid
     return r;
 }
 
-ErrorMetrics compare_files(const std::string& test, const std::string& reference, bool include_emitters,
+ErrorMetrics compare_files(const std::string& test, const std::string& reference, const MeasureOptions& options,
                            bool* masked) {
-    const Image x = read_image(test);
-    const Reference y = read_reference(reference, include_emitters);
+    const Image x = read_radiance(test);
+    const Reference y = read_reference(reference, options);
     if (x.width != y.image.width || x.height != y.image.height)
         throw Error(test + " is " + std::to_string(x.width) + "x" + std::to_string(x.height) + " but " + reference +
                     " is " + std::to_string(y.image.width) + "x" + std::to_string(y.image.height));
-    if (masked) *masked = y.emission.has_value();
-    return y.measure(x);
+    const std::optional<Image> x_emission =
+        options.include_emitters ? std::nullopt : read_image_layer(test, "emission");
+    if (masked) *masked = y.emission.has_value() || x_emission.has_value();
+    return y.measure(x, x_emission ? &*x_emission : nullptr);
 }
 
 Image abs_error_image(const Image& test, const Image& reference) {
@@ -164,29 +192,6 @@ Image abs_error_image(const Image& test, const Image& reference) {
     Image e(test.width, test.height);
     for (size_t i = 0; i < e.pixels.size(); ++i) e.pixels[i] = glm::abs(test.pixels[i] - reference.pixels[i]);
     return e;
-}
-
-std::vector<uint8_t> false_colour(const Image& error, double* top) {
-    std::vector<float> v(error.pixels.size());
-    for (size_t i = 0; i < v.size(); ++i) v[i] = error.pixels[i].r + error.pixels[i].g + error.pixels[i].b;
-    std::vector<float> sorted = v;
-    double scale = 0.0;
-    if (!sorted.empty()) {
-        const size_t k = std::min(sorted.size() - 1, static_cast<size_t>(0.99 * sorted.size()));
-        std::nth_element(sorted.begin(), sorted.begin() + k, sorted.end());
-        scale = sorted[k] > 0.0f ? sorted[k] : *std::max_element(v.begin(), v.end());
-    }
-    if (top) *top = scale;
-    // Stops of a perceptually ordered map (black, purple, red, orange, yellow-white).
-    static const float stops[5][3] = {{0, 0, 4}, {87, 16, 110}, {188, 55, 84}, {249, 142, 9}, {252, 255, 164}};
-    std::vector<uint8_t> out(v.size() * 3);
-    for (size_t i = 0; i < v.size(); ++i) {
-        const float t = scale > 0.0 ? glm::clamp(static_cast<float>(v[i] / scale), 0.0f, 1.0f) * 4.0f : 0.0f;
-        const int k = std::min(3, static_cast<int>(t));
-        const float f = t - k;
-        for (int c = 0; c < 3; ++c) out[3 * i + c] = static_cast<uint8_t>(std::lround(stops[k][c] * (1 - f) + stops[k + 1][c] * f));
-    }
-    return out;
 }
 
 }  // namespace mrcs

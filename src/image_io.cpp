@@ -109,6 +109,10 @@ struct Channels {
             image.pixels[p] = Color(data[n * p + index[0]], data[n * p + index[1]], data[n * p + index[2]]);
         return image;
     }
+    Image rgb() const {
+        const int index[3] = {0, 1, 2};
+        return pick(index);
+    }
 };
 
 Channels read_channels(const std::string& path) {
@@ -181,9 +185,15 @@ Channels read_channels(const std::string& path) {
 
 }  // namespace
 
-Image read_image(const std::string& path) {
-    const int rgb[3] = {0, 1, 2};
-    return read_channels(path).pick(rgb);
+Image read_image(const std::string& path) { return read_channels(path).rgb(); }
+
+Image read_radiance(const std::string& path) {
+    const Channels c = read_channels(path);
+    for (int k = 0; k < 3; ++k)
+        if (!c.spec.channelformat(k).is_floating_point())
+            throw Error(path + ": its pixels are " + c.spec.channelformat(k).c_str() +
+                        " integers (display values, usually sRGB), not linear radiance: compare float images (EXR)");
+    return c.rgb();
 }
 
 std::optional<Image> read_image_layer(const std::string& path, const std::string& layer) {

@@ -1,8 +1,7 @@
 #include "mrcs/lightcuts.h"
 
-#include "mrcs/compare.h"
+#include "mrcs/false_colour.h"
 #include "mrcs/full_renderer.h"
-#include "mrcs/image_io.h"
 #include "mrcs/progress.h"
 #include "mrcs/rng.h"
 #include "mrcs/sampling.h"
@@ -360,19 +359,6 @@ double quantile(const std::vector<uint32_t>& sorted, double q) {
     return sorted[std::min(sorted.size() - 1, static_cast<size_t>(q * sorted.size()))];
 }
 
-// A 3 x 5 pixel font for the scale bar's numbers: rows top down, 3 bits each (bit 2 = left).
-constexpr uint16_t kDigits[10] = {075557, 022222, 071747, 071717, 055711, 074717, 074757, 071111, 075757, 075717};
-
-void draw_number(std::vector<uint8_t>& rgb, int width, int x0, int y0, const std::string& digits) {
-    for (size_t c = 0; c < digits.size(); ++c)
-        for (int row = 0; row < 5; ++row)
-            for (int col = 0; col < 3; ++col)
-                if ((kDigits[digits[c] - '0'] >> (3 * (4 - row) + (2 - col))) & 1) {
-                    const int x = x0 + static_cast<int>(4 * c) + col, y = y0 + row;
-                    if (x >= 0 && x < width) std::fill_n(&rgb[3 * (static_cast<size_t>(y) * width + x)], 3, uint8_t(255));
-                }
-}
-
 }  // namespace
 
 float intensity_per_flux(LightTree::Kind kind) {
@@ -473,23 +459,12 @@ nlohmann::json lightcuts_report(const LightcutsResult& result) {
 }
 
 void write_cut_map(const std::string& path, const GatherPoints& g, const LightcutsResult& result) {
-    // Under the map, a bar of the cut sizes from 0 to the largest, coloured in the same call as
-    // the map (one scale for both), then the numbers at its ends.
-    constexpr int kBar = 8, kLabels = 7;
-    const int width = std::max(g.width, 24), height = g.height + kBar + kLabels;
-    Image values(width, height);
+    Image values(g.width, g.height);
     for (size_t i = 0; i < g.size(); ++i)
         values.at(g.pixel[i] % g.width, g.pixel[i] / g.width).r +=
             static_cast<float>(result.cut_size[i]) / g.pixel_count[g.pixel[i]];
     const uint32_t largest = result.cut_size.empty() ? 0 : *std::max_element(result.cut_size.begin(), result.cut_size.end());
-    for (int y = g.height; y < g.height + kBar; ++y)
-        for (int x = 0; x < width; ++x) values.at(x, y).r = static_cast<float>(largest) * x / (width - 1);
-    std::vector<uint8_t> rgb = false_colour(values);
-    std::fill(rgb.begin() + 3 * static_cast<size_t>(width) * (g.height + kBar), rgb.end(), uint8_t(0));
-    const std::string right = std::to_string(largest);
-    draw_number(rgb, width, 1, g.height + kBar + 1, "0");
-    draw_number(rgb, width, width - 4 * static_cast<int>(right.size()), g.height + kBar + 1, right);
-    write_atomically(path, [&](const std::string& tmp) { write_png(tmp, width, height, rgb); });
+    write_false_colour_map(path, values, largest);
 }
 
 }  // namespace mrcs

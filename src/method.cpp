@@ -41,21 +41,20 @@ nlohmann::json seed_study(const PreparedInput& in, const RenderOutputs& out, uin
     if (out.reference.empty()) {
         const FullRenderResult full = render_full(*in.scene->tracer, g, in.vpls->vpls, ShadingOptions{in.clamp}, true, ranks);
         if (ranks.root()) reference.image = to_image(g.width, g.height, full.radiance, &g.emission);
-        if (!out.include_emitters) {
-            reference.emission = Image(g.width, g.height);
-            reference.emission->pixels = g.emission;
-        }
+        if (!out.include_emitters) reference.emission = Image(g.width, g.height, g.emission);
+        reference.options.include_emitters = out.include_emitters;
     } else if (ranks.root()) {
-        reference = read_reference(out.reference, out.include_emitters, g.width, g.height);
+        reference = read_reference(out.reference, MeasureOptions{out.include_emitters, out.allow_nonfinite}, g.width, g.height);
     }
+    const Image emission(g.width, g.height, g.emission);  // every seed's: what its gather points see
     std::vector<double> errors;
-    if (ranks.root()) errors.push_back(reference.measure(first).relative_rmse);
+    if (ranks.root()) errors.push_back(reference.measure(first, &emission).relative_rmse);
     std::vector<uint64_t> used{first_seed};
     for (int k = 1; k < seeds; ++k) {
         const uint64_t seed = first_seed + static_cast<uint64_t>(k);
         const std::vector<dvec3> radiance = estimate(seed);
         if (ranks.root())
-            errors.push_back(reference.measure(to_image(g.width, g.height, radiance, &g.emission)).relative_rmse);
+            errors.push_back(reference.measure(to_image(g.width, g.height, radiance, &g.emission), &emission).relative_rmse);
         used.push_back(seed);
     }
     if (!ranks.root()) return nullptr;

@@ -92,10 +92,13 @@ RenderResult render(const RenderSettings& settings, const RenderOutputs& out, Re
     const Image& image = r.image;
     if (!image.all_finite()) throw Error("internal: the image has NaN or infinite pixels; nothing written");
     if (!out.reference.empty() && !result.measured) {
-        const Reference reference = read_reference(out.reference, out.include_emitters, width, height);
-        report["error"] = to_json(reference.measure(image));
+        const Reference reference =
+            read_reference(out.reference, MeasureOptions{out.include_emitters, out.allow_nonfinite}, width, height);
+        // The render's own emission too: at several samples a pixel it sees more of the emitters.
+        const Image emission(width, height, result.emission);
+        report["error"] = to_json(reference.measure(image, &emission));
         report["error"]["reference"] = out.reference;
-        report["error"]["emitters_excluded"] = reference.emission.has_value();
+        report["error"]["emitters_excluded"] = !out.include_emitters;
     }
     r.layers.push_back(rgb_layer("emission", result.emission));
     if (!result.sampled.empty()) r.layers.push_back(sampled_layer(image.pixels.size(), result.sampled));

@@ -152,6 +152,9 @@ RayTracer::RayTracer(const Scene& scene, const EmbreeOptions& embree) : scene_(s
     impl_->device = new_device(embree, embree_);
     impl_->scene = rtcNewScene(impl_->device);
     rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
+    // Watertight: without the robust mode a ray through the shared edge of two triangles slips
+    // between them on every ISA (a camera ray finds nothing, a shadow ray leaves a closed room).
+    rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
 
     for (TriangleGeometry& g : impl_->geometries) g.scene = &scene;
     for (uint32_t t = 0; t < scene.triangles.size(); ++t)
@@ -194,6 +197,7 @@ bool RayTracer::occluded(const vec3& origin, const vec3& direction, float tmax) 
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     RTCRay ray = make_ray(origin, direction, tmax);
+    ray.tnear = kShadowRayStart;
     rtcOccluded1(impl_->scene, &context, &ray);
     return ray.tfar < 0.0f;
 }

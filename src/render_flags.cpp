@@ -155,6 +155,7 @@ void add_render_flags(CLI::App& app, RenderArgs& args) {
                    "with --seeds, the full render to measure every seed against instead of rendering it");
     app.add_flag("--include-emitters", o.include_emitters,
                  "--reference: also measure the pixels that see an emitter directly (left out by default)");
+    app.add_flag("--allow-nonfinite", o.allow_nonfinite, "--reference: count NaN and infinite pixels and leave them out (an error by default)");
     app.add_option("--rows-out", o.rows_out, "MRCS: write the reduced matrix R as .npy (blocks x VPLs x RGB, float32)");
     app.add_option("--clusters-out", o.clusters_out,
                    "MRCS: write the cluster of every VPL, the representatives and the row pixels as JSON");

@@ -13,6 +13,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include <algorithm>
 #include <functional>
 
 namespace mrcs {
@@ -162,6 +163,24 @@ TEST(Camera, CamerasAreTheSceneCameraNodesChosenByIndexOrName) {
     w.doc["cameras"][1]["orthographic"]["ymag"] = 0;
     EXPECT_NE(error_of([&] { load_gltf(w.write("bad_ortho")); }).find("camera 1 has an ymag that is not a positive number"),
               std::string::npos);
+}
+
+// The Cornell box's camera sees nothing past the box: the rays through every pixel's corners (so
+// through any sample of any pixel) hit the box's walls at 128 and 256 pixels, and every pixel's
+// gather point has a depth (the 1-spp image has no black rim).
+TEST(Camera, TheCornellBoxCameraSeesOnlyTheBox) {
+    const Scene scene = load_gltf(test::scene_path("cornell_box"));
+    const RayTracer tracer(scene);
+    for (int size : {128, 256}) {
+        const ImageCamera camera(scene.cameras[0], size, size);
+        int missed = 0;
+        for (int y = 0; y <= size; ++y)
+            for (int x = 0; x <= size; ++x)
+                missed += !tracer.intersect(camera.origin(x, y), camera.direction(x, y)).valid;
+        EXPECT_EQ(missed, 0) << size << " px";
+        const GatherPoints g = make_gather_points(tracer, camera, 1, 1);
+        EXPECT_EQ(std::count(g.depth.begin(), g.depth.end(), 0.0f), 0) << size << " px";
+    }
 }
 
 }  // namespace

@@ -1,4 +1,5 @@
 // The mrcs command line end to end: outputs, determinism across thread counts, errors.
+#include "mrcs/false_colour.h"
 #include "mrcs/image_io.h"
 
 #include "command_line.h"
@@ -14,7 +15,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -131,11 +134,77 @@ TEST(Cli, CompareOfAnImageWithItselfIsZero) {
     const nlohmann::json j = nlohmann::json::parse(same.out);
     EXPECT_EQ(j["relative_rmse"], 0.0);
     EXPECT_EQ(j["max_abs_error"], 0.0);
-    EXPECT_TRUE(fs::is_regular_file(dir + "/err.png"));
+    EXPECT_EQ(read_image(dir + "/err.png").height, 32 + kScaleBarRows + kScaleLabelRows);  // with its scale bar
     // Against a different render the error is positive.
     ASSERT_EQ(mrcs("render " + test::scene_path("cornell_box") + kSmall + " --seed 2 -o " + dir + "/other.exr").status, 0);
     const nlohmann::json k = nlohmann::json::parse(mrcs("compare " + dir + "/other.exr " + exr + " --json").out);
     EXPECT_GT(k["relative_rmse"].get<double>(), 0.0);
+}
+
+// An 8 x 8 EXR of one colour, with an emission layer (black but where `emitter` says) and, at
+// pixel (3, 2), a NaN in green unless nan is false.
+std::string write_flat_exr(const std::string& path, float value, bool nan, bool emitter = false) {
+    Image image(8, 8, Color(value));
+    if (nan) image.at(3, 2).g = NAN;
+    write_exr(path, image, {ImageLayer{"emission", 3, std::vector<float>(8 * 8 * 3, emitter ? 1.0f : 0.0f)}});
+    return path;
+}
+
+TEST(Cli, CompareRefusesNonFiniteDataNamingTheImageUnlessAllowed) {
+    const std::string dir = out_dir();
+    const std::string nan = write_flat_exr(dir + "/nan.exr", 0.5f, true), test = write_flat_exr(dir + "/test.exr", 0.55f, false),
+                      nan_test = write_flat_exr(dir + "/nan_test.exr", 0.55f, true),
+                      ref = write_flat_exr(dir + "/ref.exr", 0.5f, false);
+    const std::string message = " image has 1 of 64 pixels NaN or infinite (--allow-nonfinite counts them and leaves them out)";
+    expect_clean_failure("compare " + test + " " + nan, "the reference" + message);
+    expect_clean_failure("compare " + nan_test + " " + ref, "the test" + message);
+    for (const std::string& pair : {test + " " + nan, nan_test + " " + ref}) {
+        const RunResult r = mrcs("compare " + pair + " --allow-nonfinite --json");
+        ASSERT_EQ(r.status, 0) << r.err;
+        const nlohmann::json j = nlohmann::json::parse(r.out);
+        EXPECT_EQ(j["pixels_nonfinite"], 1);
+        EXPECT_EQ(j["pixels_compared"], 63);
+        EXPECT_NEAR(j["relative_rmse"].get<double>(), 0.1, 1e-6) << pair;
+        EXPECT_EQ(mrcs("compare " + pair + " --allow-nonfinite").out.find("nan"), std::string::npos);
+    }
+    // A render measured against a reference with a NaN: the same refusal, and the same count allowed.
+    const std::string render = "render " + test::scene_path("cornell_box") + " --width 8 --height 8 --area-samples 4 "
+                               "--hemicube 2 --reference " + nan + " -o " + dir + "/r.exr";
+    expect_clean_failure(render, "the reference" + message);
+    ASSERT_EQ(mrcs(render + " --allow-nonfinite").status, 0);
+    const nlohmann::json report = nlohmann::json::parse(bytes(dir + "/r.json"));
+    EXPECT_EQ(report["error"]["pixels_nonfinite"], 1);
+    EXPECT_TRUE(std::isfinite(report["error"]["relative_rmse"].get<double>()));
+}
+
+TEST(Cli, CompareOfNoPixelOrOfIntegerImagesIsAnError) {
+    const std::string dir = out_dir();
+    const std::string lit = write_flat_exr(dir + "/lit.exr", 0.5f, false, true);
+    expect_clean_failure("compare " + lit + " " + lit, "no pixel to compare: of the 64 selected, 64 see an emitter");
+    write_png(dir + "/a.png", 2, 2, std::vector<uint8_t>(12, 128));
+    expect_clean_failure("compare " + dir + "/a.png " + dir + "/a.png", "a.png: its pixels are uint8 integers");
+    expect_clean_failure("compare " + lit + " " + dir + "/a.png", "a.png: its pixels are uint8 integers");
+}
+
+// DESIGN section 5's case: the path tracer at 64 samples a pixel sees part of the light in pixels
+// where the 1-spp full render's emission layer is black; left out where either image sees an
+// emitter, its error is a few percent, not 200%.
+TEST(Cli, PathAgainstAFullReferenceLeavesOutWhereEitherSeesAnEmitter) {
+    const std::string dir = out_dir(), scene = test::scene_path("cornell_box"), size = " --width 24 --height 24";
+    ASSERT_EQ(mrcs("render " + scene + size + " --method full -o " + dir + "/full.exr").status, 0);
+    const RunResult path = mrcs("render " + scene + size + " --method path --spp 64 --max-bounces 1 --reference " + dir +
+                                "/full.exr -o " + dir + "/path.exr");
+    ASSERT_EQ(path.status, 0) << path.err;
+    const nlohmann::json error = nlohmann::json::parse(bytes(dir + "/path.json"))["error"];
+    const Image reference_emission = *read_image_layer(dir + "/full.exr", "emission");
+    const long reference_emitters = std::count_if(reference_emission.pixels.begin(), reference_emission.pixels.end(),
+                                                  [](const Color& c) { return c != Color(0.0f); });
+    EXPECT_GT(error["pixels_excluded"].get<long>(), reference_emitters);  // the path render's own emitters too
+    EXPECT_LT(error["relative_rmse"].get<double>(), 0.3);
+    EXPECT_EQ(error["emitters_excluded"], true);
+    const nlohmann::json compared = nlohmann::json::parse(mrcs("compare " + dir + "/path.exr " + dir + "/full.exr --json").out);
+    EXPECT_EQ(compared["relative_rmse"], error["relative_rmse"]);
+    EXPECT_EQ(compared["pixels_excluded"], error["pixels_excluded"]);
 }
 
 TEST(Cli, BadInputFailsWithOneClearLine) {

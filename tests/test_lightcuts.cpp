@@ -48,7 +48,7 @@ struct Case {
         Image emission(gather.width, gather.height);
         emission.pixels = gather.emission;
         return compare_images(to_image(gather.width, gather.height, r.radiance),
-                              to_image(gather.width, gather.height, full.radiance), &emission)
+                              to_image(gather.width, gather.height, full.radiance), {&emission})
             .relative_rmse;
     }
 };

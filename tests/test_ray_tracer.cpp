@@ -1,6 +1,6 @@
 // Packets at every width and every ISA the CPU runs (docs/DESIGN.md section 11): each lane holds a
-// valid ray, the image does not depend on the width, and ISAs agree but where a camera ray meets
-// a triangle edge.
+// valid ray, the image does not depend on the width, no ray slips through an edge, and ISAs agree.
+#include "mrcs/camera.h"
 #include "mrcs/compare.h"
 #include "mrcs/full_renderer.h"
 #include "mrcs/gltf_loader.h"
@@ -11,7 +11,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
+#include <limits>
 #include <new>
 
 namespace mrcs {
@@ -83,6 +85,57 @@ TEST(RayTracer, EveryActiveLaneOfAPacketMatchesItsSingleRayAtEveryWidth) {
     }
 }
 
+// Watertight: in a closed box (twelve triangles) no ray from inside escapes, at any ISA the
+// environment forces (scripts/test.sh runs this under each). The camera's rays through every pixel
+// at 256 x 256 (the image's diagonals run along the box's edges, where the rays slipped through on
+// SSE4.2 without Embree's robust mode) and, from points inside, rays aimed exactly at points of the
+// triangles' edges (the walls' and each quad's diagonal): every one hits a wall, as a closest hit,
+// as one occlusion ray, in packets and in a stream.
+TEST(RayTracer, NoRayFromInsideAClosedBoxEscapes) {
+    const Scene scene = test::closed_box(0.5f, Color(1.0f));
+    const RayTracer tracer(scene, EmbreeOptions::from_environment());
+    const float inf = std::numeric_limits<float>::infinity();
+    struct Ray {
+        vec3 origin, direction;
+    };
+    std::vector<Ray> rays;
+    const ImageCamera camera(scene.cameras[0], 256, 256);
+    for (int y = 0; y < 256; ++y)
+        for (int x = 0; x < 256; ++x)
+            rays.push_back({camera.origin(x + 0.5f, y + 0.5f), camera.direction(x + 0.5f, y + 0.5f)});
+    Rng rng(11);
+    for (int k = 0; k < 20000; ++k) {
+        const vec3 o(rng.uniform() * 1.8f - 0.9f, rng.uniform() * 1.8f - 0.9f, rng.uniform() * 1.8f - 0.9f);
+        const uint32_t t = std::min(static_cast<uint32_t>(rng.uniform() * 12.0f), 11u);  // the walls', not the light's
+        const int e = k % 3;
+        const vec3 a = scene.positions[scene.triangles[t][e]], b = scene.positions[scene.triangles[t][(e + 1) % 3]];
+        rays.push_back({o, glm::mix(a, b, rng.uniform()) - o});
+    }
+    std::vector<ShadowRay> stream;
+    ShadowPacket packet(tracer.packet_width());
+    int escaped = 0, escaped_packed = 0;
+    for (size_t i = 0; i < rays.size(); ++i) {
+        const Ray& r = rays[i];
+        const Hit hit = tracer.intersect(r.origin, r.direction);
+        const bool inside = hit.valid && glm::all(glm::lessThan(glm::abs(r.origin + hit.t * r.direction), vec3(1.001f)));
+        escaped += !inside || !tracer.occluded(r.origin, r.direction, inf);
+        EXPECT_TRUE(inside) << "ray " << i << " from " << r.origin.x << " " << r.origin.y << " " << r.origin.z;
+        stream.push_back(make_shadow_ray(r.origin, r.direction, inf));
+        const int lane = static_cast<int>(i % ShadowPacket::kLanes);
+        packet.set(lane, r.origin, r.direction, inf);
+        if (lane == ShadowPacket::kLanes - 1) {
+            tracer.occluded(packet);
+            for (int l = 0; l < ShadowPacket::kLanes; ++l) escaped_packed += !packet.occluded(l);
+        }
+    }
+    tracer.occluded_stream(stream.data(), stream.size());
+    int escaped_streamed = 0;
+    for (const ShadowRay& r : stream) escaped_streamed += !r.occluded();
+    EXPECT_EQ(escaped, 0) << tracer.embree().config;
+    EXPECT_EQ(escaped_packed, 0) << tracer.embree().config;
+    EXPECT_EQ(escaped_streamed, 0) << tracer.embree().config;
+}
+
 // The Cornell box at a small size, with few VPLs, for comparing tracers.
 struct CornellCase {
     Scene scene = load_gltf(test::scene_path("cornell_box"));
@@ -91,15 +144,15 @@ struct CornellCase {
         GatherPoints gather;
         Image image;
     };
-    Render render(const EmbreeOptions& embree) const {
+    Render render(const EmbreeOptions& embree, int size = 40) const {
         const RayTracer tracer(scene, embree);
         VplOptions o;
         o.area_samples = 16;
         const VplSet vpls = generate_vpls(tracer, o);
-        ImageCamera camera(scene.cameras[0], 40, 40);
+        ImageCamera camera(scene.cameras[0], size, size);
         Render r{make_gather_points(tracer, camera, 1, 1), Image()};
         const float clamp = 0.02f * scene.bounds().diagonal();
-        r.image = to_image(40, 40, render_full(tracer, r.gather, vpls.vpls, ShadingOptions{clamp}, false).radiance);
+        r.image = to_image(size, size, render_full(tracer, r.gather, vpls.vpls, ShadingOptions{clamp}, false).radiance);
         return r;
     }
 };
@@ -115,43 +168,21 @@ TEST(RayTracer, TheFullRenderIsTheSameAtEveryPacketWidth) {
     }
 }
 
-// Whether pixel p of a 40x40 render lies on a crease: a neighbour (of 8) sees a normal more than
-// 25 degrees away.
-bool on_a_crease(const GatherPoints& g, int p) {
-    const int x = p % 40, y = p / 40;
-    for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-            const int nx = x + dx, ny = y + dy;
-            if (nx < 0 || ny < 0 || nx >= 40 || ny >= 40) continue;
-            if (glm::dot(g.normal[p], g.normal[ny * 40 + nx]) < 0.9f) return true;
-        }
-    return false;
-}
-
-// Across ISAs Embree's floating point differs (FMA, BVH width), so a camera ray through a pixel
-// centre on an edge may hit the other side of it (another wall, the floor behind a box), and one
-// that meets a corner may land a hair beyond it, where the other wall shadows every VPL: those
-// pixels differ whole. Everywhere else the images agree to relative RMSE 1e-4.
-TEST(RayTracer, IsasAgreeAwayFromCreasesAndSilhouettes) {
+// DESIGN section 11: across ISAs the full render agrees to relative RMSE 1e-4 over the whole
+// image (emitters left out), at the 96 x 96: rays do not slip between triangles (the robust
+// scene), a point on a crease is not shadowed by the other wall (kShadowRayStart), and no pixel
+// centre lies exactly on a crease of the Cornell box (its camera is off the box's axis).
+TEST(RayTracer, FullRendersAgreeAcrossIsas) {
     const CornellCase c;
-    const CornellCase::Render best = c.render(EmbreeOptions{});
+    const CornellCase::Render best = c.render(EmbreeOptions{}, 96);
+    const Image emission(96, 96, best.gather.emission);
     int compared = 0;
     for (const char* config : {"isa=sse2", "isa=sse4.2", "isa=avx", "isa=avx2", "isa=avx512"}) {
         if (!runs_here(config)) continue;
         ++compared;
-        const CornellCase::Render r = c.render(EmbreeOptions{config, 0});
-        Image left_out(40, 40);
-        int moved = 0;
-        for (int p = 0; p < 40 * 40; ++p) {
-            const bool other_surface = r.gather.albedo[p] != best.gather.albedo[p] ||
-                                       glm::dot(r.gather.normal[p], best.gather.normal[p]) < 0.99f ||
-                                       std::abs(r.gather.depth[p] - best.gather.depth[p]) > 1e-3f * best.gather.depth[p];
-            moved += other_surface;
-            if (other_surface || on_a_crease(best.gather, p)) left_out.pixels[p] = Color(1.0f);
-        }
-        EXPECT_LE(moved, 16) << config << ": at most 1% of the camera rays may move to another surface";
-        const ErrorMetrics m = compare_images(r.image, best.image, &left_out);
-        EXPECT_GT(m.pixels_compared, 1000u) << config;
+        const CornellCase::Render r = c.render(EmbreeOptions{config, 0}, 96);
+        const ErrorMetrics m = compare_images(r.image, best.image, {&emission});
+        EXPECT_GT(m.pixels_compared, 9000u) << config;
         EXPECT_LT(m.relative_rmse, 1e-4) << config;
     }
     EXPECT_GE(compared, 2) << "every x86-64 CPU runs at least SSE2 and SSE4.2";

@@ -356,12 +356,12 @@ TEST(Sky, MrcsOnASunAndSkyHasASmallErrorAgainstTheFullRender) {
     m.rows.rows = 100;
     m.clustering.columns = 300;
     const MrcsResult r = render_mrcs(tracer, g, vpls.vpls, m, clamp, false);
-    const double error = compare_images(to_image(g.width, g.height, r.render.radiance), full, &emission).relative_rmse;
+    const double error = compare_images(to_image(g.width, g.height, r.render.radiance), full, {&emission}).relative_rmse;
     // The baseline at the same column count: clustering must beat it.
     const std::vector<Vpl> drawn = sample_random_vpls(vpls.vpls, 300, 1, scene_radius(scene));
     const double random_error =
         compare_images(to_image(g.width, g.height, render_full(tracer, g, drawn, ShadingOptions{clamp}, false).radiance),
-                       full, &emission)
+                       full, {&emission})
             .relative_rmse;
     EXPECT_LT(error, 0.06);
     EXPECT_GT(error, 0.0);

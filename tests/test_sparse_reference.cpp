@@ -144,7 +144,7 @@ TEST(SparseReference, SampledRelativeRmseLiesWithinItsStandardErrorOfTheWholeIma
     int within_one = 0, within_two = 0, within_one_quarter = 0, within_two_quarter = 0;
     for (uint64_t seed = 1; seed <= 32; ++seed) {
         const Image mask = sample_mask(w, h, stratified_pixels(w, h, 256, seed, "--pixels"));
-        const ErrorMetrics m = compare_images(test, reference, nullptr, &mask, true);
+        const ErrorMetrics m = compare_images(test, reference, {nullptr, &mask, true});
         ASSERT_TRUE(m.sample);
         EXPECT_EQ(m.sample->pixels_sampled, 256u);
         EXPECT_EQ(m.pixels_compared, 256u);
@@ -171,7 +171,7 @@ TEST(SparseReference, TheOtherStandardErrorsAreTheSpreadOfTheirPixelTermsOverRoo
         mask.at(x, 0) = Color(1.0f);
     }
     test.at(0, 1) = Color(5.0f);  // not sampled: left out
-    const ErrorMetrics m = compare_images(test, reference, nullptr, &mask, true);
+    const ErrorMetrics m = compare_images(test, reference, {nullptr, &mask, true});
     ASSERT_TRUE(m.sample);
     EXPECT_EQ(m.sample->pixels_sampled, 4u);
     EXPECT_EQ(m.pixels_compared, 4u);
@@ -189,7 +189,7 @@ TEST(SparseReference, TheOtherStandardErrorsAreTheSpreadOfTheirPixelTermsOverRoo
     EXPECT_NEAR(m.relative_rmse, std::sqrt(r), 1e-6);
     EXPECT_NEAR(m.sample->relative_rmse_se, std::sqrt(sum_d2 / 12) / 3 / (2 * std::sqrt(r)), 1e-6);
     // The same selection, not a sample: the whole image's keys alone.
-    EXPECT_FALSE(compare_images(test, reference, nullptr, &mask).sample);
+    EXPECT_FALSE(compare_images(test, reference, {nullptr, &mask}).sample);
 }
 
 void expect_refused(const std::string& args, const std::string& message) {
@@ -242,8 +242,8 @@ TEST(SparseReference, CompareRenderAndBatchMeasureOnTheSampledPixels) {
     }
     EXPECT_FALSE(sparse.contains("max_abs_error_se"));
     const std::set<std::string> whole_keys = {"relative_rmse", "relmse", "mean_relative_error", "max_abs_error",
-                                              "pixels_compared", "pixels_excluded", "mean_test", "mean_reference",
-                                              "test", "reference", "emitters_excluded"};
+                                              "pixels_compared", "pixels_excluded", "pixels_nonfinite", "mean_test",
+                                              "mean_reference", "test", "reference", "emitters_excluded"};
     EXPECT_EQ(keys(compare_json(dir + "/test.exr", dir + "/whole.exr")), whole_keys);
     const test::RunResult text = mrcs("compare " + dir + "/test.exr " + dir + "/sparse.exr");
     EXPECT_NE(text.out.find("sampled              200 pixels"), std::string::npos) << text.out;

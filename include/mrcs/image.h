@@ -3,6 +3,7 @@
 
 #include "mrcs/common.h"
 
+#include <utility>
 #include <vector>
 
 namespace mrcs {
@@ -13,6 +14,7 @@ struct Image {
 
     Image() = default;
     Image(int w, int h, Color fill = Color(0.0f)) : width(w), height(h), pixels(static_cast<size_t>(w) * h, fill) {}
+    Image(int w, int h, std::vector<Color> p) : width(w), height(h), pixels(std::move(p)) {}
     Color& at(int x, int y) { return pixels[static_cast<size_t>(y) * width + x]; }
     const Color& at(int x, int y) const { return pixels[static_cast<size_t>(y) * width + x]; }
     bool all_finite() const;

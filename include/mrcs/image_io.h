@@ -26,6 +26,10 @@ void write_png(const std::string& path, int width, int height, const std::vector
 void write_preview_png(const std::string& path, const Image& image, float exposure);
 // The RGB channels of any image file OpenImageIO reads.
 Image read_image(const std::string& path);
+// The RGB channels of a file that stores them as floating point (EXR, HDR, float TIFF): linear
+// radiance. An Error for integer pixels (PNG, JPEG, 8- or 16-bit TIFF), which hold display values,
+// usually sRGB-encoded, that no metric may set against linear ones.
+Image read_radiance(const std::string& path);
 // The channels NAME.R/G/B of a file (an EXR layer), if it has them.
 std::optional<Image> read_image_layer(const std::string& path, const std::string& layer);
 

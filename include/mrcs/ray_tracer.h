@@ -38,6 +38,12 @@ struct EmbreeInfo {
 // device cannot be made (an ISA the CPU lacks, a bad config) or the packet width is not 4, 8, 16.
 EmbreeInfo probe_embree(const EmbreeOptions& options);
 
+// Where every occlusion query starts along its ray: a shadow ray's direction is its whole segment
+// (RayTracer::segment_to), so it skips the first 1e-4 of the way as it stops 1e-4 short of the
+// target. A gather point on the crease of two walls lies on the other wall's plane, whose hit at
+// t ~ 0 would shadow it from every light; which points land there depends on the ISA.
+constexpr float kShadowRayStart = 1e-4f;
+
 // Sixteen shadow rays traced as one coherent bundle (a 4x4 block of pixels), stored as 16/W
 // Embree packets of W lanes each (RTCRay4, RTCRay8 or RTCRay16 back to back), W the tracer's
 // packet width, so each part is traced in place at the width the CPU runs natively.
@@ -54,7 +60,7 @@ public:
 
     int width() const { return width_; }
     void set(int lane, const vec3& origin, const vec3& dir, float tfar);
-    // An inactive lane: a dead ray (origin 0, direction +Z, tnear 0, tfar -inf).
+    // An inactive lane: a dead ray (origin 0, direction +Z, tfar -inf).
     void kill(int lane);
     bool active(int lane) const { return valid_[lane] != 0; }
     bool occluded(int lane) const { return field(lane, kTfar) < 0.0f; }
@@ -119,7 +125,8 @@ public:
     // tracer is made as ShadowPacket(packet_width()).
     const EmbreeInfo& embree() const { return embree_; }
     int packet_width() const { return embree_.packet_width; }
-    // Incoherent stream (rtcOccluded1M); each ray's tfar becomes -inf where occluded.
+    // Incoherent stream (rtcOccluded1M); each ray's tfar becomes -inf where occluded. Every
+    // occlusion query starts at t = kShadowRayStart.
     void occluded_stream(ShadowRay* rays, size_t count) const;
 
     // Origin offset from a surface point along its normal, to the side direction leaves towards.
@@ -132,7 +139,8 @@ public:
 
     // The shadow ray from surface point p (geometric normal ng) to target: it leaves from the
     // offset origin and stops 1e-4 of the remaining distance short of the target, so neither
-    // end's own surface occludes it. The direction is the whole way there, not a unit vector
+    // end's own surface occludes it (and it starts at kShadowRayStart of the way, so that neither
+    // does a surface the origin touches, at a crease). The direction is the whole way there, not a unit vector
     // (Embree takes either): t runs over [0, 1 - 1e-4], with no square root or division, which
     // were most of the cost of setting up a shadow ray.
     struct Segment {
@@ -157,7 +165,7 @@ private:
 
 inline ShadowPacket::ShadowPacket(int width) : width_(width), shift_(width == 4 ? 2 : width == 8 ? 3 : 4) {
     for (int lane = 0; lane < kLanes; ++lane) {
-        field(lane, kTnear) = 0.0f;
+        field(lane, kTnear) = kShadowRayStart;
         field(lane, kTime) = 0.0f;
         set_bits(lane, kMask, ~0u);
         set_bits(lane, kId, static_cast<unsigned>(lane));
@@ -215,7 +223,7 @@ void ShadowPacket::unoccluded_parts(int mask[kLanes]) const {
 }
 
 inline ShadowRay make_shadow_ray(const vec3& origin, const vec3& dir, float tfar) {
-    return ShadowRay{origin.x, origin.y, origin.z, 0.0f, dir.x, dir.y, dir.z, 0.0f, tfar, ~0u, 0u, 0u};
+    return ShadowRay{origin.x, origin.y, origin.z, kShadowRayStart, dir.x, dir.y, dir.z, 0.0f, tfar, ~0u, 0u, 0u};
 }
 
 }  // namespace mrcs

@@ -63,6 +63,7 @@ struct RenderOutputs {
     bool aovs = false;
     std::string reference;  // an EXR to measure the image against (docs/DESIGN.md section 5)
     bool include_emitters = false;
+    bool allow_nonfinite = false;  // --reference: NaN and infinite pixels counted and left out, not an error
     nlohmann::json extra_report = nlohmann::json::object();  // merged into the report (a study's run)
 };
 

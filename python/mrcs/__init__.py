@@ -97,12 +97,15 @@ def _image(x):
     return np.ascontiguousarray(x.image if isinstance(x, Render) else x, dtype=np.float32)
 
 
-def compare(test, ref, emission=None, pixels=None, sampled=None):
+def compare(test, ref, emission=None, pixels=None, sampled=None, test_emission=None, allow_nonfinite=False):
     """The error of `test` against `ref` (docs/DESIGN.md section 5): a dict of relative_rmse, relmse,
     mean_relative_error, max_abs_error, mean_test, mean_reference, pixels_compared, pixels_excluded.
 
     test, ref: Renders or H x W x 3 arrays. The pixels where `emission` (H x W x 3; default: ref's
-    emission when ref is a Render) is non-zero see an emitter directly and are left out. With
+    emission when ref is a Render) or `test_emission` (default: test's when test is a Render) is
+    non-zero see an emitter directly and are left out. A NaN or infinity in either image raises
+    Error, as does having no pixel left to compare; with allow_nonfinite those pixels are counted
+    (pixels_nonfinite) and left out. With
     `pixels` (H x W, H x W x 1 or H x W x 3) only the pixels where it is non-zero (in any channel)
     are compared. pixels_compared counts the pixels compared, pixels_excluded those of the selection
     (every pixel without one) left out as emitters.
@@ -114,13 +117,16 @@ def compare(test, ref, emission=None, pixels=None, sampled=None):
     """
     if emission is None and isinstance(ref, Render):
         emission = ref.emission
+    if test_emission is None and isinstance(test, Render):
+        test_emission = test.emission
     if pixels is not None and sampled is not None:
         raise Error("compare: pixels or sampled, not both")
     if pixels is None and sampled is None and isinstance(ref, Render):
         sampled = ref.sampled
     selection = pixels if sampled is None else sampled
     return _mrcs._compare(_image(test), _image(ref), None if emission is None else _image(emission),
-                          None if selection is None else _selection(selection), sampled is not None)
+                          None if selection is None else _selection(selection), sampled is not None,
+                          None if test_emission is None else _image(test_emission), allow_nonfinite)
 
 
 def _selection(pixels):

@@ -301,11 +301,16 @@ NB_MODULE(_mrcs, m) {
     }, "scene"_a, "progress"_a.none(), "flags"_a);
 
     m.def("_compare", [](const ImageArray& test, const ImageArray& reference, const std::optional<ImageArray>& emission,
-                         const std::optional<ImageArray>& pixels, bool sample) {
-        const Image mask = emission ? to_image(*emission) : Image(), selection = pixels ? to_image(*pixels) : Image();
-        return to_python(to_json(compare_images(to_image(test), to_image(reference), emission ? &mask : nullptr,
-                                                pixels ? &selection : nullptr, sample)));
-    }, "test"_a, "reference"_a, "emission"_a = nb::none(), "pixels"_a = nb::none(), "sample"_a = false);
+                         const std::optional<ImageArray>& pixels, bool sample, const std::optional<ImageArray>& test_emission,
+                         bool allow_nonfinite) {
+        auto image = [](const std::optional<ImageArray>& a) { return a ? to_image(*a) : Image(); };
+        const Image mask = image(emission), selection = image(pixels), test_mask = image(test_emission);
+        return to_python(to_json(compare_images(
+            to_image(test), to_image(reference),
+            {emission ? &mask : nullptr, pixels ? &selection : nullptr, sample, test_emission ? &test_mask : nullptr,
+             allow_nonfinite})));
+    }, "test"_a, "reference"_a, "emission"_a = nb::none(), "pixels"_a = nb::none(), "sample"_a = false,
+       "test_emission"_a = nb::none(), "allow_nonfinite"_a = false);
 
     m.def("_batch", [](const std::string& path, bool force, int threads, const nb::object& progress) {
         const ParsedStudy study = parse_study(path);

@@ -44,3 +44,36 @@ def test_a_selection_of_the_wrong_shape_is_an_error():
         mrcs.compare(test, reference, pixels=np.ones((5, 6)))
     with pytest.raises(mrcs.Error, match="H x W"):
         mrcs.compare(test, reference, pixels=np.ones((5, 7, 2)))
+
+
+@pytest.mark.parametrize("which", ["test", "reference"])
+def test_non_finite_data_is_an_error_naming_the_image_unless_allowed(which):
+    test, reference, emission = known_case()
+    bad = test if which == "test" else reference
+    bad[2, 3, 1] = np.nan
+    bad[0, 0, 0] = np.inf
+    with pytest.raises(mrcs.Error, match="the %s image has 2 of 35 pixels NaN or infinite" % which):
+        mrcs.compare(test, reference, emission)
+    error = mrcs.compare(test, reference, emission, allow_nonfinite=True)
+    assert error["pixels_nonfinite"] == 2 and error["pixels_compared"] == 31 and error["pixels_excluded"] == 2
+    assert all(math.isfinite(error[k]) for k in ("relative_rmse", "relmse", "mean_relative_error", "max_abs_error"))
+
+
+def test_no_pixel_to_compare_is_an_error():
+    test, reference, _ = known_case()
+    with pytest.raises(mrcs.Error, match="no pixel to compare"):
+        mrcs.compare(test, reference, np.ones_like(reference))
+
+
+def test_a_pixel_is_left_out_where_the_test_sees_an_emitter():
+    test, reference, emission = known_case()
+    test_emission = emission.copy()
+    test_emission[3, 3] = 0.5  # a render at several samples a pixel sees part of the light here
+    test[3, 3] = 20.0
+    assert mrcs.compare(test, reference, emission)["relative_rmse"] > 2.0
+    both = mrcs.compare(test, reference, emission, test_emission=test_emission)
+    assert both["pixels_excluded"] == 3
+    clean = test.copy()
+    clean[3, 3] = reference[3, 3]
+    expected = mrcs.compare(clean, reference, test_emission)
+    assert both["relative_rmse"] == expected["relative_rmse"] and both["pixels_compared"] == 32

@@ -112,7 +112,7 @@ ErrorMetrics error_on_tiles(const GatherPoints& g, const GatherPoints& sample, c
     Image test_image(static_cast<int>(test_pixels.size()), 1), full_image(static_cast<int>(full_pixels.size()), 1);
     test_image.pixels = std::move(test_pixels);
     full_image.pixels = std::move(full_pixels);
-    return compare_images(test_image, full_image, nullptr);
+    return compare_images(test_image, full_image);
 }
 
 PreparedInput prepare_bench(const BenchArgs& args, const Method& method) {
@@ -169,8 +169,9 @@ int run_mrcs_bench(const BenchArgs& args) {
     const ErrorMetrics sampled = error_on_tiles(g, sample, m.image, full.radiance);
     nlohmann::json whole;  // against a ground truth of the whole image, when one is given
     if (!args.reference.empty()) {
-        const Reference reference = read_reference(args.reference, false, in.width(), in.height());
-        whole = to_json(reference.measure(m.image));
+        const Reference reference = read_reference(args.reference, MeasureOptions{}, in.width(), in.height());
+        const Image emission(in.width(), in.height(), m.emission);
+        whole = to_json(reference.measure(m.image, &emission));
         whole["reference"] = args.reference;
     }
 
