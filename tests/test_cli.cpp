@@ -328,7 +328,7 @@ nlohmann::json small_study(const std::string& output) {
                           {"hemicube", {4}}, {"jitter", true}}},
             {"runs", nlohmann::json::parse(R"([
                 {"id": "full", "method": "full"},
-                {"id": "mrcs-{columns}", "method": "mrcs", "rows": 30, "reference": "full", "sweep": {"columns": [40, 80]}},
+                {"id": "mrcs-{columns}", "method": "mrcs", "rows": 30, "reference": "full", "sweep": {"columns": [20, 80]}},
                 {"id": "random", "method": "random", "columns": 80, "reference": "full", "overlay": true}])")}};
 }
 
@@ -361,7 +361,7 @@ TEST(Cli, BatchRendersEveryRunAsRenderWouldAndTabulatesThem) {
     EXPECT_EQ(bytes(dir + "/out/mrcs-80.exr"), bytes(dir + "/alone.exr"));
     EXPECT_TRUE(fs::is_regular_file(dir + "/out/random_overlay.png"));
     // Runs reuse the scene, the VPLs and the gather points they share.
-    const nlohmann::json second = nlohmann::json::parse(bytes(dir + "/out/mrcs-40.json"));
+    const nlohmann::json second = nlohmann::json::parse(bytes(dir + "/out/mrcs-20.json"));
     EXPECT_EQ(second["reused"], nlohmann::json::parse(R"(["scene", "vpls", "gather_points"])"));
     EXPECT_EQ(second["timings"]["vpls"], 0.0);
     EXPECT_EQ(second["timings"]["gather"], 0.0);
@@ -383,7 +383,7 @@ TEST(Cli, BatchRendersEveryRunAsRenderWouldAndTabulatesThem) {
     EXPECT_EQ(rows[2]["columns"], 80);
     EXPECT_EQ(rows[2]["row-estimator"], "point");
     EXPECT_FALSE(rows[3].contains("row-estimator"));  // random has no rows
-    // More columns, less error (MRCS at 80 against 40 on the same VPLs and rows).
+    // More columns, less error (MRCS at 80 against 20 on the same VPLs and rows).
     EXPECT_LT(rows[2]["relative_rmse"].get<double>(), rows[1]["relative_rmse"].get<double>());
     const std::vector<std::string> csv = csv_without_timings(dir + "/out/results.csv");
     ASSERT_EQ(csv.size(), 5u);

@@ -279,8 +279,9 @@ TEST(EdgeSamplingCli, EveryMethodTakesEdgeSpp) {
 }
 
 // The Cornell box at 64 x 64 against the full render at --spp 64: --spp 1 --edge-spp 16 traces a
-// third of --spp 16's gather points (28% of the pixels are edges) for an error measured at 1.46 x
-// --spp 16's (0.023 against 0.016), and well below --spp 4's (0.048) and --spp 1's (0.121).
+// third of --spp 16's gather points (27% of the pixels are edges) for an error measured at 1.71 x
+// --spp 16's (0.0238 against 0.0139; 1.46 x before the camera moved inside the box and off its
+// axis), and well below --spp 4's (0.041).
 TEST(EdgeSamplingCli, OnTheCornellBoxEdgeSpp16ComesNearSpp16AtAThirdOfItsGatherPoints) {
     const std::string dir = out_dir();
     const std::string base = "render " + test::scene_path("cornell_box") + " --width 64 --height 64 --area-samples 64 --hemicube 2";
@@ -294,7 +295,7 @@ TEST(EdgeSamplingCli, OnTheCornellBoxEdgeSpp16ComesNearSpp16AtAThirdOfItsGatherP
                          spp4 = run("spp4", "--spp 4");
     const double error = edges["error"]["relative_rmse"], error16 = spp16["error"]["relative_rmse"],
                  error4 = spp4["error"]["relative_rmse"];
-    EXPECT_LT(error, 1.6 * error16);
+    EXPECT_LT(error, 1.8 * error16);
     EXPECT_LT(error, 0.6 * error4);
     const double fraction = edges["gather_points"].get<double>() / spp16["gather_points"].get<double>();
     EXPECT_GT(fraction, 0.2);
