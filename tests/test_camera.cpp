@@ -14,6 +14,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include <algorithm>
 #include <functional>
 
 namespace mrcs {
@@ -209,6 +210,24 @@ TEST(Camera, AMalformedLookAtIsRefusedInOneLineSayingWhatIsWrong) {
         EXPECT_EQ(camera_check().check(value), "'" + std::string(text) + "': " + what);
     }
     for (std::string fine : {"0", "front", "eye=0,0,1;target=0,0,0"}) EXPECT_EQ(camera_check().check(fine), "");
+}
+
+// The Cornell box's camera sees nothing past the box: the rays through every pixel's corners (so
+// through any sample of any pixel) hit the box's walls at 128 and 256 pixels, and every pixel's
+// gather point has a depth (the 1-spp image has no black rim).
+TEST(Camera, TheCornellBoxCameraSeesOnlyTheBox) {
+    const Scene scene = load_gltf(test::scene_path("cornell_box"));
+    const RayTracer tracer(scene);
+    for (int size : {128, 256}) {
+        const ImageCamera camera(scene.cameras[0], size, size);
+        int missed = 0;
+        for (int y = 0; y <= size; ++y)
+            for (int x = 0; x <= size; ++x)
+                missed += !tracer.intersect(camera.origin(x, y), camera.direction(x, y)).valid;
+        EXPECT_EQ(missed, 0) << size << " px";
+        const GatherPoints g = make_gather_points(tracer, camera, 1, 1);
+        EXPECT_EQ(std::count(g.depth.begin(), g.depth.end(), 0.0f), 0) << size << " px";
+    }
 }
 
 }  // namespace
