@@ -75,6 +75,7 @@ add_library(mrcs_core
   src/ray_tracer.cpp
   src/render_flags.cpp
   src/render_settings.cpp
+  src/settings.cpp
   src/report.cpp
   src/resource_guard.cpp
   src/row_sampling.cpp

@@ -16,15 +16,12 @@ namespace {
 constexpr size_t kChunk = 256;  // pixels of A computed at a time
 }  // namespace
 
-void add_matrix_flags(CLI::App& app, MatrixArgs& args) {
-    add_scene_flags(app, args.settings, args.threads);
-    add_vpl_flags(app, args.settings);
-    add_resource_flags(app, args.settings.limits);
-    app.add_option("--max-matrix-bytes", args.max_bytes, "refuse to write a larger A (bytes)")
-        ->check(validator(finite_range(1.0, 1e18)))->capture_default_str();
+void add_matrix_flags(CLI::App& app, RenderArgs& args) {
+    add_settings(app, args, {SettingGroup::Scene, SettingGroup::Run, SettingGroup::Matrix, SettingGroup::Vpls,
+                             SettingGroup::Sky});
 }
 
-PreparedMatrix prepare_matrix(const MatrixArgs& args, RenderCache& cache) {
+PreparedMatrix prepare_matrix(const RenderArgs& args, RenderCache& cache) {
     // A goes out in chunks; the guard covers what is held in memory.
     const auto check = [&](const Scene& scene, const ImageCamera& camera) {
         const VplOptions vpl_options = args.settings.vpl_options();
@@ -39,10 +36,11 @@ PreparedMatrix prepare_matrix(const MatrixArgs& args, RenderCache& cache) {
     m.pixels = static_cast<size_t>(m.input.width()) * m.input.height();
     m.vpls = m.input.vpls->vpls.size();
     const double bytes = static_cast<double>(m.pixels) * m.vpls * 3 * sizeof(float);
-    if (bytes > args.max_bytes)
+    const double max_bytes = args.settings.limits.max_matrix_bytes;
+    if (bytes > max_bytes)
         throw Error("A would be " + std::to_string(m.pixels) + " pixels x " + std::to_string(m.vpls) + " VPLs x 3 = " +
                     std::to_string(static_cast<uint64_t>(bytes)) + " bytes, over --max-matrix-bytes " +
-                    std::to_string(static_cast<uint64_t>(args.max_bytes)) +
+                    std::to_string(static_cast<uint64_t>(max_bytes)) +
                     "; lower --width/--height or the VPL count, or raise the limit");
     return m;
 }

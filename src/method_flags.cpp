@@ -17,11 +17,4 @@ int64_t MethodFlagValues::whole(const MethodFlag& flag) const { return std::stol
 
 double MethodFlagValues::number(const MethodFlag& flag) const { return std::stod(text(flag)); }
 
-bool MethodFlagValues::differs_from_default(const MethodFlag& flag) const {
-    if (!given(flag)) return false;
-    std::string default_value = flag.default_text;
-    flag.check.check(default_value);
-    return flag.default_text.empty() || text(flag) != default_value;
-}
-
 }  // namespace mrcs

@@ -3,6 +3,7 @@
 #include "mrcs/method.h"
 
 #include "mrcs/common.h"
+#include "mrcs/settings.h"
 #include "mrcs/methods/full_method.h"
 #include "mrcs/methods/lightcuts_method.h"
 #include "mrcs/methods/lightslice_method.h"
@@ -41,21 +42,12 @@ nlohmann::json registry_json() {
     return list;
 }
 
-namespace {
-
-// "a", "a or b", "a, b or c".
 std::string either(const std::vector<std::string>& names) {
     std::string text;
     for (size_t i = 0; i < names.size(); ++i)
         text += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
     return text;
 }
-
-bool takes(const MethodEntry& method, const std::string& flag) {
-    return std::any_of(method.flags.begin(), method.flags.end(), [&](const MethodFlag& f) { return f.name == flag; });
-}
-
-}  // namespace
 
 const MethodEntry& find_method(const std::string& name) {
     std::vector<std::string> names;
@@ -75,15 +67,10 @@ std::string method_names(MethodInput input) {
 
 std::unique_ptr<Method> make_method(const RenderSettings& settings, const RenderOutputs& outputs) {
     const MethodEntry& method = find_method(settings.method);
-    for (const MethodEntry* other : methods())
-        for (const MethodFlag& flag : other->flags)
-            if (flag.refused_by_other_methods && !takes(method, flag.name) &&
-                settings.method_flags.differs_from_default(flag)) {
-                std::vector<std::string> takers;
-                for (const MethodEntry* m : methods())
-                    if (takes(*m, flag.name)) takers.push_back(m->name);
-                throw Error("--" + flag.name + " needs --method " + either(takers));
-            }
+    for (const std::string& name : settings.given)
+        if (!method_reads(method, name)) throw Error(not_read_message(method, name));
+    for (const auto& [name, text] : settings.method_flags.given())
+        if (!method_reads(method, name)) throw Error(not_read_message(method, name));
     return method.create(settings, outputs);
 }
 

@@ -101,8 +101,14 @@ RenderResult render(const RenderSettings& settings, const RenderOutputs& out, Re
     if (!result.sampled.empty()) r.layers.push_back(sampled_layer(image.pixels.size(), result.sampled));
     if (out.aovs && in.gather)
         for (ImageLayer& layer : aov_layers(*in.gather)) r.layers.push_back(std::move(layer));
-    if (!out.overlay.empty())
-        r.overlay = draw_vpl_overlay(image, out.exposure, in.camera, in.vpls->vpls, result.marked, result.regions);
+    if (!out.overlay.empty()) {
+        static const std::vector<uint32_t> no_marks;
+        static const std::vector<int32_t> no_regions;
+        const auto* marked = find_extra<std::vector<uint32_t>>(result.extras, kMarkedExtra);
+        const auto* regions = find_extra<std::vector<int32_t>>(result.extras, kRegionsExtra);
+        r.overlay = draw_vpl_overlay(image, out.exposure, in.camera, in.vpls->vpls, marked ? *marked : no_marks,
+                                     regions ? *regions : no_regions);
+    }
 
     report["threads"] = active_threads();
     report.update(platform_json(in.scene->tracer->embree()));
@@ -114,10 +120,14 @@ RenderResult render(const RenderSettings& settings, const RenderOutputs& out, Re
     r.timings.total = r.total.seconds();
     report["timings"] = r.timings.to_json();
     report["reused"] = in.reused;
+    // What a VPL set and gather points are keyed by (settings.h): equal exactly where two runs can share them.
+    report["cache_keys"] = {{"vpls", in.gather ? nlohmann::json(in.vpl_key) : nlohmann::json()},
+                            {"gather_points", in.gather ? nlohmann::json(in.gather_key) : nlohmann::json()}};
     report["mrays_per_s"] = mrays_per_second(result.rays, r.timings);
     const dvec3 mean = image.mean();
     report["mean_radiance"] = {mean.x, mean.y, mean.z};
     report.update(out.extra_report);
+    r.extras = std::move(result.extras);
     return r;
 }
 

@@ -1,8 +1,8 @@
 #include "mrcs/prepare.h"
 
 #include "mrcs/gltf_loader.h"
+#include "mrcs/settings.h"
 
-#include <filesystem>
 #include <iostream>
 
 namespace mrcs {
@@ -53,6 +53,13 @@ nlohmann::json light_counts(const Scene& scene, const Environment* sky) {
             {"directional", scene.directional_lights.size()}, {"env", sky ? 1 : 0}};
 }
 
+std::string gather_key(const RenderSettings& s, const ImageCamera& camera) {
+    RenderSettings resolved = s;  // --width 0 and the scene's own size, when they agree, are one
+    resolved.width = camera.width();
+    resolved.height = camera.height();
+    return cache_key(resolved, kGatherKey);
+}
+
 template <class T, class Make>
 std::shared_ptr<const T> RenderCache::find_or_make(Entries<T>& entries, const std::string& key, const char* what,
                                                    std::vector<std::string>& reused, Make make) {
@@ -68,36 +75,21 @@ std::shared_ptr<const T> RenderCache::find_or_make(Entries<T>& entries, const st
     return value;
 }
 
-namespace {
-
-std::string scene_key(const RenderSettings& s) { return std::filesystem::absolute(s.scene).lexically_normal().string(); }
-
-// Everything that makes the sky; empty without one.
-std::string sky_key(const RenderSettings& s) {
-    if (!s.has_sky()) return "";
-    const std::string file = s.env.empty() ? "" : std::filesystem::absolute(s.env).lexically_normal().string();
-    return nlohmann::json{file, s.env_color, s.env_scale}.dump();
-}
-
-}  // namespace
-
 std::shared_ptr<const LoadedScene> RenderCache::scene(const RenderSettings& s, Timings& t,
                                                       std::vector<std::string>& reused) {
-    return find_or_make(scenes_, scene_key(s), "scene", reused,
+    return find_or_make(scenes_, cache_key(s, kSceneKey), "scene", reused,
                         [&] { return std::shared_ptr<const LoadedScene>(load_scene(s.scene, &t.load, &t.bvh)); });
 }
 
 std::shared_ptr<const Environment> RenderCache::sky(const RenderSettings& s, std::vector<std::string>& reused) {
     if (!s.has_sky()) return nullptr;
-    return find_or_make(skies_, sky_key(s), "sky", reused, [&] { return load_sky(s); });
+    return find_or_make(skies_, cache_key(s, kSkyKey), "sky", reused, [&] { return load_sky(s); });
 }
 
 std::shared_ptr<const VplSet> RenderCache::vpls(const LoadedScene& scene, const Environment* sky, const RenderSettings& s,
                                                 Timings& t, std::vector<std::string>& reused) {
     const VplOptions o = s.vpl_options();
-    const nlohmann::json key = {scene_key(s), o.levels, o.area_samples, o.hemicube, o.jitter, static_cast<int>(o.weights),
-                                static_cast<int>(o.sampling), o.seed, o.sun_grid, sky_key(s), o.env_lights, o.env_grid};
-    return find_or_make(vpls_, key.dump(), "vpls", reused, [&] {
+    return find_or_make(vpls_, cache_key(s, kVplKey), "vpls", reused, [&] {
         Stopwatch time;
         auto v = std::make_shared<const VplSet>(generate_vpls(*scene.tracer, o, sky));
         t.vpls = time.seconds();
@@ -108,8 +100,7 @@ std::shared_ptr<const VplSet> RenderCache::vpls(const LoadedScene& scene, const 
 std::shared_ptr<const GatherPoints> RenderCache::gather(const LoadedScene& scene, const Environment* sky,
                                                         const ImageCamera& camera, const RenderSettings& s, Timings& t,
                                                         std::vector<std::string>& reused) {
-    const nlohmann::json key = {scene_key(s), s.camera, camera.width(), camera.height(), s.spp, s.edge_spp, s.seed, sky_key(s)};
-    return find_or_make(gathers_, key.dump(), "gather_points", reused, [&] {
+    return find_or_make(gathers_, gather_key(s, camera), "gather_points", reused, [&] {
         Stopwatch time;
         auto g = std::make_shared<const GatherPoints>(
             make_gather_points(*scene.tracer, camera, s.spp, s.seed, sky, s.edge_spp));
@@ -131,6 +122,8 @@ PreparedInput prepare(const RenderSettings& settings, bool vpls, const ResourceC
     check(scene->scene, in.camera);  // before anything big is allocated
     ranks.agree();  // every rank has read the scene and the sky, or all stop here
     if (vpls) {
+        in.vpl_key = cache_key(settings, kVplKey);
+        in.gather_key = gather_key(settings, in.camera);
         in.vpls = cache.vpls(*scene, sky.get(), settings, in.timings, in.reused);
         in.gather = cache.gather(*scene, sky.get(), in.camera, settings, in.timings, in.reused);
     }

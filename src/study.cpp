@@ -121,7 +121,9 @@ public:
                 expanded = std::move(next);
             }
             for (const nlohmann::json& f : expanded) {
-                StudyRun sr{substitute(where, run["id"].get<std::string>(), f), f, reference};
+                StudyRun sr{substitute(where, run["id"].get<std::string>(), f), f, reference, {}};
+                for (const auto& [key, value] : defaults.items())
+                    if (!run.contains(key) && !sweep.contains(key)) sr.defaulted.push_back(key);
                 if (index.count(sr.id)) fail(where, "id '" + sr.id + "' is used twice");
                 if (!reference.empty() && !index.count(reference))
                     fail(where, "reference '" + reference + "' is not the id of an earlier run");

@@ -18,9 +18,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Keys that the study sets itself, and keys that name files relative to the study.
+// Keys that the study sets itself.
 const char* const kStudyOwned[] = {"output", "png", "report", "threads"};
-const char* const kPathKeys[] = {"scene", "env"};
 // Output flags that a study turns on with `true`, written as <output>/<id><suffix>.
 const std::pair<const char*, const char*> kOptionalOutputs[] = {
     {"overlay", "_overlay.png"}, {"rows-out", "_rows.npy"}, {"clusters-out", "_clusters.json"}};
@@ -32,7 +31,15 @@ ParsedRun parse_run(const Study& study, const StudyRun& run) {
     add_render_flags(app, parsed.args);
     std::vector<std::string> tokens;
     const fs::path base = fs::path(study.output) / run.id;
+    // The run's method, if it names one of the registry (else parsing the run says what is wrong).
+    const MethodEntry* method = nullptr;
+    const nlohmann::json name = run.flags.value("method", nlohmann::json(parsed.args.settings.method));
+    for (const MethodEntry* m : methods())
+        if (name.is_string() && m->name == name.get<std::string>()) method = m;
     for (const auto& [key, value] : run.flags.items()) {
+        if (method && std::find(run.defaulted.begin(), run.defaulted.end(), key) != run.defaulted.end() &&
+            !method_reads(*method, key))
+            continue;  // a default for the runs that read it
         for (const char* owned : kStudyOwned)
             if (key == owned) throw Error(where + ": '" + key + "' is set by the study, not by a run");
         const std::string text = value.is_string() ? value.get<std::string>() : std::string();
@@ -51,18 +58,22 @@ ParsedRun parse_run(const Study& study, const StudyRun& run) {
             if (value.get<bool>()) tokens.push_back("--" + key);
             continue;
         }
-        const bool list = value.is_array() && option->get_expected_max() > 1;
+        const Setting* setting = find_setting(key);
+        const bool takes_list =
+            setting && (setting->check.kind == FlagKind::IntList || setting->check.kind == FlagKind::Rgb);
+        const bool list = value.is_array() && takes_list;
         if (!(value.is_number() || value.is_string() || list))
             throw Error(where + ": '" + key + "' must be " +
-                        (option->get_expected_max() > 1 ? "a number, a string or a list" : "a number or a string") +
-                        ", not " + value.type_name());
+                        (takes_list ? "a number, a string or a list" : "a number or a string") + ", not " +
+                        value.type_name());
         if (list)
             for (const nlohmann::json& v : value)
                 if (!v.is_number() && !v.is_string())
                     throw Error(where + ": '" + key + "' must be a list of numbers or strings");
         std::string token = flag_text(value);
-        for (const char* path_key : kPathKeys)
-            if (key == path_key && fs::path(text).is_relative()) token = (fs::path(study.folder) / text).string();
+        // A file it reads, relative to the study.
+        if (setting && setting->check.kind == FlagKind::File && fs::path(text).is_relative())
+            token = (fs::path(study.folder) / text).string();
         if (key == "scene") {
             tokens.insert(tokens.begin(), token);
         } else {

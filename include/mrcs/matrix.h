@@ -12,14 +12,8 @@
 
 namespace mrcs {
 
-struct MatrixArgs {
-    RenderSettings settings;
-    int threads = 0;
-    double max_bytes = 2.0 * (1ull << 30);
-};
-
-// The scene, VPL and resource flags, and --max-matrix-bytes.
-void add_matrix_flags(CLI::App& app, MatrixArgs& args);
+// The scene, VPL, sky and resource flags, and --max-matrix-bytes (settings.h).
+void add_matrix_flags(CLI::App& app, RenderArgs& args);
 
 // The input of A, guarded (the VPLs, gather points and rows in flight) and refused over
 // --max-matrix-bytes.
@@ -27,7 +21,7 @@ struct PreparedMatrix {
     PreparedInput input;
     size_t pixels = 0, vpls = 0;
 };
-PreparedMatrix prepare_matrix(const MatrixArgs& args, RenderCache& cache);
+PreparedMatrix prepare_matrix(const RenderArgs& args, RenderCache& cache);
 
 // Computes A in pixel order, calling sink(values, count) with each chunk of count floats; returns
 // the shadow rays traced.

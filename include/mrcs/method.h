@@ -8,7 +8,9 @@
 //   (MethodInput: the VPL set with gather points, or camera rays alone);
 // - its flags (MethodFlag: name, default, check, help text), which it reads from the text the
 //   render was given (method_flags.h): adding a method adds no field to RenderSettings and no case
-//   anywhere else;
+//   anywhere else; a flag it does not list, or a shared setting it does not read (settings.h), is
+//   refused when given; its own output files are its flags too (MRCS's --rows-out, Lightcuts'
+//   --cut-map), and what it hands back beyond the image goes by name in MethodResult::extras;
 // - its parameters in the report and in a study's rows (Method::parameters), its share of the
 //   memory estimate (Method::add_memory), and its run: prepared input -> image, with its own part
 //   of the report, its ray counts and its timings (Method::render).
@@ -44,8 +46,7 @@ struct MethodResult {
     ShadowRayCounts rays;
     Timings timings;               // the phases it ran (rows, clustering, columns, compensation)
     nlohmann::json report = nlohmann::json::object();  // its own part of the report (`mrcs`, `random`, `seeds`)
-    std::vector<uint32_t> marked;  // VPLs the overlay rings (MRCS's representatives)
-    std::vector<int32_t> regions;  // per pixel, the region the overlay tints it as (LightSlice's slices), -1 none
+    MethodExtras extras;           // what else it hands back, by name (render_settings.h)
     bool measured = false;         // it measured itself against --reference (MRCS's seeds): no `error` block
 };
 
@@ -95,9 +96,12 @@ const std::vector<const MethodEntry*>& methods();
 nlohmann::json registry_json();
 // The method of that name, or an Error listing the names.
 const MethodEntry& find_method(const std::string& name);
+// "a", "a or b", "a, b or c", for messages.
+std::string either(const std::vector<std::string>& names);
 // "full, mrcs or random": the names of the methods that render from `input`, for messages.
 std::string method_names(MethodInput input);
-// The method of the settings, made: flags that other methods alone take are refused first.
+// The method of the settings, made: a flag given (RenderSettings::given, a method flag) that it does
+// not read is refused first, naming the flag and the method.
 std::unique_ptr<Method> make_method(const RenderSettings& settings, const RenderOutputs& outputs);
 
 // How every VPL method ends (docs/DESIGN.md section 3): with --bias-compensation, what the clamp removed

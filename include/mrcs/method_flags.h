@@ -2,7 +2,8 @@
 // line, a study's JSON keys and Python all hand over text under the flag's name), and read by the
 // method, typed and checked, when it is made. A render's settings so keep no struct of every
 // method's fields, and a flag two methods take (`--columns`: mrcs and random) is one MethodFlag
-// that both list.
+// that both list. A method flag given to a method that does not list it is refused (make_method).
+// They are bound, shown in --help and exported to Python as the shared settings are (settings.h).
 #pragma once
 
 #include "mrcs/flag_checks.h"
@@ -13,15 +14,13 @@
 
 namespace mrcs {
 
-// One flag of a method, `--NAME`: also its key in a study and its name in the report's parameters.
+// One flag of a method, `--NAME`: also its key in a study, its Python keyword (`_` for `-`) and its
+// name in the report's parameters. Its check says its kind (flag_checks.h).
 struct MethodFlag {
     std::string name;
     std::string help;
     std::string default_text;  // the value when not given (shown in --help); empty: none, the method resolves it
     FlagCheck check;
-    // A value other than the default is an error with a method that does not list the flag
-    // ("--seeds needs --method mrcs"); otherwise other methods ignore it.
-    bool refused_by_other_methods = false;
 };
 
 // The method flags a render was given, as text by name.
@@ -29,13 +28,12 @@ class MethodFlagValues {
 public:
     void set(const std::string& name, const std::string& text) { given_[name] = text; }
     bool given(const MethodFlag& flag) const { return given_.count(flag.name) > 0; }
+    const std::map<std::string, std::string>& given() const { return given_; }
     // The value given, else the flag's default, through the flag's check: canonical, or an Error
     // naming the flag.
     std::string text(const MethodFlag& flag) const;
     int64_t whole(const MethodFlag& flag) const;
     double number(const MethodFlag& flag) const;
-    // Given, with another value than its default.
-    bool differs_from_default(const MethodFlag& flag) const;
 
 private:
     std::map<std::string, std::string> given_;

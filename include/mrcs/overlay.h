@@ -17,6 +17,11 @@ glm::u8vec3 level_colour(int level);
 // A colour per region (LightSlice's slices), bright enough to tint any preview.
 glm::u8vec3 region_colour(uint32_t region);
 
+// The method extras (MethodResult::extras) the overlay draws: the VPLs it rings
+// (std::vector<uint32_t>) and a region per pixel (std::vector<int32_t>).
+constexpr const char* kMarkedExtra = "marked";
+constexpr const char* kRegionsExtra = "regions";
+
 // `regions`, when given, holds a region per pixel (-1: none): each pixel is tinted half-way to its
 // region's colour under the VPL markers.
 std::vector<uint8_t> draw_vpl_overlay(const Image& image, float exposure, const ImageCamera& camera,

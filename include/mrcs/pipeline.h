@@ -27,10 +27,11 @@ struct RenderResult {
     Timings timings;                 // total: up to now
     Stopwatch total;                 // since the render started
     nlohmann::json report;           // as written, but for `outputs` and the total time
+    MethodExtras extras;             // the method's (MethodResult::extras)
 };
 
 // Renders (with --reference, measures the image) and writes nothing but what the method itself
-// writes (--rows-out, --clusters-out). Throws Error on bad input. Every rank calls it alike: they
+// writes (its own output flags: MRCS's --rows-out, Lightcuts' --cut-map). Throws Error on bad input. Every rank calls it alike: they
 // share the work, and the root's result holds the image and the whole report (the others' hold
 // their partial reports alone).
 RenderResult render(const RenderSettings& settings, const RenderOutputs& outputs, RenderCache& cache,

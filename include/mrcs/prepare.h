@@ -41,6 +41,9 @@ void require_light(const Scene& scene, const Environment* sky, const std::string
 // How many lights of each kind light the scene: {area, point, spot, directional, env}.
 nlohmann::json light_counts(const Scene& scene, const Environment* sky);
 
+// The cache key of the gather points of a render (settings.h's cache_key), its size as the camera has it.
+std::string gather_key(const RenderSettings& settings, const ImageCamera& camera);
+
 // What runs of one process share: scenes with their BVHs, VPL sets and gather points, keyed by
 // the settings that make them, so a study loads, builds and shoots each only once. Holds the
 // most recently used few of each.
@@ -80,6 +83,7 @@ struct PreparedInput {
     const Ranks& ranks;
     Timings timings;                   // load, bvh, vpls, gather
     std::vector<std::string> reused;   // what came from the cache: "scene", "sky", "vpls", "gather_points"
+    std::string vpl_key, gather_key;   // their cache keys (settings.h's cache_key), with the VPLs asked for
 
     int width() const { return camera.width(); }
     int height() const { return camera.height(); }

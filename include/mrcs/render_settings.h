@@ -8,7 +8,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include <memory>
+#include <any>
+#include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -16,7 +18,9 @@ namespace mrcs {
 
 class Method;
 
-// Every choice that shapes a render's image, as the render command's flags give it.
+// Every choice that shapes a render's image, as the render command's flags give it. The flags that
+// set these fields, their checks, defaults, report entries and cache keys are described once, in
+// settings.h.
 struct RenderSettings {
     std::string scene;
     int width = 0, height = 0;  // 0: the scene's extras.image_size, else 512 (height 0: as width)
@@ -38,32 +42,46 @@ struct RenderSettings {
     std::string method = "full";   // a name in the registry (method.h)
     MethodFlagValues method_flags;  // that method's own flags, as given
     ResourceLimits limits;          // never changes the image: not in to_json()
+    // The flags given explicitly (the command line, a study's keys, Python's keywords), by name,
+    // even where equal to the default: a method refuses those it does not read (make_method).
+    std::set<std::string> given;
 
     VplOptions vpl_options() const;
     // The parameters under their flag names (`area-samples`, `row-estimator`, ...), resolved: the
-    // shared ones (the VPL flags for a method that renders from VPLs) and the method's own.
+    // shared ones that the method reads (settings.h) and the method's own.
     nlohmann::json to_json(const Method& method) const;
 };
 
-// MRCS's reduced matrix and clustering in memory (Python's reduced_matrix): what --rows-out and
-// --clusters-out write.
-struct ReducedMatrixData {
-    size_t blocks = 0, vpls = 0;
-    std::vector<float> rows;   // blocks x VPLs x RGB, the layout of A
-    nlohmann::json clusters;  // cluster_of_vpl, representatives, row_pixels, column_norms
-};
+// What a method hands back beyond its image, by name (a method's header names its own and their
+// types): the VPLs the overlay rings (`marked`, std::vector<uint32_t>), the region each pixel is
+// tinted as (`regions`, std::vector<int32_t>), MRCS's reduced matrix (`reduced_matrix`).
+using MethodExtras = std::map<std::string, std::any>;
+
+// The extra of that name and type, or null.
+template <class T>
+const T* find_extra(const MethodExtras& extras, const std::string& name) {
+    const auto it = extras.find(name);
+    return it == extras.end() ? nullptr : std::any_cast<T>(&it->second);
+}
 
 // Where a render's files go and what extras it computes.
 struct RenderOutputs {
     std::string exr = "render.exr";
     std::string png, report;  // default: the EXR's name with .png / .json
-    std::string overlay, rows_out, clusters_out;
-    std::shared_ptr<ReducedMatrixData> reduced_matrix;  // where MRCS keeps them in memory, if given
+    std::string overlay;
+    std::set<std::string> keep;  // the costly extras (MethodExtras) to keep in memory, by name (Python's)
     float exposure = 0.0f;
     bool aovs = false;
     std::string reference;  // an EXR to measure the image against (docs/DESIGN.md section 5)
     bool include_emitters = false;
     nlohmann::json extra_report = nlohmann::json::object();  // merged into the report (a study's run)
+};
+
+// Everything `mrcs render` takes.
+struct RenderArgs {
+    RenderSettings settings;
+    RenderOutputs outputs;
+    int threads = 0;
 };
 
 }  // namespace mrcs

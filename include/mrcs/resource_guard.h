@@ -13,10 +13,11 @@
 
 namespace mrcs {
 
-// The render flags --max-memory and --max-vpls. They never change an image.
+// The flags --max-memory, --max-vpls and (mrcs matrix) --max-matrix-bytes. They never change an image.
 struct ResourceLimits {
     double max_memory = 0.0;        // bytes; 0: the memory available when the run starts
     int64_t max_vpls = 10'000'000;  // refuse a run whose VPL set could grow past this
+    double max_matrix_bytes = 2.0 * (1ull << 30);  // refuse to write a larger A
 };
 
 // An upper bound of the size of the VPL set generate_vpls makes: level 0 exactly (area lights x

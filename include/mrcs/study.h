@@ -13,6 +13,9 @@ struct StudyRun {
     std::string id;
     nlohmann::json flags;   // render flags by long name, after the defaults and the sweep, as written
     std::string reference;  // id of an earlier run to measure this one against, or empty
+    // The keys of `flags` that came from the study's defaults alone: they apply to the runs whose
+    // method reads them, where a key the run sets itself is refused by a method that does not.
+    std::vector<std::string> defaulted;
     // What makes a run the same run again: its flags and its reference.
     nlohmann::json identity() const { return {{"flags", flags}, {"reference", reference}}; }
 };

@@ -11,6 +11,7 @@ import os
 
 from ._mrcs import Error, Render, Scene, load, methods, registry
 from . import _mrcs
+from ._signature import keyword_parameters
 
 __all__ = ["Error", "Render", "Scene", "load", "methods", "registry", "render", "compare", "matrix", "reduced_matrix", "batch"]
 
@@ -61,12 +62,14 @@ def _watched(run, progress):
             callback.close(finished)
 
 
-def render(scene, method="full", progress=None, **flags):
+@keyword_parameters("render")
+def render(scene, method="full", progress=None, flags=None):
     """Renders `scene` (a path, or a Scene from load() to reuse its BVH, VPL sets and gather points).
 
-    flags are `mrcs render`'s, `_` for `-` (width=64, area_samples=16, hemicube=[8, 4], jitter=True),
-    checked as the command line checks them: mrcs.Error with the same message. With output=PATH the
-    files are written as the command line writes them; else nothing is until Render.save().
+    The keywords are `mrcs render`'s flags, `_` for `-` (width=64, area_samples=16, hemicube=[8, 4],
+    jitter=True), typed (a TypeError otherwise) and checked as the command line checks them
+    (mrcs.Error with the same message); one the method does not read is refused. With output=PATH
+    the files are written as the command line writes them; else nothing is until Render.save().
     progress: a callable(label, done, total), False for none; default tqdm where installed.
     Ctrl-C stops the render (KeyboardInterrupt) and leaves no file.
     """
@@ -77,14 +80,16 @@ def _scene(scene):
     return scene if isinstance(scene, Scene) else Scene._fresh(os.fspath(scene))
 
 
-def matrix(scene, progress=None, **flags):
+@keyword_parameters("matrix")
+def matrix(scene, progress=None, flags=None):
     """The full matrix A of the scene's VPL set as `mrcs matrix` writes it: a (pixels, VPLs, 3)
     float32 array, pixel = y * width + x. flags: `mrcs matrix`'s (the scene, VPL and resource
     flags, max_matrix_bytes)."""
     return _watched(lambda callback: _mrcs._matrix(_scene(scene), callback, flags), progress)
 
 
-def reduced_matrix(scene, progress=None, **flags):
+@keyword_parameters("render", method="mrcs")
+def reduced_matrix(scene, progress=None, flags=None):
     """MRCS's reduced matrix R and its clustering, as --rows-out and --clusters-out write them:
     (R as a (rows, VPLs, 3) float32 array, {cluster_of_vpl, representatives, row_pixels,
     column_norms}, the Render), kept in memory by the render. flags: `mrcs render --method mrcs`'s."""

@@ -4,9 +4,11 @@
 #include "mrcs/compare.h"
 #include "mrcs/matrix.h"
 #include "mrcs/method.h"
+#include "mrcs/methods/mrcs_method.h"
 #include "mrcs/pipeline.h"
 #include "mrcs/progress.h"
 #include "mrcs/render_flags.h"
+#include "mrcs/settings.h"
 #include "mrcs/study_runner.h"
 #include "mrcs/threading.h"
 
@@ -22,6 +24,7 @@
 #include <exception>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <thread>
 #include <tuple>
 
@@ -171,13 +174,13 @@ Image to_image(const ImageArray& a) {
     return image;
 }
 
-// With `reduced`, an MRCS render keeps its reduced matrix and clustering there.
+// `keep`: the method's extras to keep (RenderOutputs::keep).
 PyRender render_scene(const PyScene& scene, const std::string& method, const nb::object& progress,
-                      const nb::dict& flags, const std::shared_ptr<ReducedMatrixData>& reduced = nullptr) {
+                      const nb::dict& flags, const std::set<std::string>& keep = {}) {
     std::vector<std::string> tokens = command_line(scene.path, flags);
     tokens.insert(tokens.begin() + 1, {"--method", method});
     RenderArgs args = parse<RenderArgs>(tokens, add_render_flags);
-    args.outputs.reduced_matrix = reduced;
+    args.outputs.keep = keep;
     const bool write = flags.contains("output");
     std::shared_ptr<RenderCache> cache = scene.cache;
     PyRender r = run_watched(
@@ -188,7 +191,6 @@ PyRender render_scene(const PyScene& scene, const std::string& method, const nb:
             return made;
         },
         progress);
-    r.outputs.reduced_matrix.reset();
     return r;
 }
 
@@ -223,6 +225,9 @@ NB_MODULE(_mrcs, m) {
     }, "The registry's method names, in its order.");
     m.def("registry", [] { return to_python(registry_json()); },
           "The registry as `mrcs methods --json` prints it: [{name, summary, input (vpls|camera), flags}].");
+    m.def("_settings", [] { return to_python(settings_json()); },
+          "Every flag of render and matrix as settings.h describes it: [{name, kind, default, help, allowed, "
+          "choices, methods, commands}], for the keyword parameters of mrcs.render and mrcs.matrix.");
 
     nb::class_<PyScene>(m, "Scene")
         .def_ro("path", &PyScene::path)
@@ -278,7 +283,7 @@ NB_MODULE(_mrcs, m) {
     }, "scene"_a, "method"_a, "progress"_a.none(), "flags"_a);
 
     m.def("_matrix", [](const PyScene& scene, const nb::object& progress, const nb::dict& flags) {
-        const MatrixArgs args = parse<MatrixArgs>(command_line(scene.path, flags), add_matrix_flags);
+        const RenderArgs args = parse<RenderArgs>(command_line(scene.path, flags), add_matrix_flags);
         std::shared_ptr<RenderCache> cache = scene.cache;
         auto [values, pixels, vpls] = run_watched(
             [&] {
@@ -294,10 +299,11 @@ NB_MODULE(_mrcs, m) {
     }, "scene"_a, "progress"_a.none(), "flags"_a);
 
     m.def("_reduced_matrix", [](const PyScene& scene, const nb::object& progress, const nb::dict& flags) {
-        const auto kept = std::make_shared<ReducedMatrixData>();
-        PyRender r = render_scene(scene, "mrcs", progress, flags, kept);
-        return nb::make_tuple(owned_array(std::move(kept->rows), {kept->blocks, kept->vpls, 3}),
-                              to_python(kept->clusters), std::move(r));
+        PyRender r = render_scene(scene, "mrcs", progress, flags, {kReducedMatrixExtra});
+        ReducedMatrixData kept = std::any_cast<ReducedMatrixData>(std::move(r.result.extras.at(kReducedMatrixExtra)));
+        r.result.extras.erase(kReducedMatrixExtra);
+        return nb::make_tuple(owned_array(std::move(kept.rows), {kept.blocks, kept.vpls, 3}),
+                              to_python(kept.clusters), std::move(r));
     }, "scene"_a, "progress"_a.none(), "flags"_a);
 
     m.def("_compare", [](const ImageArray& test, const ImageArray& reference, const std::optional<ImageArray>& emission,

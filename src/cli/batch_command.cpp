@@ -39,16 +39,18 @@ Action add_batch_command(CLI::App& app) {
     app.add_flag("--force", args->options.force,
                  "render every run again, even those whose report exists with the same flags");
     app.add_flag("--list", args->list, "check the study and print its expanded runs, without rendering");
-    app.add_option("--threads", args->options.threads,
-                   "worker threads (0 = all cores; under MPI, per rank); the output does not depend on it")
-        ->check(validator(whole_range(0, 1024)))->capture_default_str();
+    with_check(app.add_option("--threads", args->options.threads,
+                              "worker threads (0 = all cores; under MPI, per rank); the output does not depend on "
+                              "it (default: 0)"),
+               whole_range(0, 1024));
     app.add_option("--distribute", args->options.distribute,
                    "under MPI: 'render' runs each run on all ranks, one run after another (rank 0 writes every "
                    "file); 'runs' deals whole runs to ranks, wave by wave of references (each rank writes its own "
-                   "runs' files: the output folder must be shared); the files are the same either way")
+                   "runs' files: the output folder must be shared); the files are the same either way (default: render)")
         ->transform(CLI::CheckedTransformer(std::map<std::string, Distribute>{{"render", Distribute::Render},
-                                                                              {"runs", Distribute::Runs}}))
-        ->default_str("render");
+                                                                              {"runs", Distribute::Runs}})
+                       .description(""))
+        ->type_name("render|runs");
     return [args] { return run_batch(*args); };
 }
 

@@ -23,8 +23,7 @@ namespace {
 
 struct BenchArgs {
     std::string bench_case = "full";
-    RenderSettings settings;
-    int threads = 0;
+    RenderArgs render;  // the scene, VPL, sky and resource flags
     double tile_fraction = 0.005;
     std::string json, reference;
 };
@@ -118,9 +117,9 @@ ErrorMetrics error_on_tiles(const GatherPoints& g, const GatherPoints& sample, c
 PreparedInput prepare_bench(const BenchArgs& args, const Method& method) {
     RenderCache cache;
     return prepare(
-        args.settings, true,
+        args.render.settings, true,
         [&](const Scene& scene, const ImageCamera& camera) {
-            check_render_resources(scene, camera, args.settings, method, RenderOutputs{});
+            check_render_resources(scene, camera, args.render.settings, method, RenderOutputs{});
         },
         cache, Ranks::world());
 }
@@ -133,7 +132,7 @@ struct BenchSetup {
     PreparedInput in;
 
     explicit BenchSetup(const BenchArgs& args)
-        : threads(args.threads), method(make_method(args.settings, RenderOutputs{})), in(prepare_bench(args, *method)) {}
+        : threads(args.render.threads), method(make_method(args.render.settings, RenderOutputs{})), in(prepare_bench(args, *method)) {}
     const LoadedScene& scene() const { return *in.scene; }
     const GatherPoints& gather() const { return *in.gather; }
     const std::vector<Vpl>& vpls() const { return in.vpls->vpls; }
@@ -152,7 +151,7 @@ int run_mrcs_bench(const BenchArgs& args) {
     const Timings& t = m.timings;
     const double mrcs_seconds = t.rows + t.clustering + t.columns;
 
-    Rng rng(hash_key(args.settings.seed, 0xbe7c));
+    Rng rng(hash_key(args.render.settings.seed, 0xbe7c));
     std::vector<size_t> tiles;
     for (size_t t = 0; t < g.tiles(); ++t)
         if (rng.uniform_double() < args.tile_fraction) tiles.push_back(t);
@@ -174,10 +173,10 @@ int run_mrcs_bench(const BenchArgs& args) {
         whole["reference"] = args.reference;
     }
 
-    const nlohmann::json parameters = args.settings.to_json(*method);
+    const nlohmann::json parameters = args.render.settings.to_json(*method);
     nlohmann::json j = {
         {"case", "mrcs"},
-        {"scene", args.settings.scene},
+        {"scene", args.render.settings.scene},
         {"triangles", setup.scene().scene.triangles.size()},
         {"width", in.width()},
         {"height", in.height()},
@@ -204,7 +203,7 @@ int run_mrcs_bench(const BenchArgs& args) {
     j.update(platform_json(setup.scene().tracer->embree()));
     if (!whole.is_null()) j["error"] = whole;
     std::printf("scene          %s (%zu triangles), %dx%d = %zu gather points, %zu VPLs, %d ranks x %d threads\n",
-                args.settings.scene.c_str(), setup.scene().scene.triangles.size(), in.width(), in.height(), g.size(),
+                args.render.settings.scene.c_str(), setup.scene().scene.triangles.size(), in.width(), in.height(), g.size(),
                 setup.vpls().size(), ranks.size(), threads.threads());
     print_platform(setup.scene().tracer->embree());
     std::printf("MRCS           %d rows (%s), %d columns: rows %.2f s (%.4g rays), clustering %.2f s, columns %.2f s "
@@ -241,12 +240,12 @@ int run_full_bench(const BenchArgs& args) {
     const double full_mrays = t.full_rays / t.full_seconds * 1e-6, raw_mrays = t.raw_rays / t.raw_seconds * 1e-6;
     nlohmann::json j = {
         {"case", "full"},
-        {"scene", args.settings.scene},
+        {"scene", args.render.settings.scene},
         {"triangles", setup.scene().scene.triangles.size()},
         {"width", in.width()},
         {"height", in.height()},
-        {"spp", args.settings.spp},
-        {"parameters", args.settings.to_json(*method)},
+        {"spp", args.render.settings.spp},
+        {"parameters", args.render.settings.to_json(*method)},
         {"vpls", setup.vpls().size()},
         {"ranks", ranks.size()},
         {"threads", threads.threads()},
@@ -258,8 +257,8 @@ int run_full_bench(const BenchArgs& args) {
     };
     j.update(platform_json(setup.scene().tracer->embree()));
     std::printf("scene          %s (%zu triangles), %dx%d, spp %d, %zu VPLs, %d ranks x %d threads\n",
-                args.settings.scene.c_str(), setup.scene().scene.triangles.size(), in.width(), in.height(),
-                args.settings.spp, setup.vpls().size(), ranks.size(), threads.threads());
+                args.render.settings.scene.c_str(), setup.scene().scene.triangles.size(), in.width(), in.height(),
+                args.render.settings.spp, setup.vpls().size(), ranks.size(), threads.threads());
     print_platform(setup.scene().tracer->embree());
     std::printf("shadow rays    %.4g\n", static_cast<double>(t.full_rays));
     std::printf("full render    %8.3f s  %7.2f Mrays/s\n", t.full_seconds, full_mrays);
@@ -274,35 +273,33 @@ int run_full_bench(const BenchArgs& args) {
 
 Action add_bench_command(CLI::App& app) {
     auto args = std::make_shared<BenchArgs>();
-    args->settings.scene = "scenes/stress.gltf";
+    args->render.settings.scene = "scenes/stress.gltf";
     app.add_option("--case", args->bench_case,
                    "full: full-render throughput against a raw Embree loop over the same packets at the same width "
                    "(default size 192x192, 32 area samples); mrcs: MRCS at the paper's scale (default 1920x1440 "
                    "pixels = about 1.9M gather points, 700 area samples = about 105k VPLs, 300 rows, 900 columns) against the full "
-                   "render timed on a sample of tiles")
-        ->check(CLI::IsMember({"full", "mrcs"}))->capture_default_str();
-    add_scene_flags(app, args->settings, args->threads);
-    app.get_option("scene")->required(false)->capture_default_str();
-    add_vpl_flags(app, args->settings);
-    add_method_flags(app, args->settings, {"full", "mrcs"});
-    add_resource_flags(app, args->settings.limits);
-    app.add_option("--tile-fraction", args->tile_fraction,
-                   "--case mrcs: fraction of tiles on which the full render is timed")
-        ->check(validator(finite_range(1e-6, 1.0)))->capture_default_str();
-    app.add_option("--json", args->json, "also write the numbers as JSON");
+                   "render timed on a sample of tiles (default: full)")
+        ->check(CLI::IsMember({"full", "mrcs"}).description(""))->type_name("full|mrcs");
+    add_settings(app, args->render, {SettingGroup::Scene, SettingGroup::Run, SettingGroup::Vpls, SettingGroup::Sky});
+    app.get_option("scene")->required(false)->default_str(args->render.settings.scene);
+    add_method_flags(app, args->render.settings, {"full", "mrcs"}, "--case ");
+    with_check(app.add_option("--tile-fraction", args->tile_fraction,
+                              "--case mrcs: fraction of tiles on which the full render is timed (default: 0.005)"),
+               finite_range(1e-6, 1.0));
+    app.add_option("--json", args->json, "also write the numbers as JSON")->type_name("FILE.json");
     app.add_option("--reference", args->reference,
                    "--case mrcs: the full render of the same settings (e.g. from mpirun ... mrcs render --method "
                    "full), to measure MRCS's error over the whole image besides the sampled tiles")
-        ->check(CLI::ExistingFile);
+        ->check(CLI::Validator(CLI::ExistingFile).description(""))->type_name("FILE.exr");
     return [args, &app] {
         const bool mrcs_case = args->bench_case == "mrcs";
-        args->settings.method = args->bench_case;  // each case renders with the method of its name
+        args->render.settings.method = args->bench_case;  // each case renders with the method of its name
         // Each case's own default size, unless given on the command line.
         if (app.count("--width") == 0 && app.count("--height") == 0) {
-            args->settings.width = mrcs_case ? 1920 : 192;
-            args->settings.height = mrcs_case ? 1440 : 192;
+            args->render.settings.width = mrcs_case ? 1920 : 192;
+            args->render.settings.height = mrcs_case ? 1440 : 192;
         }
-        if (app.count("--area-samples") == 0) args->settings.vpl.area_samples = mrcs_case ? 700 : 32;
+        if (app.count("--area-samples") == 0) args->render.settings.vpl.area_samples = mrcs_case ? 700 : 32;
         return mrcs_case ? run_mrcs_bench(*args) : run_full_bench(*args);
     };
 }

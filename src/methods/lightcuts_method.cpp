@@ -11,13 +11,12 @@ namespace {
 const MethodFlag kError{"lightcuts-error",
                         "epsilon: a cut is refined while its largest node bound exceeds epsilon x its estimate "
                         "(luminance); 0 with --max-cut >= the VPLs is the full render",
-                        "0.02", finite_range(0.0, 1.0), true};
-const MethodFlag kMaxCut{"max-cut", "nodes in one gather point's cut at most", "1000", whole_range(1, 1 << 26), true};
+                        "0.02", finite_range(0.0, 1.0)};
+const MethodFlag kMaxCut{"max-cut", "nodes in one gather point's cut at most", "1000", whole_range(1, 1 << 26)};
 const MethodFlag kSeed{"lightcuts-seed", "seed of the light trees' representatives; default --seed", "",
-                       whole_range(0, std::numeric_limits<int64_t>::max()), true};
+                       whole_range(0, std::numeric_limits<int64_t>::max())};
 const MethodFlag kCutMap{"cut-map", "also write a PNG of the cut size per pixel in false colour, with its scale", "",
-                         FlagCheck{[](std::string&) { return std::string(); }, "FILE.png"},
-                         true};
+                         any_text("FILE.png")};
 
 class LightcutsMethod final : public Method {
 public:

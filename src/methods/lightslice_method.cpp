@@ -2,6 +2,7 @@
 
 #include "mrcs/lightslice.h"
 #include "mrcs/methods/mrcs_method.h"
+#include "mrcs/overlay.h"
 
 #include <algorithm>
 
@@ -10,16 +11,16 @@ namespace mrcs {
 namespace {
 
 const MethodFlag kSlices{"slices", "S: slices of nearby gather points (position and normal), one row each", "256",
-                         whole_range(1, 1 << 20), true};
+                         whole_range(1, 1 << 20)};
 const MethodFlag kNeighbours{"slice-neighbours",
                              "k: nearest slices whose rows join a slice's own to refine its clusters", "8",
-                             whole_range(0, 1 << 20), true};
+                             whole_range(0, 1 << 20)};
 const MethodFlag kSliceColumns{"slice-columns",
                                "c_s: clusters per slice after refinement, one representative each (default 2c; "
                                "at most c: no refinement)",
-                               "", whole_range(1, 1 << 26), true};
+                               "", whole_range(1, 1 << 26)};
 const MethodFlag kOverlaySlice{"overlay-slice", "the slice whose representatives --overlay rings", "0",
-                               whole_range(0, 1 << 20), true};
+                               whole_range(0, 1 << 20)};
 
 // {min, median, max} of a list of counts.
 nlohmann::json spread(std::vector<size_t> values) {
@@ -78,11 +79,14 @@ public:
         result.rays.rows = r.matrix.shadow_rays;
         result.rays.columns = r.render.shadow_rays;
         finish_vpl_render(in, light_sets(r.scaled_vpls), r.slicing.slice_of_point, r.render.radiance, result);
-        for (const Representative& rep : r.representatives[overlay_slice_]) result.marked.push_back(rep.column);
+        std::vector<uint32_t> marked;
+        for (const Representative& rep : r.representatives[overlay_slice_]) marked.push_back(rep.column);
         const GatherPoints& g = *in.gather;
-        result.regions.assign(static_cast<size_t>(g.width) * g.height, -1);
-        for (size_t p = 0; p < result.regions.size(); ++p)
-            if (g.pixel_count[p] > 0) result.regions[p] = static_cast<int32_t>(r.slicing.slice_of_point[g.pixel_first[p]]);
+        std::vector<int32_t> regions(static_cast<size_t>(g.width) * g.height, -1);
+        for (size_t p = 0; p < regions.size(); ++p)
+            if (g.pixel_count[p] > 0) regions[p] = static_cast<int32_t>(r.slicing.slice_of_point[g.pixel_first[p]]);
+        result.extras[kMarkedExtra] = std::move(marked);
+        result.extras[kRegionsExtra] = std::move(regions);
         std::vector<size_t> sizes;
         for (const std::vector<uint32_t>& points : r.slicing.points) sizes.push_back(points.size());
         std::vector<size_t> row_sizes;

@@ -4,6 +4,7 @@
 #include "mrcs/image_io.h"
 #include "mrcs/mrcs.h"
 #include "mrcs/npy.h"
+#include "mrcs/overlay.h"
 
 #include <map>
 
@@ -69,7 +70,7 @@ const MethodFlag& seeds_flag() {
     static const MethodFlag flag{"seeds",
                                  "render K estimates (mrcs seeds S..S+K-1) on the same VPLs and report the relative "
                                  "RMSE of each against the full render (or --reference), with mean and std",
-                                 "1", whole_range(1, 100000), true};
+                                 "1", whole_range(1, 100000)};
     return flag;
 }
 
@@ -118,6 +119,10 @@ nlohmann::json shared_parameters(const ClusteringOptions& c, const RowChoice& ro
 namespace {
 
 const MethodFlag kRows{"rows", "rows r, one per near-square pixel block", "300", whole_range(1, 1 << 20)};
+const MethodFlag kRowsOut{"rows-out", "write the reduced matrix R as .npy (blocks x VPLs x RGB, float32)", "",
+                          any_text("FILE.npy")};
+const MethodFlag kClustersOut{"clusters-out", "write the cluster of every VPL, the representatives and the row pixels as JSON",
+                              "", any_text("FILE.json")};
 
 // Where the representatives lie: by the material of their surface, and by level.
 nlohmann::json representative_summary(const Scene& scene, const std::vector<Vpl>& vpls, const MrcsResult& m) {
@@ -161,20 +166,21 @@ nlohmann::json clusters_json(const MrcsResult& m) {
 }
 
 // --rows-out and --clusters-out, and the same in memory where outputs asks.
-void write_mrcs_data(const RenderOutputs& out, const MrcsResult& m) {
+void write_mrcs_data(const std::string& rows_out, const std::string& clusters_out, const RenderOutputs& out,
+                     const MrcsResult& m, MethodResult& result) {
     const Eigen::MatrixXf& R = m.matrix.R;
     const size_t blocks = static_cast<size_t>(R.rows() / 3), n = static_cast<size_t>(R.cols());
-    if (!out.rows_out.empty())
-        write_npy(out.rows_out, {blocks, n, 3}, [&](const auto& sink) { for_each_block(R, sink); });
-    if (!out.clusters_out.empty()) write_json(out.clusters_out, clusters_json(m));
-    if (out.reduced_matrix) {
-        ReducedMatrixData& kept = *out.reduced_matrix;
+    if (!rows_out.empty()) write_npy(rows_out, {blocks, n, 3}, [&](const auto& sink) { for_each_block(R, sink); });
+    if (!clusters_out.empty()) write_json(clusters_out, clusters_json(m));
+    if (out.keep.count(kReducedMatrixExtra)) {
+        ReducedMatrixData kept;
         kept.blocks = blocks;
         kept.vpls = n;
         kept.rows.clear();
         kept.rows.reserve(blocks * n * 3);
         for_each_block(R, [&](const float* v, size_t count) { kept.rows.insert(kept.rows.end(), v, v + count); });
         kept.clusters = clusters_json(m);
+        result.extras[kReducedMatrixExtra] = std::move(kept);
     }
 }
 
@@ -188,6 +194,8 @@ public:
         o_.clustering = clustering_options(s);
         o_.seed = mrcs_seed(s);
         seeds_ = seed_count(s);
+        if (s.method_flags.given(kRowsOut)) rows_out_ = s.method_flags.text(kRowsOut);
+        if (s.method_flags.given(kClustersOut)) clusters_out_ = s.method_flags.text(kClustersOut);
     }
 
     nlohmann::json parameters() const override {
@@ -219,7 +227,9 @@ public:
         result.rays.rows = m.matrix.shadow_rays;
         result.rays.columns = m.render.shadow_rays;
         finish_vpl_render(in, m.scaled_vpls, m.render.radiance, result);
-        for (const Representative& r : m.representatives) result.marked.push_back(r.column);
+        std::vector<uint32_t> marked;
+        for (const Representative& r : m.representatives) marked.push_back(r.column);
+        result.extras[kMarkedExtra] = std::move(marked);
         result.report["mrcs"] = {{"rows", m.matrix.pixels.size()},
                                  {"columns", m.representatives.size()},
                                  {"clusters", {{"phase1", m.clustering.phase1_clusters},
@@ -228,7 +238,7 @@ public:
                                  {"dropped_columns", m.clustering.dropped_columns},
                                  {"row_pixels_per_block", m.matrix.pixels.empty() ? 0 : m.matrix.pixels[0].size()},
                                  {"representatives", representative_summary(in.scene->scene, in.vpls->vpls, m)}};
-        if (in.ranks.root()) write_mrcs_data(out, m);
+        if (in.ranks.root()) write_mrcs_data(rows_out_, clusters_out_, out, m, result);
         if (seeds_ > 1) {
             result.report["seeds"] = seed_study(in, out, o_.seed, seeds_, result.image, [&](uint64_t seed) {
                 MrcsOptions o = o_;
@@ -244,6 +254,7 @@ public:
 private:
     MrcsOptions o_;
     int seeds_ = 1;
+    std::string rows_out_, clusters_out_;
 };
 
 }  // namespace
@@ -252,7 +263,7 @@ const MethodEntry& mrcs_method() {
     static const MethodEntry entry{
         "mrcs", "Matrix Row-Column Sampling (point or block rows, clustered columns)", MethodInput::Vpls,
         {kRows, columns_flag(), phase1_flag(), phase1_method_flag(), row_estimator_flag(), block_samples_flag(),
-         mrcs_seed_flag(), seeds_flag()},
+         mrcs_seed_flag(), seeds_flag(), kRowsOut, kClustersOut},
         [](const RenderSettings& s, const RenderOutputs&) -> std::unique_ptr<Method> {
             return std::make_unique<MrcsMethod>(s);
         }};

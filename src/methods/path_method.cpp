@@ -23,19 +23,19 @@ const MethodFlag& pixels_flag() {
                                  "trace only N pixels, one uniform pixel in each of N near-square cells of the image "
                                  "(a sparse reference: the EXR's `sampled` layer is 1 there, RGB 0 elsewhere); "
                                  "default: every pixel",
-                                 "", whole_range(1, std::numeric_limits<int32_t>::max()), true};
+                                 "", whole_range(1, std::numeric_limits<int32_t>::max())};
     return flag;
 }
 
 const MethodFlag& pixel_seed_flag() {
     static const MethodFlag flag{"pixel-seed", "--pixels: seed of the pixel in each cell (default: --seed)", "",
-                                 whole_range(0, std::numeric_limits<int64_t>::max()), true};
+                                 whole_range(0, std::numeric_limits<int64_t>::max())};
     return flag;
 }
 
 class PathMethod final : public Method {
 public:
-    PathMethod(const RenderSettings& s, const RenderOutputs& outputs)
+    explicit PathMethod(const RenderSettings& s)
         : Method(path_method()), max_bounces_(static_cast<int>(s.method_flags.whole(max_bounces_flag()))) {
         const MethodFlagValues& f = s.method_flags;
         if (f.given(pixels_flag())) {
@@ -47,11 +47,6 @@ public:
         // A sparse reference is converged at --spp in each of its pixels; edges are for the renders
         // measured against it.
         if (pixels_ && s.edge_spp > 0) throw Error("--edge-spp does not go with --pixels (a sparse reference)");
-        // No gather points to take AOVs from, and no clamp.
-        if (outputs.aovs) throw Error("--aovs is not available with --method path");
-        if (s.bias_compensation)
-            throw Error("--bias-compensation needs --method " + method_names(MethodInput::Vpls) +
-                        ": the path tracer does not clamp");
     }
 
     nlohmann::json parameters() const override {
@@ -109,8 +104,8 @@ const MethodEntry& path_method() {
     static const MethodEntry entry{
         "path", "unbiased diffuse path tracer (--spp paths per pixel, --edge-spp at edges)", MethodInput::Camera,
         {max_bounces_flag(), pixels_flag(), pixel_seed_flag()},
-        [](const RenderSettings& s, const RenderOutputs& outputs) -> std::unique_ptr<Method> {
-            return std::make_unique<PathMethod>(s, outputs);
+        [](const RenderSettings& s, const RenderOutputs&) -> std::unique_ptr<Method> {
+            return std::make_unique<PathMethod>(s);
         }};
     return entry;
 }

@@ -30,6 +30,15 @@ struct RowChoice {
     int block_samples = 4;  // block estimator: samples per row, 0 = all
 };
 RowChoice row_choice(const RenderSettings& settings);
+// MRCS's reduced matrix and clustering (Python's reduced_matrix): what --rows-out and --clusters-out
+// write, kept as the extra kReducedMatrixExtra where RenderOutputs::keep names it.
+struct ReducedMatrixData {
+    size_t blocks = 0, vpls = 0;
+    std::vector<float> rows;   // blocks x VPLs x RGB, the layout of A
+    nlohmann::json clusters;  // cluster_of_vpl, representatives, row_pixels, column_norms
+};
+constexpr const char* kReducedMatrixExtra = "reduced_matrix";
+
 // --seeds, refused with --bias-compensation.
 int seed_count(const RenderSettings& settings);
 // Those flags, resolved, for Method::parameters.
