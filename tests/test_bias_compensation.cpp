@@ -241,9 +241,10 @@ const std::string kSmall = " --width 24 --height 24 --area-samples 16 --hemicube
 // The report counts the compensation's rays in total and names the flag; a study takes it as a key.
 TEST(BiasCompensation, ReportsCountItsRaysAndStudiesTakeTheFlag) {
     const std::string dir = out_dir(), scene = test::scene_path("cornell_box");
-    for (const char* method : {"full", "mrcs", "random"}) {
+    for (const std::string method : {"full", "mrcs", "random"}) {
         const std::string base = dir + "/" + method;
-        const std::string args = "render " + scene + kSmall + " --rows 20 --columns 60 --method " + method;
+        const std::string own = method == "mrcs" ? " --rows 20 --columns 60" : method == "random" ? " --columns 60" : "";
+        const std::string args = "render " + scene + kSmall + own + " --method " + method;
         ASSERT_EQ(run_mrcs(args + " -o " + base + "_plain.exr").status, 0);
         ASSERT_EQ(run_mrcs(args + " --bias-compensation -o " + base + ".exr").status, 0);
         const nlohmann::json plain = nlohmann::json::parse(bytes(base + "_plain.json"));
@@ -263,7 +264,7 @@ TEST(BiasCompensation, ReportsCountItsRaysAndStudiesTakeTheFlag) {
     const test::RunResult path = run_mrcs("render " + scene + " --method path --bias-compensation -o " + dir + "/p.exr");
     const std::string& err = path.err;
     EXPECT_NE(path.status, 0);
-    EXPECT_NE(err.find("--bias-compensation needs --method " + method_names(MethodInput::Vpls)), std::string::npos) << err;
+    EXPECT_NE(err.find("--bias-compensation is not read by --method path (it is read by " + method_names(MethodInput::Vpls) + ")"), std::string::npos) << err;
     EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
 
     const nlohmann::json study = {

@@ -48,9 +48,12 @@ const std::string kSmall = " --width 40 --height 32 --area-samples 16 --hemicube
 
 TEST(Cli, OneAndTwoThreadsGiveByteIdenticalExrs) {
     const std::string dir = out_dir(), scene = test::scene_path("cornell_box");
-    for (const char* method : {"full", "path", "mrcs", "full --edge-spp 5", "path --edge-spp 5",
-                               "mrcs --row-estimator block --edge-spp 5"}) {
-        const std::string args = "render " + scene + kSmall + " --spp 2 --rows 30 --columns 60 --method " + method;
+    const std::string path = " --width 40 --height 32 --method path";  // kSmall but for the VPL flags
+    for (const std::string& method :
+         {kSmall + " --method full", path, kSmall + " --method mrcs --rows 30 --columns 60",
+          kSmall + " --method full --edge-spp 5", path + " --edge-spp 5",
+          kSmall + " --method mrcs --rows 30 --columns 60 --row-estimator block --edge-spp 5"}) {
+        const std::string args = "render " + scene + " --spp 2" + method;
         ASSERT_EQ(mrcs(args + " --threads 1 -o " + dir + "/t1.exr").status, 0);
         ASSERT_EQ(mrcs(args + " --threads 2 -o " + dir + "/t2.exr").status, 0);
         const std::string a = bytes(dir + "/t1.exr"), b = bytes(dir + "/t2.exr");
@@ -158,7 +161,7 @@ TEST(Cli, ASceneWithoutLightsRendersOnlyUnderASky) {
     w.camera({0.5f, 0.5f, 3.0f});
     const std::string scene = w.write("unlit"), small = " --width 16 --env-lights 16 --env-grid 2";
     expect_clean_failure("render " + scene + small + " -o " + dir + "/x.exr", "no light");
-    expect_clean_failure("render " + scene + small + " --method path -o " + dir + "/x.exr", "no light");
+    expect_clean_failure("render " + scene + " --width 16 --method path -o " + dir + "/x.exr", "no light");
     const RunResult r = mrcs("render " + scene + small + " --env-color 1,2,3 -o " + dir + "/sky.exr");
     ASSERT_EQ(r.status, 0) << r.err;
     const nlohmann::json j = nlohmann::json::parse(bytes(dir + "/sky.json"));
@@ -220,7 +223,8 @@ TEST(Cli, SkyFlagsAreChecked) {
     refused("--env-grid 0 --env-color 1,1,1", "--env-grid:");
     refused("--sun-grid 0", "--sun-grid:");
     expect_clean_failure("render " + scene + " --env " + dir + "/none.hdr", "none.hdr");
-    refused("--env " + dir + "/none.hdr --env-color 1,1,1", "--env excludes");
+    expect_clean_failure("render " + scene + " --env " + dir + "/none.hdr --env-color 1,1,1",
+                         "--env and --env-color exclude each other");
 }
 
 TEST(Cli, CamerasByIndexOrNameAndADefaultOneWithout) {

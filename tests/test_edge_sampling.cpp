@@ -262,10 +262,12 @@ TEST(EdgeSamplingCli, EveryMethodTakesEdgeSpp) {
     const std::string dir = out_dir();
     const int w = 48, h = 40;
     const std::string base = "render " + test::scene_path("cornell_box") + " --width " + std::to_string(w) +
-                             " --height " + std::to_string(h) + " --area-samples 8 --hemicube 4";
-    for (const char* method : {"full", "mrcs --rows 20 --columns 40", "random --columns 40", "lightcuts",
-                               "lightslice --slices 8 --columns 20 --slice-columns 40", "path --spp 2"}) {
-        const std::string args = base + " --method " + method;
+                             " --height " + std::to_string(h);
+    const std::string vpls = " --area-samples 8 --hemicube 4 --method ";
+    for (const std::string& method :
+         {vpls + "full", vpls + "mrcs --rows 20 --columns 40", vpls + "random --columns 40", vpls + "lightcuts",
+          vpls + "lightslice --slices 8 --columns 20 --slice-columns 40", std::string(" --method path --spp 2")}) {
+        const std::string args = base + method;
         ASSERT_EQ(mrcs(args + " -o " + dir + "/off.exr").status, 0) << method;
         const test::RunResult r = mrcs(args + " --edge-spp 4 -o " + dir + "/on.exr");  // --spp 1 but for path
         ASSERT_EQ(r.status, 0) << method << ": " << r.err;

@@ -55,7 +55,7 @@ TEST(LightcutsMethod, TakesBiasCompensationAndRefusesOthersFlags) {
     EXPECT_NE(bad.err.find("--lightcuts-error"), std::string::npos) << bad.err;
     const test::RunResult wrong = mrcs("render " + scene + kCornell + "--method full --max-cut 10 -o " + d + "/y.exr");
     EXPECT_NE(wrong.status, 0);
-    EXPECT_NE(wrong.err.find("--max-cut needs --method lightcuts"), std::string::npos) << wrong.err;
+    EXPECT_NE(wrong.err.find("--max-cut is not read by --method full (it is read by lightcuts)"), std::string::npos) << wrong.err;
 }
 
 }  // namespace

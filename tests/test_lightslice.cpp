@@ -270,7 +270,7 @@ TEST(LightSliceMethod, TakesSeedsAndBiasCompensationAndRefusesBadInput) {
     EXPECT_NE(zero.err.find("--slices"), std::string::npos) << zero.err;
     const test::RunResult wrong = mrcs("render " + scene + kCornell + "--method mrcs --slices 8 -o " + d + "/y.exr");
     EXPECT_NE(wrong.status, 0);
-    EXPECT_NE(wrong.err.find("--slices needs --method lightslice"), std::string::npos) << wrong.err;
+    EXPECT_NE(wrong.err.find("--slices is not read by --method mrcs (it is read by lightslice)"), std::string::npos) << wrong.err;
 }
 
 }  // namespace

@@ -45,38 +45,51 @@ TEST(MethodRegistry, NamesAreUniqueAndAFlagSharedByMethodsIsOneDefinition) {
 }
 
 TEST(MethodRegistry, EachMethodReportsItsOwnParametersResolved) {
-    RenderSettings s;
-    s.seed = 7;
-    s.method = "mrcs";
-    s.method_flags.set("columns", "90");
-    s.method_flags.set("block-samples", "all");
-    const nlohmann::json mrcs = make_method(s, {})->parameters();
+    const auto given = [](const std::string& method, const std::map<std::string, std::string>& flags) {
+        RenderSettings s;
+        s.seed = 7;
+        s.method = method;
+        for (const auto& [name, text] : flags) s.method_flags.set(name, text);
+        return s;
+    };
+    const nlohmann::json mrcs = make_method(given("mrcs", {{"columns", "90"}, {"block-samples", "all"}}), {})->parameters();
     EXPECT_EQ(mrcs["phase1"], 60);  // round(2c/3)
     EXPECT_EQ(mrcs["mrcs-seed"], 7);  // --seed
     EXPECT_EQ(mrcs["block-samples"], "all");
-    s.method = "random";
-    EXPECT_EQ(make_method(s, {})->parameters(), (nlohmann::json{{"columns", 90}, {"mrcs-seed", 7}}));
-    s.method = "full";
-    EXPECT_TRUE(make_method(s, {})->parameters().empty());
+    EXPECT_EQ(make_method(given("random", {{"columns", "90"}}), {})->parameters(),
+              (nlohmann::json{{"columns", 90}, {"mrcs-seed", 7}}));
+    EXPECT_TRUE(make_method(given("full", {}), {})->parameters().empty());
     // A flag read by its method is checked there too, whatever gave it.
-    s.method = "mrcs";
-    s.method_flags.set("rows", "0");
-    EXPECT_NE(refusal(s).find("--rows: '0' is not a whole number in [1, 1048576]"), std::string::npos) << refusal(s);
+    const std::string zero = refusal(given("mrcs", {{"rows", "0"}}));
+    EXPECT_NE(zero.find("--rows: '0' is not a whole number in [1, 1048576]"), std::string::npos) << zero;
 }
 
-TEST(MethodRegistry, AFlagOfOneMethodIsRefusedByAnotherOnlyWhereItSaysSo) {
+// pbrt-v4's ReportUnused: every flag given that the method does not read is refused, its own
+// default value included, naming the flag, the method and the methods that read it.
+TEST(MethodRegistry, EveryFlagGivenThatTheMethodDoesNotReadIsRefused) {
     RenderSettings s;
     s.method = "full";
-    s.method_flags.set("rows", "20");  // ignored by full
-    s.method_flags.set("seeds", "1");  // the default
+    s.method_flags.set("rows", "300");  // mrcs's default
+    EXPECT_EQ(refusal(s), "--rows is not read by --method full (it is read by mrcs)");
+    s.method = "mrcs";
     EXPECT_EQ(refusal(s), "");
-    s.method_flags.set("seeds", "3");
-    EXPECT_EQ(refusal(s), "--seeds needs --method mrcs or lightslice");
-    s.method = "path";
+    s.method_flags.set("lightcuts-error", "0.1");
+    EXPECT_EQ(refusal(s), "--lightcuts-error is not read by --method mrcs (it is read by lightcuts)");
     s.method_flags = {};
-    RenderOutputs aovs;
-    aovs.aovs = true;
-    EXPECT_EQ(refusal(s, aovs), "--aovs is not available with --method path");
+    s.method_flags.set("seeds", "1");
+    s.method = "random";
+    EXPECT_EQ(refusal(s), "--seeds is not read by --method random (it is read by mrcs or lightslice)");
+    // The shared settings: the VPL ones and the outputs made from VPLs are not the path tracer's.
+    s = RenderSettings{};
+    s.method = "path";
+    s.given = {"width", "spp", "seed", "env-color", "reference"};
+    EXPECT_EQ(refusal(s), "");
+    for (const char* vpl_flag : {"levels", "hemicube", "clamp-distance", "bias-compensation", "env-lights", "aovs",
+                                 "overlay"}) {
+        s.given = {"width", vpl_flag};
+        EXPECT_EQ(refusal(s), "--" + std::string(vpl_flag) + " is not read by --method path (it is read by " +
+                                  method_names(MethodInput::Vpls) + ")");
+    }
 }
 
 }  // namespace

@@ -201,9 +201,9 @@ void expect_refused(const std::string& args, const std::string& message) {
 
 TEST(SparseReference, FlagsAreRefusedByName) {
     const std::string render = "render " + test::scene_path("cornell_box") + " --width 40 --height 32 ";
-    expect_refused(render + "--method mrcs --pixels 10", "--pixels needs --method path");
-    expect_refused(render + "--pixels 10", "--pixels needs --method path");  // full, the default
-    expect_refused(render + "--method mrcs --pixel-seed 2", "--pixel-seed needs --method path");
+    expect_refused(render + "--method mrcs --pixels 10", "--pixels is not read by --method mrcs (it is read by path)");
+    expect_refused(render + "--pixels 10", "--pixels is not read by --method full (it is read by path)");  // full, the default
+    expect_refused(render + "--method mrcs --pixel-seed 2", "--pixel-seed is not read by --method mrcs (it is read by path)");
     expect_refused(render + "--method path --pixel-seed 2", "--pixel-seed needs --pixels");
     expect_refused(render + "--method path --pixels 1281", "--pixels 1281 exceeds the 40x32 = 1280 pixels");
     expect_refused(render + "--method path --pixels 0", "--pixels");
