@@ -118,7 +118,7 @@ PreparedInput prepare(const RenderSettings& settings, bool vpls, const ResourceC
     std::shared_ptr<const Environment> sky = cache.sky(settings, reused);
     require_light(scene->scene, sky.get(), settings.scene);
     PreparedInput in{settings, scene, sky, make_camera(*scene, settings), std::make_shared<const VplSet>(), nullptr,
-                     static_cast<float>(settings.clamp_distance * scene->diagonal), ranks, timings, reused};
+                     static_cast<float>(settings.clamp_distance * scene->diagonal), ranks, timings, reused, {}, {}};
     check(scene->scene, in.camera);  // before anything big is allocated
     ranks.agree();  // every rank has read the scene and the sky, or all stop here
     if (vpls) {

@@ -88,7 +88,10 @@ ParsedRun parse_run(const Study& study, const StudyRun& run) {
     std::reverse(tokens.begin(), tokens.end());  // CLI11 takes its arguments last first
     try {
         app.parse(tokens);
+        make_method(parsed.args.settings, parsed.args.outputs);  // its flags read and every one it does not refused
     } catch (const CLI::ParseError& e) {
+        throw Error(where + ": " + e.what());
+    } catch (const Error& e) {
         throw Error(where + ": " + e.what());
     }
     if (!fs::is_regular_file(parsed.args.settings.scene))

@@ -23,6 +23,7 @@ add_executable(mrcs_tests
   test_random_lights.cpp
   test_ray_tracer.cpp
   test_resource_guard.cpp
+  test_settings.cpp
   test_sky.cpp
   test_sparse_reference.cpp
   test_study.cpp

@@ -347,6 +347,9 @@ TEST(Cli, BadStudiesAreRefusedBeforeAnythingRuns) {
         {{{"id", "a"}, {"jitter", 1}}, "run \"a\": 'jitter' must be true or false"},
         {{{"id", "a"}, {"width", {40, 50}}}, "run \"a\": 'width' must be a number or a string, not array"},
         {{{"id", "a"}, {"columns", "many"}}, "run \"a\": --columns"},
+        {{{"id", "a"}, {"rows", 300}}, "run \"a\": --rows is not read by --method full (it is read by mrcs)"},
+        {{{"id", "a-{levels}"}, {"method", "path"}, {"sweep", {{"levels", {1, 2}}}}},
+         "run \"a-1\": --levels is not read by --method path (it is read by full, mrcs, random, lightcuts or lightslice)"},
         {{{"id", "a"}, {"method", "fast"}}, "run \"a\": --method"},
         {{{"id", "a"}, {"clamp-distance", "nan"}}, "run \"a\": --clamp-distance"},
         {{{"id", "a"}, {"output", "x.exr"}}, "run \"a\": 'output' is set by the study"},
@@ -361,6 +364,86 @@ TEST(Cli, BadStudiesAreRefusedBeforeAnythingRuns) {
         expect_clean_failure("batch " + write_study(dir, study), message);
         EXPECT_FALSE(fs::exists(dir + "/refused")) << message;
     }
+}
+
+// A study's defaults apply to the runs whose method reads them; a run that sets a flag its method
+// does not read is refused (above).
+TEST(Cli, AStudysDefaultsApplyWhereTheMethodReadsThem) {
+    const std::string dir = out_dir();
+    nlohmann::json study = small_study("defaults");
+    study["defaults"]["rows"] = 30;
+    study["defaults"]["max-bounces"] = 1;
+    study["runs"][1].erase("rows");
+    study["runs"].push_back({{"id", "path"}, {"method", "path"}});
+    const RunResult r = mrcs("batch --list " + write_study(dir, study));
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.out.find("mrcs-40 "), std::string::npos) << r.out;
+}
+
+// Every flag given that the method does not read is refused, naming the flag and the method,
+// before anything is read or written (pbrt-v4's ReportUnused; docs/DESIGN.md section 6).
+TEST(Cli, AFlagTheMethodDoesNotReadIsRefused) {
+    const std::string dir = out_dir(), render = "render " + test::scene_path("cornell_box") + " --width 8 -o " + dir + "/x.exr ";
+    const std::string vpl_methods = "full, mrcs, random, lightcuts or lightslice";
+    const std::pair<std::string, std::string> cases[] = {
+        {"--method full --rows 5", "--rows is not read by --method full (it is read by mrcs)"},
+        {"--method full --rows 300", "--rows is not read by --method full (it is read by mrcs)"},  // the default
+        {"--method path --levels 3", "--levels is not read by --method path (it is read by " + vpl_methods + ")"},
+        {"--method path --levels 1", "--levels is not read by --method path (it is read by " + vpl_methods + ")"},
+        {"--method random --rows-out " + dir + "/r.npy", "--rows-out is not read by --method random (it is read by mrcs)"},
+        {"--method mrcs --lightcuts-error 0.1", "--lightcuts-error is not read by --method mrcs (it is read by lightcuts)"},
+        {"--method lightcuts --seeds 2", "--seeds is not read by --method lightcuts (it is read by mrcs or lightslice)"},
+        {"--method path --overlay " + dir + "/o.png", "--overlay is not read by --method path (it is read by " +
+                                                          vpl_methods + ")"},
+    };
+    for (const auto& [flags, message] : cases) {
+        const RunResult r = mrcs(render + flags);
+        EXPECT_NE(r.status, 0) << flags;
+        EXPECT_EQ(r.err, "mrcs: error: " + message + "\n") << flags;
+        EXPECT_FALSE(fs::exists(dir + "/x.exr")) << flags;
+        EXPECT_FALSE(fs::exists(dir + "/r.npy")) << flags;
+    }
+    // The same from bench: --case full reads no MRCS flag.
+    const RunResult bench = mrcs("bench --case full --width 8 --rows 5");
+    EXPECT_NE(bench.status, 0);
+    EXPECT_EQ(bench.err, "mrcs: error: --rows is not read by --method full (it is read by mrcs)\n");
+}
+
+// --help says each flag's type in words and its default, with none of CLI11's own notation, and
+// bench shows only the flags its cases read.
+TEST(Cli, HelpNamesTypesInWords) {
+    const std::string dir = out_dir();
+    for (const char* command : {"render", "matrix", "bench", "batch"}) {
+        const RunResult r = mrcs(std::string(command) + " --help");
+        ASSERT_EQ(r.status, 0) << command;
+        for (const char* internal : {"UINT", "INT:", "ENUM", "TEXT", "FLOAT:", "->", " OR {", "=0", "=1 "})
+            EXPECT_EQ(r.out.find(internal), std::string::npos) << command << ": " << internal << "\n" << r.out;
+    }
+    const std::string render = mrcs("render --help").out;
+    for (const char* shown : {"--width INT in [1, 65536]", "--vpl-weights formfactor|seed", "--env-color R,G,B in",
+                              "--hemicube N1[,N2..] in [2, 4096]", "(default: formfactor)", "(default: 1)",
+                              "--rows-out FILE.npy"})
+        EXPECT_NE(render.find(shown), std::string::npos) << shown;
+    const std::string bench = mrcs("bench --help").out;
+    EXPECT_EQ(bench.find("--method mrcs"), std::string::npos) << bench;
+    EXPECT_NE(bench.find("--case mrcs:"), std::string::npos) << bench;
+    EXPECT_EQ(bench.find("--lightcuts-error"), std::string::npos) << bench;
+}
+
+// The report's cache_keys: the VPL set's equal for two methods on the same VPL settings and apart
+// for another seed; none for the path tracer.
+TEST(Cli, TheReportNamesTheCacheKeysOfItsSets) {
+    const std::string dir = out_dir(), render = "render " + test::scene_path("cornell_box") + " --width 8 --area-samples 4 ";
+    ASSERT_EQ(mrcs(render + "--method full -o " + dir + "/full.exr").status, 0);
+    ASSERT_EQ(mrcs(render + "--method mrcs --rows 8 --columns 8 -o " + dir + "/mrcs.exr").status, 0);
+    ASSERT_EQ(mrcs(render + "--method full --seed 2 -o " + dir + "/seed.exr").status, 0);
+    ASSERT_EQ(mrcs(render.substr(0, render.find(" --area")) + " --method path -o " + dir + "/path.exr").status, 0);
+    auto keys = [&](const std::string& name) { return nlohmann::json::parse(bytes(dir + "/" + name + ".json"))["cache_keys"]; };
+    EXPECT_TRUE(keys("full")["vpls"].is_string());
+    EXPECT_EQ(keys("full"), keys("mrcs"));
+    EXPECT_NE(keys("full")["vpls"], keys("seed")["vpls"]);
+    EXPECT_NE(keys("full")["gather_points"], keys("seed")["gather_points"]);
+    EXPECT_EQ(keys("path"), (nlohmann::json{{"vpls", nullptr}, {"gather_points", nullptr}}));
 }
 
 TEST(Cli, AnInterruptedStudyResumesWhereItStopped) {

@@ -34,6 +34,14 @@ public:
     std::string text(const MethodFlag& flag) const;
     int64_t whole(const MethodFlag& flag) const;
     double number(const MethodFlag& flag) const;
+    // An enum flag's value: the index of its name among the check's choices, which are in E's order.
+    template <class E>
+    E choice(const MethodFlag& flag) const {
+        const std::string name = text(flag);
+        size_t i = 0;
+        while (flag.check.choices.at(i) != name) ++i;
+        return static_cast<E>(i);
+    }
 
 private:
     std::map<std::string, std::string> given_;

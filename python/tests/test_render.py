@@ -53,7 +53,7 @@ def test_render_writes_nothing_until_saved(tmp_path, monkeypatch):
 
 
 @pytest.mark.parametrize("flags", [dict(width=0), dict(method="nope"), dict(hemicube=[3]), dict(spp=0), dict(camera="nope"),
-                                   dict(no_such_flag=1), dict(levels="one")])
+                                   dict(rows=5), dict(method="path", levels=3)])
 def test_errors_are_the_cli_messages(flags):
     method = flags.pop("method", "full")
     cli = run_cli("render", CORNELL, "--method", method, *cli_flags(flags))

@@ -35,7 +35,7 @@ Action add_batch_command(CLI::App& app) {
                    "study file (JSON): {\"output\": FOLDER, \"defaults\": {FLAGS}, \"runs\": [{\"id\": ..., FLAGS, "
                    "\"sweep\": {FLAG: [VALUES]}, \"reference\": ID}]}; FLAGS are mrcs render's long flag names "
                    "without --; see docs/DESIGN.md section 9")
-        ->required();
+        ->type_name("STUDY.json")->required();
     app.add_flag("--force", args->options.force,
                  "render every run again, even those whose report exists with the same flags");
     app.add_flag("--list", args->list, "check the study and print its expanded runs, without rendering");

@@ -13,7 +13,8 @@ Action add_matrix_command(CLI::App& app) {
     auto args = std::make_shared<RenderArgs>();
     auto out = std::make_shared<std::string>();
     add_matrix_flags(app, *args);
-    app.add_option("--out", *out, "the .npy file to write: A[pixel, vpl, channel], pixel = y * width + x")->required();
+    app.add_option("--out", *out, "the .npy file to write: A[pixel, vpl, channel], pixel = y * width + x")
+        ->type_name("A.npy")->required();
     return [args, out] {
         ThreadScope threads(args->threads);
         RenderCache cache;

@@ -40,7 +40,7 @@ const MethodFlag& phase1_method_flag() {
     static const MethodFlag flag{"phase1-method",
                                  "phase 1: sampling (the paper), farthest (the report) or uniform (the report's "
                                  "simplified one)",
-                                 "sampling", one_of({"sampling", "farthest", "uniform"})};
+                                 "sampling", one_of({"sampling", "farthest", "uniform"})};  // Phase1Method's order
     return flag;
 }
 
@@ -48,7 +48,7 @@ const MethodFlag& row_estimator_flag() {
     static const MethodFlag flag{"row-estimator",
                                  "rows: point (one random pixel per block or gather point per slice, the paper) or "
                                  "block (mean of --block-samples of them)",
-                                 "point", one_of({"point", "block"})};
+                                 "point", one_of({"point", "block"})};  // RowEstimator's order
     return flag;
 }
 
@@ -62,7 +62,7 @@ const MethodFlag& block_samples_flag() {
                           return "'" + value + "' is neither a whole number in [1, 1048576] nor 'all'";
                       return {};
                   },
-                  "K|all"}};
+                  "K|all", FlagKind::Text, {}}};
     return flag;
 }
 
@@ -74,29 +74,18 @@ const MethodFlag& seeds_flag() {
     return flag;
 }
 
-namespace {
-
-const std::map<std::string, Phase1Method> kPhase1Methods = {
-    {"sampling", Phase1Method::Sampling}, {"farthest", Phase1Method::Farthest}, {"uniform", Phase1Method::Uniform}};
-
-const char* phase1_name(Phase1Method m) {
-    return m == Phase1Method::Farthest ? "farthest" : m == Phase1Method::Uniform ? "uniform" : "sampling";
-}
-
-}  // namespace
-
 ClusteringOptions clustering_options(const RenderSettings& s) {
     const MethodFlagValues& f = s.method_flags;
     ClusteringOptions o;
     o.columns = static_cast<int>(f.whole(columns_flag()));
     o.phase1 = f.given(phase1_flag()) ? static_cast<int>(f.whole(phase1_flag())) : -1;
-    o.phase1_method = kPhase1Methods.at(f.text(phase1_method_flag()));
+    o.phase1_method = f.choice<Phase1Method>(phase1_method_flag());
     return o;
 }
 
 RowChoice row_choice(const RenderSettings& s) {
     const MethodFlagValues& f = s.method_flags;
-    return {f.text(row_estimator_flag()) == "block" ? RowEstimator::Block : RowEstimator::Point,
+    return {f.choice<RowEstimator>(row_estimator_flag()),
             f.text(block_samples_flag()) == "all" ? 0 : static_cast<int>(f.whole(block_samples_flag()))};
 }
 
@@ -111,8 +100,8 @@ nlohmann::json shared_parameters(const ClusteringOptions& c, const RowChoice& ro
     return {{"columns", c.columns},
             {"mrcs-seed", seed},
             {"phase1", c.phase1_clusters()},
-            {"phase1-method", phase1_name(c.phase1_method)},
-            {"row-estimator", rows.estimator == RowEstimator::Block ? "block" : "point"},
+            {"phase1-method", phase1_method_flag().check.choices.at(static_cast<size_t>(c.phase1_method))},
+            {"row-estimator", row_estimator_flag().check.choices.at(static_cast<size_t>(rows.estimator))},
             {"block-samples", rows.block_samples == 0 ? nlohmann::json("all") : nlohmann::json(rows.block_samples)}};
 }
 
