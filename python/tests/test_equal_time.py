@@ -45,28 +45,7 @@ def study(tmp_path_factory):
     (root / "docs" / "EQUAL_TIME.md").write_text(DOC)
     layout = equal_time.Layout(str(root))
     mrcs.batch(layout.study("cornell_box"), progress=False)
-    layout.stand_in_keys = stand_in_cache_keys(layout.output("cornell_box"))
     return layout
-
-
-NO_CACHE_KEYS = "this build's reports have no cache_keys (core's change of issue 24 adds them)"
-
-
-def stand_in_cache_keys(folder):
-    """Until the build writes each report's cache_keys: every VPL run given sets of its own, so
-    that the analysis runs; whether it did (the tests of shared sets then skip)."""
-    vpl_methods = Registry().vpl_methods
-    stood_in = False
-    for name in os.listdir(folder):
-        if not name.endswith(".json") or name in ("results.json", "vs_reference.json", "vs_full.json", "edges.json"):
-            continue
-        path = os.path.join(folder, name)
-        report = json.load(open(path))
-        if report["method"] in vpl_methods and "cache_keys" not in report:
-            report["cache_keys"] = {"vpls": path, "gather_points": path}
-            open(path, "w").write(json.dumps(report))
-            stood_in = True
-    return stood_in
 
 
 def points(layout):
@@ -106,8 +85,6 @@ def test_the_analysis_writes_its_tables_from_the_librarys_errors(study):
 
 
 def test_runs_sharing_a_set_are_charged_the_seconds_of_the_run_that_made_it(study):
-    if study.stand_in_keys:
-        pytest.skip(NO_CACHE_KEYS)
     runs, _ = equal_time.load_study(study, "cornell_box", Registry())
     vpl_runs = [r for r in runs if r.vpl_method]
     for what, timing, charged in (("vpls", "vpls", "charged_vpls"), ("gather_points", "gather", "charged_gather")):
@@ -194,7 +171,6 @@ def large(tmp_path_factory):
     layout = equal_time.Layout(str(root), "large")
     for study in ("cornell_box", "scaling"):
         mrcs.batch(layout.study(study), progress=False)
-        stand_in_cache_keys(layout.output(study))
     return layout
 
 

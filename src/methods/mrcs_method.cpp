@@ -5,6 +5,7 @@
 #include "mrcs/mrcs.h"
 #include "mrcs/npy.h"
 #include "mrcs/output_paths.h"
+#include "mrcs/overlay.h"
 #include "mrcs/pixel_blocks.h"
 
 #include <map>
@@ -41,7 +42,7 @@ const MethodFlag& phase1_method_flag() {
     static const MethodFlag flag{"phase1-method",
                                  "phase 1: sampling (the paper), farthest (the report) or uniform (the report's "
                                  "simplified one)",
-                                 "sampling", one_of({"sampling", "farthest", "uniform"})};
+                                 "sampling", one_of({"sampling", "farthest", "uniform"})};  // Phase1Method's order
     return flag;
 }
 
@@ -49,7 +50,7 @@ const MethodFlag& row_estimator_flag() {
     static const MethodFlag flag{"row-estimator",
                                  "rows: point (one random pixel per block or gather point per slice, the paper) or "
                                  "block (mean of --block-samples of them)",
-                                 "point", one_of({"point", "block"})};
+                                 "point", one_of({"point", "block"})};  // RowEstimator's order
     return flag;
 }
 
@@ -63,7 +64,7 @@ const MethodFlag& block_samples_flag() {
                           return "'" + value + "' is neither a whole number in [1, 1048576] nor 'all'";
                       return {};
                   },
-                  "K|all"}};
+                  "K|all", FlagKind::Text, {}}};
     return flag;
 }
 
@@ -71,33 +72,22 @@ const MethodFlag& seeds_flag() {
     static const MethodFlag flag{"seeds",
                                  "render K estimates (mrcs seeds S..S+K-1) on the same VPLs and report the relative "
                                  "RMSE of each against the full render (or --reference), with mean and std",
-                                 "1", whole_range(1, 100000), true};
+                                 "1", whole_range(1, 100000)};
     return flag;
 }
-
-namespace {
-
-const std::map<std::string, Phase1Method> kPhase1Methods = {
-    {"sampling", Phase1Method::Sampling}, {"farthest", Phase1Method::Farthest}, {"uniform", Phase1Method::Uniform}};
-
-const char* phase1_name(Phase1Method m) {
-    return m == Phase1Method::Farthest ? "farthest" : m == Phase1Method::Uniform ? "uniform" : "sampling";
-}
-
-}  // namespace
 
 ClusteringOptions clustering_options(const RenderSettings& s) {
     const MethodFlagValues& f = s.method_flags;
     ClusteringOptions o;
     o.columns = static_cast<int>(f.whole(columns_flag()));
     o.phase1 = f.given(phase1_flag()) ? static_cast<int>(f.whole(phase1_flag())) : -1;
-    o.phase1_method = kPhase1Methods.at(f.text(phase1_method_flag()));
+    o.phase1_method = f.choice<Phase1Method>(phase1_method_flag());
     return o;
 }
 
 RowChoice row_choice(const RenderSettings& s) {
     const MethodFlagValues& f = s.method_flags;
-    return {f.text(row_estimator_flag()) == "block" ? RowEstimator::Block : RowEstimator::Point,
+    return {f.choice<RowEstimator>(row_estimator_flag()),
             f.text(block_samples_flag()) == "all" ? 0 : static_cast<int>(f.whole(block_samples_flag()))};
 }
 
@@ -112,14 +102,18 @@ nlohmann::json shared_parameters(const ClusteringOptions& c, const RowChoice& ro
     return {{"columns", c.columns},
             {"mrcs-seed", seed},
             {"phase1", c.phase1_clusters()},
-            {"phase1-method", phase1_name(c.phase1_method)},
-            {"row-estimator", rows.estimator == RowEstimator::Block ? "block" : "point"},
+            {"phase1-method", phase1_method_flag().check.choices.at(static_cast<size_t>(c.phase1_method))},
+            {"row-estimator", row_estimator_flag().check.choices.at(static_cast<size_t>(rows.estimator))},
             {"block-samples", rows.block_samples == 0 ? nlohmann::json("all") : nlohmann::json(rows.block_samples)}};
 }
 
 namespace {
 
 const MethodFlag kRows{"rows", "rows r, one per near-square pixel block", "300", whole_range(1, 1 << 20)};
+const MethodFlag kRowsOut{"rows-out", "write the reduced matrix R as .npy (blocks x VPLs x RGB, float32)", "",
+                          any_text("FILE.npy")};
+const MethodFlag kClustersOut{"clusters-out", "write the cluster of every VPL, the representatives and the row pixels as JSON",
+                              "", any_text("FILE.json")};
 
 // Where the representatives lie: by the material of their surface, and by level.
 nlohmann::json representative_summary(const Scene& scene, const std::vector<Vpl>& vpls, const MrcsResult& m) {
@@ -163,20 +157,21 @@ nlohmann::json clusters_json(const MrcsResult& m) {
 }
 
 // --rows-out and --clusters-out, and the same in memory where outputs asks.
-void write_mrcs_data(const RenderOutputs& out, const MrcsResult& m) {
+void write_mrcs_data(const std::string& rows_out, const std::string& clusters_out, const RenderOutputs& out,
+                     const MrcsResult& m, MethodResult& result) {
     const Eigen::MatrixXf& R = m.matrix.R;
     const size_t blocks = static_cast<size_t>(R.rows() / 3), n = static_cast<size_t>(R.cols());
-    if (!out.rows_out.empty())
-        write_npy(out.rows_out, {blocks, n, 3}, [&](const auto& sink) { for_each_block(R, sink); });
-    if (!out.clusters_out.empty()) write_json(out.clusters_out, clusters_json(m));
-    if (out.reduced_matrix) {
-        ReducedMatrixData& kept = *out.reduced_matrix;
+    if (!rows_out.empty()) write_npy(rows_out, {blocks, n, 3}, [&](const auto& sink) { for_each_block(R, sink); });
+    if (!clusters_out.empty()) write_json(clusters_out, clusters_json(m));
+    if (out.keep.count(kReducedMatrixExtra)) {
+        ReducedMatrixData kept;
         kept.blocks = blocks;
         kept.vpls = n;
         kept.rows.clear();
         kept.rows.reserve(blocks * n * 3);
         for_each_block(R, [&](const float* v, size_t count) { kept.rows.insert(kept.rows.end(), v, v + count); });
         kept.clusters = clusters_json(m);
+        result.extras[kReducedMatrixExtra] = std::move(kept);
     }
 }
 
@@ -190,6 +185,8 @@ public:
         o_.clustering = clustering_options(s);
         o_.seed = mrcs_seed(s);
         seeds_ = seed_count(s);
+        if (s.method_flags.given(kRowsOut)) rows_out_ = s.method_flags.text(kRowsOut);
+        if (s.method_flags.given(kClustersOut)) clusters_out_ = s.method_flags.text(kClustersOut);
     }
 
     nlohmann::json parameters() const override {
@@ -212,11 +209,10 @@ public:
         memory.add("representatives", columns * sizeof(Vpl), "--columns");
     }
 
-    void check_run(int width, int height, const RenderOutputs& out, const std::string& made_folder) const override {
+    void check_run(int width, int height, const RenderOutputs&, const std::string& made_folder) const override {
         check_block_count(width, height, o_.rows.rows, "--rows");
-        if (!out.rows_out.empty()) check_output_path("--rows-out", out.rows_out, OutputKind::Npy, made_folder);
-        if (!out.clusters_out.empty())
-            check_output_path("--clusters-out", out.clusters_out, OutputKind::Json, made_folder);
+        if (!rows_out_.empty()) check_output_path("--rows-out", rows_out_, OutputKind::Npy, made_folder);
+        if (!clusters_out_.empty()) check_output_path("--clusters-out", clusters_out_, OutputKind::Json, made_folder);
     }
 
     MethodResult render(const PreparedInput& in, const RenderOutputs& out) const override {
@@ -228,7 +224,9 @@ public:
         result.rays.rows = m.matrix.shadow_rays;
         result.rays.columns = m.render.shadow_rays;
         finish_vpl_render(in, m.scaled_vpls, m.render.radiance, result);
-        for (const Representative& r : m.representatives) result.marked.push_back(r.column);
+        std::vector<uint32_t> marked;
+        for (const Representative& r : m.representatives) marked.push_back(r.column);
+        result.extras[kMarkedExtra] = std::move(marked);
         result.report["mrcs"] = {{"rows", m.matrix.pixels.size()},
                                  {"columns", m.representatives.size()},
                                  {"clusters", {{"phase1", m.clustering.phase1_clusters},
@@ -237,7 +235,7 @@ public:
                                  {"dropped_columns", m.clustering.dropped_columns},
                                  {"row_pixels_per_block", m.matrix.pixels.empty() ? 0 : m.matrix.pixels[0].size()},
                                  {"representatives", representative_summary(in.scene->scene, in.vpls->vpls, m)}};
-        if (in.ranks.root()) write_mrcs_data(out, m);
+        if (in.ranks.root()) write_mrcs_data(rows_out_, clusters_out_, out, m, result);
         if (seeds_ > 1) {
             result.report["seeds"] = seed_study(in, out, o_.seed, seeds_, result.image, [&](uint64_t seed) {
                 MrcsOptions o = o_;
@@ -253,6 +251,7 @@ public:
 private:
     MrcsOptions o_;
     int seeds_ = 1;
+    std::string rows_out_, clusters_out_;
 };
 
 }  // namespace
@@ -261,7 +260,7 @@ const MethodEntry& mrcs_method() {
     static const MethodEntry entry{
         "mrcs", "Matrix Row-Column Sampling (point or block rows, clustered columns)", MethodInput::Vpls,
         {kRows, columns_flag(), phase1_flag(), phase1_method_flag(), row_estimator_flag(), block_samples_flag(),
-         mrcs_seed_flag(), seeds_flag()},
+         mrcs_seed_flag(), seeds_flag(), kRowsOut, kClustersOut},
         [](const RenderSettings& s, const RenderOutputs&) -> std::unique_ptr<Method> {
             return std::make_unique<MrcsMethod>(s);
         }};
