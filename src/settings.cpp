@@ -55,6 +55,24 @@ void from_text(const std::string& text, const FlagCheck& check, T& v) {
     }
 }
 
+// A flag's text as JSON of its kind: a number, true/false, a list, a string; null for no text.
+nlohmann::json json_of(const FlagCheck& check, const std::string& text) {
+    if (text.empty()) return nullptr;
+    switch (check.kind) {
+    case FlagKind::Int: return std::stoll(text);
+    case FlagKind::Float: return std::stod(text);
+    case FlagKind::Bool: return text == "true";
+    case FlagKind::IntList:
+    case FlagKind::Rgb: {
+        nlohmann::json list = nlohmann::json::array();
+        for (const std::string& part : CLI::detail::split(text, ','))
+            list.push_back(check.kind == FlagKind::Rgb ? nlohmann::json(std::stod(part)) : nlohmann::json(std::stoll(part)));
+        return list;
+    }
+    default: return text;
+    }
+}
+
 // Where a setting lives in RenderArgs.
 enum Reader : bool { kEveryMethod = false, kVplMethods = true };
 
@@ -221,23 +239,7 @@ const std::vector<Setting>& settings() {
 
 std::string Setting::default_text() const { return default_help.empty() ? get(RenderArgs{}) : std::string(); }
 
-nlohmann::json Setting::value(const RenderArgs& args) const {
-    const std::string text = get(args);
-    switch (check.kind) {
-    case FlagKind::Int: return std::stoll(text);
-    case FlagKind::Float: return std::stod(text);
-    case FlagKind::Bool: return text == "true";
-    case FlagKind::IntList:
-    case FlagKind::Rgb: {
-        if (text.empty()) return nullptr;
-        nlohmann::json list = nlohmann::json::array();
-        for (const std::string& part : CLI::detail::split(text, ','))
-            list.push_back(check.kind == FlagKind::Rgb ? nlohmann::json(std::stod(part)) : nlohmann::json(std::stoll(part)));
-        return list;
-    }
-    default: return text.empty() ? nlohmann::json() : nlohmann::json(text);
-    }
-}
+nlohmann::json Setting::value(const RenderArgs& args) const { return json_of(check, get(args)); }
 
 bool Setting::read_by(const MethodEntry& method) const {
     return !vpl_methods_only || method.input == MethodInput::Vpls;
@@ -297,15 +299,6 @@ const char* kind_name(FlagKind kind) {
     return "text";
 }
 
-// A default given as text, as JSON of the flag's kind (null: none).
-nlohmann::json typed(const FlagCheck& check, const std::string& text) {
-    if (text.empty()) return nullptr;
-    if (check.kind == FlagKind::Int) return std::stoll(text);
-    if (check.kind == FlagKind::Float) return std::stod(text);
-    if (check.kind == FlagKind::Bool) return text == "true";
-    return text;
-}
-
 nlohmann::json flag_json(const std::string& name, const std::string& help, const FlagCheck& check,
                          const nlohmann::json& default_value, const std::vector<std::string>& commands) {
     return {{"name", name}, {"kind", kind_name(check.kind)}, {"default", default_value}, {"help", help},
@@ -342,7 +335,7 @@ nlohmann::json settings_json() {
         for (const MethodFlag& f : m->flags) {
             if (std::find(seen.begin(), seen.end(), f.name) != seen.end()) continue;
             seen.push_back(f.name);
-            list.push_back(flag_json(f.name, f.help, f.check, typed(f.check, f.default_text), {"render"}));
+            list.push_back(flag_json(f.name, f.help, f.check, json_of(f.check, f.default_text), {"render"}));
         }
     return list;
 }
