@@ -80,12 +80,14 @@ add_library(mrcs_core
   src/render_flags.cpp
   src/render_settings.cpp
   src/settings.cpp
+  src/render_observer.cpp
   src/report.cpp
   src/resource_guard.cpp
   src/row_sampling.cpp
   src/scene.cpp
   src/study.cpp
   src/study_runner.cpp
+  src/tev.cpp
   src/threading.cpp
   src/vpl.cpp
 )

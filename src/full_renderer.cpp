@@ -1,6 +1,7 @@
 #include "mrcs/full_renderer.h"
 
 #include "mrcs/progress.h"
+#include "mrcs/render_observer.h"
 
 #include <tbb/parallel_for.h>
 
@@ -86,6 +87,7 @@ FullRenderResult render_light_sets(const RayTracer& tracer, const GatherPoints& 
     std::vector<dvec3> point_sum(g.size(), dvec3(0.0));  // per gather point, in tile order
     std::vector<uint64_t> tile_rays(tiles.size(), 0);
     Progress progress("full render", show_progress ? tiles.size() : 0);
+    RenderObserver* const observer = current_observer();
 
     tbb::parallel_for(size_t(0), tiles.size(), [&](size_t k) {
         const uint32_t begin = g.tile_begin[tiles[k]], end = g.tile_begin[tiles[k] + 1];
@@ -130,6 +132,7 @@ FullRenderResult render_light_sets(const RayTracer& tracer, const GatherPoints& 
             run = run_end;
         }
         tile_rays[k] = rays;
+        if (observer) report_gather_tile(*observer, g, tiles[k], point_sum);
         if (show_progress) progress.advance();
     });
     FullRenderResult result;

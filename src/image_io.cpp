@@ -49,15 +49,18 @@ void write_oiio(const std::string& path, const char* format, const OIIO::ImageSp
 
 }  // namespace
 
+std::vector<std::string> channel_names(const ImageLayer& layer) {
+    if (layer.channels == 1) return {layer.name + ".Z"};
+    return {layer.name + ".R", layer.name + ".G", layer.name + ".B"};
+}
+
 void write_exr(const std::string& path, const Image& image, const std::vector<ImageLayer>& layers) {
     int channels = 3;
     for (const ImageLayer& l : layers) channels += l.channels;
     OIIO::ImageSpec spec(image.width, image.height, channels, OIIO::TypeDesc::FLOAT);
     spec.channelnames = {"R", "G", "B"};
-    for (const ImageLayer& l : layers) {
-        if (l.channels == 1) spec.channelnames.push_back(l.name + ".Z");
-        else for (const char* c : {".R", ".G", ".B"}) spec.channelnames.push_back(l.name + c);
-    }
+    for (const ImageLayer& l : layers)
+        for (std::string& name : channel_names(l)) spec.channelnames.push_back(std::move(name));
     spec.attribute("compression", "zip");
     // OpenImageIO stamps files with the current time unless told otherwise; keep runs byte-identical.
     spec.attribute("DateTime", "");

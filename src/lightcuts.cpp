@@ -3,6 +3,7 @@
 #include "mrcs/false_colour.h"
 #include "mrcs/full_renderer.h"
 #include "mrcs/progress.h"
+#include "mrcs/render_observer.h"
 #include "mrcs/rng.h"
 #include "mrcs/sampling.h"
 
@@ -425,11 +426,13 @@ LightcutsResult render_lightcuts(const RayTracer& tracer, const GatherPoints& g,
     std::vector<uint32_t> cut_size(g.size(), 0);
     std::vector<uint64_t> tile_rays(tiles.size(), 0);
     Progress progress("lightcuts", show_progress ? tiles.size() : 0);
+    RenderObserver* const observer = current_observer();
     tbb::parallel_for(size_t(0), tiles.size(), [&](size_t k) {
         CutFinder finder(tracer, g, vpls, trees, options);
         for (uint32_t i = g.tile_begin[tiles[k]]; i < g.tile_begin[tiles[k] + 1]; ++i)
             point_sum[i] = finder.shade(i, cut_size[i]);
         tile_rays[k] = finder.rays();
+        if (observer) report_gather_tile(*observer, g, tiles[k], point_sum);
         if (show_progress) progress.advance();
     });
     for (uint64_t r : tile_rays) result.shadow_rays += r;

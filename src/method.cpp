@@ -5,6 +5,7 @@
 #include "mrcs/full_renderer.h"
 #include "mrcs/image_io.h"
 #include "mrcs/log.h"
+#include "mrcs/render_observer.h"
 
 #include <cmath>
 
@@ -36,6 +37,7 @@ nlohmann::json seed_study(const PreparedInput& in, const RenderOutputs& out, uin
                           const Image& first, const std::function<std::vector<dvec3>(uint64_t seed)>& estimate) {
     const GatherPoints& g = *in.gather;
     const Ranks& ranks = in.ranks;
+    const ObserverScope not_the_image(nullptr);  // the full render and the other seeds' estimates
     Stopwatch time;
     Reference reference;
     if (out.reference.empty()) {

@@ -2,6 +2,7 @@
 
 #include "mrcs/gather.h"
 #include "mrcs/progress.h"
+#include "mrcs/render_observer.h"
 #include "mrcs/rng.h"
 #include "mrcs/sampling.h"
 #include "mrcs/vpl.h"
@@ -151,6 +152,18 @@ private:
     std::vector<Vpl> punctual_;
 };
 
+// Pixels [first, last) of the raster order, by rows, to the observer: the image's values of them.
+void report_pixel_run(RenderObserver& observer, int width, size_t first, size_t last, const std::vector<dvec3>& radiance) {
+    while (first < last) {
+        const int y = static_cast<int>(first / width), x0 = static_cast<int>(first % width);
+        const int x1 = static_cast<int>(std::min<size_t>(width, x0 + (last - first)));
+        std::vector<Color> rgb;
+        for (int x = x0; x < x1; ++x) rgb.push_back(Color(radiance[first + (x - x0)]));
+        observer.block_done(PixelBlock{x0, y, x1, y + 1}, rgb);
+        first += x1 - x0;
+    }
+}
+
 }  // namespace
 
 PathTracerResult render_path_traced(const RayTracer& tracer, const ImageCamera& camera,
@@ -177,6 +190,8 @@ PathTracerResult render_path_traced(const RayTracer& tracer, const ImageCamera& 
     const std::vector<size_t> runs = ranks.owned(run_first.size() - 1);
     std::vector<uint64_t> run_rays(runs.size(), 0);
     Progress progress("path tracing", show_progress ? pixels.size() : 0);
+    // Every pixel in raster order: a run is a piece of a row or two; a sparse reference's are not.
+    RenderObserver* const observer = options.pixels ? nullptr : current_observer();
     tbb::parallel_for(size_t(0), runs.size(), [&](size_t k) {
         const size_t first = run_first[runs[k]], last = run_first[runs[k] + 1];
         for (size_t i = first; i < last; ++i) {
@@ -193,6 +208,7 @@ PathTracerResult render_path_traced(const RayTracer& tracer, const ImageCamera& 
             }
             result.radiance[i] = sum / static_cast<double>(paths);
         }
+        if (observer) report_pixel_run(*observer, w, first, last, result.radiance);
         if (show_progress) progress.advance(last - first);
     });
     for (uint64_t r : run_rays) result.rays += r;

@@ -6,6 +6,8 @@
 #include "mrcs/output_paths.h"
 #include "mrcs/overlay.h"
 #include "mrcs/progress.h"
+#include "mrcs/render_observer.h"
+#include "mrcs/tev.h"
 #include "mrcs/threading.h"
 
 namespace mrcs {
@@ -75,10 +77,24 @@ std::vector<ImageLayer> aov_layers(const GatherPoints& g) {
     return layers;
 }
 
+// The emission seen directly and, with --aovs, the AOVs: what the gather points know before shading.
+std::vector<ImageLayer> gather_layers(const GatherPoints& g, bool aovs) {
+    std::vector<ImageLayer> layers{rgb_layer("emission", g.emission)};
+    if (aovs)
+        for (ImageLayer& layer : aov_layers(g)) layers.push_back(std::move(layer));
+    return layers;
+}
+
 }  // namespace
 
 RenderResult render(const RenderSettings& settings, const RenderOutputs& out, RenderCache& cache, const Ranks& ranks) {
     const std::unique_ptr<Method> method = validate_render(settings, out);
+    // --tev: the root shows the render as it goes (its loops report to the observer of this thread).
+    std::unique_ptr<TevObserver> tev;
+    if (!out.tev.empty() && ranks.root())
+        tev = std::make_unique<TevObserver>(out.tev, out.tev_name.empty() ? out.exr : out.tev_name);
+    const ObserverScope watched(tev ? tev.get() : current_observer());
+    RenderObserver* const observer = ranks.root() ? current_observer() : nullptr;
     RenderResult r;
     const Ranks::Traffic traffic_before = ranks.traffic();
     PreparedInput in = prepare(
@@ -89,6 +105,11 @@ RenderResult render(const RenderSettings& settings, const RenderOutputs& out, Re
     nlohmann::json& report = r.report;
     report = {{"scene", settings.scene}, {"width", width}, {"height", height},
               {"method", method->entry().name}, {"parameters", settings.to_json(*method)}};
+    if (observer) {
+        std::vector<ImageLayer> known;  // the gather points' layers, there before any light is
+        if (in.gather) known = gather_layers(*in.gather, out.aovs);
+        observer->begin(width, height, known);
+    }
     MethodResult result = method->render(in, out);
     if (in.gather) report.update(to_json(in.gather->sampling, static_cast<size_t>(width) * height));
     report.update(result.report);
@@ -116,6 +137,7 @@ RenderResult render(const RenderSettings& settings, const RenderOutputs& out, Re
     if (!result.sampled.empty()) r.layers.push_back(sampled_layer(image.pixels.size(), result.sampled));
     if (out.aovs && in.gather)
         for (ImageLayer& layer : aov_layers(*in.gather)) r.layers.push_back(std::move(layer));
+    if (observer) observer->image_done(image, r.layers);
     if (!out.overlay.empty()) {
         static const std::vector<uint32_t> no_marks;
         static const std::vector<int32_t> no_regions;

@@ -3,6 +3,7 @@
 #include "mrcs/camera.h"
 #include "mrcs/common.h"
 #include "mrcs/method.h"
+#include "mrcs/tev.h"
 
 #include <CLI/CLI.hpp>
 
@@ -229,6 +230,13 @@ const std::vector<Setting>& settings() {
                 [](auto& a) -> auto& { return a.outputs.allow_nonfinite; }),
         setting("exposure", "exposure of the PNG previews in stops (2^E scale)", finite_range(-64.0, 64.0),
                 {G::Outputs, kEveryMethod, 0, false}, [](auto& a) -> auto& { return a.outputs.exposure; }),
+        setting("tev",
+                "show the render in a running tev (the HDR viewer) as it goes, over its IPC protocol: the image "
+                "created with the EXR's layers, updated block by block as they finish and whole at the end; PORT "
+                "alone is on 127.0.0.1 (tev listens on 14158); a tev that is not there, or goes, is a warning, "
+                "never a failed render",
+                tev_address_check(), {G::Outputs, kEveryMethod, 0, false, false, "none"},
+                [](auto& a) -> auto& { return a.outputs.tev; }),
         setting("aovs",
                 "add albedo, normal and depth layers to the EXR (the gather points'), and with --edge-spp an edge "
                 "layer (1 at the pixels that took --edge-spp samples)",

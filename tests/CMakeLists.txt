@@ -28,6 +28,7 @@ add_executable(mrcs_tests
   test_sky.cpp
   test_sparse_reference.cpp
   test_study.cpp
+  test_tev.cpp
   test_vpl.cpp
 )
 # OpenImageIO: the image tests write files in formats and layouts mrcs itself does not.

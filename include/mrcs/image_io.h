@@ -17,6 +17,8 @@ struct ImageLayer {
     int channels = 3;
     std::vector<float> data;  // width * height * channels
 };
+// The layer's channel names in the EXR: NAME.R, NAME.G, NAME.B, or NAME.Z for one channel.
+std::vector<std::string> channel_names(const ImageLayer& layer);
 
 // 32-bit float RGB EXR, with optional extra layers.
 void write_exr(const std::string& path, const Image& image, const std::vector<ImageLayer>& layers = {});

@@ -76,6 +76,10 @@ struct RenderOutputs {
     bool include_emitters = false;
     bool allow_nonfinite = false;  // --reference: NaN and infinite pixels counted and left out, not an error
     nlohmann::json extra_report = nlohmann::json::object();  // merged into the report (a study's run)
+    // --tev HOST:PORT: the render shown in a running tev as it goes (tev.h), as image `tev_name`
+    // (default: the EXR's path); empty: none. It changes nothing of the image.
+    std::string tev;
+    std::string tev_name;
 };
 
 // Everything `mrcs render` takes.

@@ -277,6 +277,7 @@ PyRender render_scene(const PyScene& scene, const std::string& method, const nb:
     args.outputs.keep = keep;
     const bool write = flags.contains("output");
     if (write) check_render_outputs(args.outputs);  // before the work, as the command line
+    else args.outputs.tev_name = std::filesystem::path(scene.path).filename().string();  // no file to name it by
     std::shared_ptr<RenderCache> cache = scene.cache;
     PyRender r = run_watched(
         [&] {
