@@ -44,8 +44,9 @@ HostPort split_address(const std::string& text, std::string& error) {
         if (a.host.find(':') != std::string::npos) error = "an IPv6 address goes in brackets: [ADDRESS]:PORT";
     }
     if (!error.empty()) return a;
-    if (a.host.empty() || std::any_of(a.host.begin(), a.host.end(), [](char c) { return c <= ' '; }))
-        error = "no host name";
+    if (a.host.empty()) error = "no host name";
+    else if (std::any_of(a.host.begin(), a.host.end(), [](char c) { return c <= ' '; }))
+        error = "a host name has no spaces";
     const bool digits = !a.port.empty() && a.port.size() <= 5 &&
                         std::all_of(a.port.begin(), a.port.end(), [](char c) { return c >= '0' && c <= '9'; });
     if (error.empty() && (!digits || std::stoi(a.port) < 1 || std::stoi(a.port) > 65535))
@@ -59,11 +60,10 @@ std::string canonical(const HostPort& a) {
 }
 
 // tev's IPC packets, as tev itself writes and reads them (Tom94/tev, include/tev/Ipc.h, the
-// IpcPacket's OStream and IStream, and src/Ipc.cpp, IpcPacket::setCreateImage, setUpdateImage and
-// setCloseImage; pbrt-v4's src/pbrt/util/display.cpp writes the same): the packet's length as a
+// IpcPacket's OStream and IStream, and src/Ipc.cpp, IpcPacket::setCreateImage and setUpdateImage; pbrt-v4's src/pbrt/util/display.cpp writes the same): the packet's length as a
 // uint32, these 4 bytes included, then its type as one byte and its fields: integers and floats
 // little-endian, a bool one byte (0 or 1), a string its bytes and a NUL.
-enum PacketType : uint8_t { kCloseImage = 2, kCreateImage = 4, kUpdateImageV3 = 6 };
+enum PacketType : uint8_t { kCreateImage = 4, kUpdateImageV3 = 6 };
 
 class PacketWriter {
 public:
@@ -273,8 +273,6 @@ void TevStream::update_image(const std::string& name, const PixelBlock& block, c
     for (float v : values) p.float32(v);
     sender_->push(p.finish(), droppable);
 }
-
-void TevStream::close_image(const std::string& name) { sender_->push(PacketWriter(kCloseImage).text(name).finish(), false); }
 
 TevObserver::TevObserver(const std::string& address, std::string name) : stream_(address), name_(std::move(name)) {}
 

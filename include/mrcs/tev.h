@@ -38,7 +38,6 @@ public:
     // repeats), rather than waited for.
     void update_image(const std::string& name, const PixelBlock& block, const std::vector<std::string>& channels,
                       const std::vector<float>& values, bool droppable);
-    void close_image(const std::string& name);
 
 private:
     struct Sender;
