@@ -135,9 +135,11 @@ add_executable(mrcs
   src/cli/matrix_command.cpp
   src/cli/methods_command.cpp
   src/cli/render_command.cpp
+  src/cli/report_command.cpp
 )
 target_link_libraries(mrcs PRIVATE mrcs_core)
-target_compile_definitions(mrcs PRIVATE MRCS_VERSION="${PROJECT_VERSION}")
+# MRCS_SOURCE_DIR: where `mrcs report` looks for the venv of scripts/setup.sh (docs/DESIGN.md section 19).
+target_compile_definitions(mrcs PRIVATE MRCS_VERSION="${PROJECT_VERSION}" MRCS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_options(mrcs PRIVATE -Wall -Wextra)
 
 if(MRCS_BUILD_TESTS)

@@ -47,9 +47,17 @@ size_t count_nonfinite(const Image& image) {
     return static_cast<size_t>(std::count_if(image.pixels.begin(), image.pixels.end(), [](const Color& c) { return !finite(c); }));
 }
 
-}  // namespace
+// The pixels compare_images compares under the options, and the counts it reports of the others:
+// a pixel is compared where it is selected, neither image sees an emitter and both are finite.
+struct ComparedPixels {
+    std::vector<uint8_t> compared;
+    size_t selected = 0, excluded = 0, nonfinite = 0, count = 0;
+    // Near-black reference pixels would make the relative error meaningless: those whose L1 is
+    // below 1e-3 of the mean over the compared pixels have none.
+    double floor_l1 = 0.0;
+};
 
-ErrorMetrics compare_images(const Image& test, const Image& reference, const CompareOptions& options) {
+ComparedPixels compared_pixels(const Image& test, const Image& reference, const CompareOptions& options) {
     check_sizes(test, reference);
     for (const Image* layer : {options.reference_emission, options.test_emission, options.pixels})
         if (layer) check_sizes(*layer, reference);
@@ -60,33 +68,47 @@ ErrorMetrics compare_images(const Image& test, const Image& reference, const Com
                 throw Error(std::string("the ") + name + " image has " + std::to_string(count) + " of " +
                             std::to_string(reference.pixels.size()) +
                             " pixels NaN or infinite (--allow-nonfinite counts them and leaves them out)");
-    // A pixel is compared where it is selected, neither image sees an emitter and both are finite.
     auto sees_emitter = [](const Image* emission, size_t i) { return emission && !is_black(emission->pixels[i]); };
-    ErrorMetrics m;
-    std::vector<uint8_t> compared(reference.pixels.size());
-    size_t selected = 0;
-    for (size_t i = 0; i < compared.size(); ++i) {
+    ComparedPixels p;
+    p.compared.resize(reference.pixels.size());
+    for (size_t i = 0; i < p.compared.size(); ++i) {
         if (options.pixels && options.pixels->pixels[i] == Color(0.0f)) continue;
-        ++selected;
-        if (sees_emitter(options.reference_emission, i) || sees_emitter(options.test_emission, i)) ++m.pixels_excluded;
-        else if (!finite(test.pixels[i]) || !finite(reference.pixels[i])) ++m.pixels_nonfinite;
-        else compared[i] = 1;
+        ++p.selected;
+        if (sees_emitter(options.reference_emission, i) || sees_emitter(options.test_emission, i)) ++p.excluded;
+        else if (!finite(test.pixels[i]) || !finite(reference.pixels[i])) ++p.nonfinite;
+        else p.compared[i] = 1;
     }
-    if (m.pixels_excluded + m.pixels_nonfinite == selected)
-        throw Error("no pixel to compare: of the " + std::to_string(selected) + " selected, " +
-                    std::to_string(m.pixels_excluded) + " see an emitter and " + std::to_string(m.pixels_nonfinite) +
+    if (p.excluded + p.nonfinite == p.selected)
+        throw Error("no pixel to compare: of the " + std::to_string(p.selected) + " selected, " +
+                    std::to_string(p.excluded) + " see an emitter and " + std::to_string(p.nonfinite) +
                     " are NaN or infinite");
-    // Near-black reference pixels would make the relative error meaningless: skip those below
-    // 1e-3 of the mean reference.
     double mean_l1 = 0.0;
-    size_t n = 0;
     for (size_t i = 0; i < reference.pixels.size(); ++i)
-        if (compared[i]) {
+        if (p.compared[i]) {
             const Color& c = reference.pixels[i];
             mean_l1 += std::abs(c.r) + std::abs(c.g) + std::abs(c.b);
-            ++n;
+            ++p.count;
         }
-    const double floor_l1 = 1e-3 * mean_l1 / n;
+    p.floor_l1 = 1e-3 * mean_l1 / p.count;
+    return p;
+}
+
+// A compared pixel's relative error, sum_c |x-y| / sum_c |y|; NaN where its reference is near-black.
+double pixel_relative_error(const dvec3& x, const dvec3& y, double floor_l1) {
+    const dvec3 ae = glm::abs(x - y);
+    const double ref_l1 = std::abs(y.x) + std::abs(y.y) + std::abs(y.z);
+    return ref_l1 > floor_l1 && ref_l1 > 0.0 ? (ae.x + ae.y + ae.z) / ref_l1 : NAN;
+}
+
+}  // namespace
+
+ErrorMetrics compare_images(const Image& test, const Image& reference, const CompareOptions& options) {
+    const ComparedPixels p = compared_pixels(test, reference, options);
+    const std::vector<uint8_t>& compared = p.compared;
+    const size_t n = p.count;
+    ErrorMetrics m;
+    m.pixels_excluded = p.excluded;
+    m.pixels_nonfinite = p.nonfinite;
     double sq = 0.0, ref_sq = 0.0, rel_sum = 0.0, relmse_sum = 0.0;
     size_t rel_count = 0;
     // Per compared pixel, for the sample's standard errors: sum_c (x-y)^2, sum_c y^2, its relMSE
@@ -110,11 +132,10 @@ ErrorMetrics compare_images(const Image& test, const Image& reference, const Com
         m.mean_reference += y;
         const dvec3 ae = glm::abs(e);
         m.max_abs_error = std::max({m.max_abs_error, ae.x, ae.y, ae.z});
-        const double ref_l1 = std::abs(y.x) + std::abs(y.y) + std::abs(y.z);
-        if (ref_l1 > floor_l1 && ref_l1 > 0.0) {
-            rel_sum += (ae.x + ae.y + ae.z) / ref_l1;
+        if (const double rel = pixel_relative_error(x, y, p.floor_l1); !std::isnan(rel)) {
+            rel_sum += rel;
             ++rel_count;
-            if (sample) pixel_rel.push_back((ae.x + ae.y + ae.z) / ref_l1);
+            if (sample) pixel_rel.push_back(rel);
         }
     }
     m.pixels_compared = n;
@@ -124,7 +145,7 @@ ErrorMetrics compare_images(const Image& test, const Image& reference, const Com
     m.relative_rmse = ref_sq > 0.0 ? std::sqrt(sq / ref_sq) : (sq > 0.0 ? INFINITY : 0.0);
     m.mean_relative_error = rel_count ? rel_sum / rel_count : 0.0;
     if (sample)
-        m.sample = ErrorMetrics::SampleErrors{selected, relative_rmse_standard_error(pixel_sq, pixel_ref_sq),
+        m.sample = ErrorMetrics::SampleErrors{p.selected, relative_rmse_standard_error(pixel_sq, pixel_ref_sq),
                                               standard_error(pixel_relmse), standard_error(pixel_rel)};
     return m;
 }
@@ -185,6 +206,15 @@ ErrorMetrics compare_files(const std::string& test, const std::string& reference
         options.include_emitters ? std::nullopt : read_image_layer(test, "emission");
     if (masked) *masked = y.emission.has_value() || x_emission.has_value();
     return y.measure(x, x_emission ? &*x_emission : nullptr);
+}
+
+std::vector<float> relative_error_map(const Image& test, const Image& reference, const CompareOptions& options) {
+    const ComparedPixels p = compared_pixels(test, reference, options);
+    std::vector<float> map(reference.pixels.size(), NAN);
+    for (size_t i = 0; i < map.size(); ++i)
+        if (p.compared[i])
+            map[i] = static_cast<float>(pixel_relative_error(dvec3(test.pixels[i]), dvec3(reference.pixels[i]), p.floor_l1));
+    return map;
 }
 
 Image abs_error_image(const Image& test, const Image& reference) {

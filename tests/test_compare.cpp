@@ -170,6 +170,40 @@ TEST(Compare, NoPixelLeftToCompareIsAnError) {
 // 1-spp full render sees none (its emission layer is black there): values near the light's
 // radiance against the reference's few tenths, which alone would make the error 200%. Left out
 // where either image sees an emitter, the error is that of the light VPLs carry.
+// The study report's error map is the relative error mean_relative_error averages, pixel by pixel:
+// NaN where a pixel is not compared (an emitter in either image, outside the selection) or its
+// reference is near-black, and the mean of the rest is mean_relative_error.
+TEST(Compare, TheRelativeErrorMapIsThePerPixelErrorTheMeanRelativeErrorAverages) {
+    Image reference(5, 4), test(5, 4), emission(5, 4), test_emission(5, 4), selection(5, 4, Color(1.0f));
+    for (int y = 0; y < 4; ++y)
+        for (int x = 0; x < 5; ++x) {
+            reference.at(x, y) = Color(0.1f * (1 + x), 0.2f + 0.1f * y, 0.3f);
+            test.at(x, y) = reference.at(x, y) * Color(1.0f + 0.02f * x, 1.0f - 0.01f * y, 1.0f + 0.03f * (x + y));
+        }
+    emission.at(1, 1) = Color(5.0f);
+    test_emission.at(2, 3) = Color(1.0f);
+    selection.at(4, 0) = Color(0.0f);
+    reference.at(3, 2) = Color(1e-6f);  // near-black
+    const CompareOptions options{&emission, &selection, false, &test_emission, false};
+    const std::vector<float> map = relative_error_map(test, reference, options);
+    ASSERT_EQ(map.size(), 20u);
+    double sum = 0.0;
+    size_t count = 0;
+    for (int y = 0; y < 4; ++y)
+        for (int x = 0; x < 5; ++x) {
+            const float v = map[static_cast<size_t>(y) * 5 + x];
+            const bool out = (x == 1 && y == 1) || (x == 2 && y == 3) || (x == 4 && y == 0) || (x == 3 && y == 2);
+            EXPECT_EQ(std::isnan(v), out) << x << ", " << y;
+            if (out) continue;
+            const Color d = glm::abs(test.at(x, y) - reference.at(x, y)), r = reference.at(x, y);
+            EXPECT_NEAR(v, (d.r + d.g + d.b) / (r.r + r.g + r.b), 1e-6);
+            sum += v;
+            ++count;
+        }
+    EXPECT_NEAR(sum / count, compare_images(test, reference, options).mean_relative_error, 1e-7);
+    EXPECT_THROW(relative_error_map(Image(3, 2), reference), Error);
+}
+
 TEST(Compare, APixelIsLeftOutWhereEitherImageSeesAnEmitter) {
     Image reference(8, 8, Color(0.2f)), test(8, 8, Color(0.21f)), reference_emission(8, 8), test_emission(8, 8);
     for (int x = 2; x < 6; ++x) {

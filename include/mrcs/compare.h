@@ -8,6 +8,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace mrcs {
 
@@ -52,6 +53,10 @@ struct CompareOptions {
 // The metrics over the pixels the options leave: an Error when there are none.
 ErrorMetrics compare_images(const Image& test, const Image& reference, const CompareOptions& options = {});
 nlohmann::json to_json(const ErrorMetrics& m);
+// Per pixel (row-major), the relative error that mean_relative_error averages, sum_c |x-y| / sum_c |y|:
+// NaN where compare_images would not compare the pixel or its reference is near-black. The study
+// report's error map (docs/DESIGN.md section 19); the same checks and Errors as compare_images.
+std::vector<float> relative_error_map(const Image& test, const Image& reference, const CompareOptions& options = {});
 
 // How a render or a file is measured against a reference (docs/DESIGN.md section 5).
 struct MeasureOptions {

@@ -19,7 +19,7 @@ from . import _mrcs
 from ._signature import keyword_parameters as _keyword_parameters
 
 __all__ = ["Error", "Render", "Scene", "Camera", "load", "methods", "registry", "render", "compare", "matrix",
-           "reduced_matrix", "batch", "read_exr", "write_exr"]
+           "reduced_matrix", "batch", "read_exr", "write_exr", "relative_error_map"]
 
 
 class _TqdmProgress:
@@ -127,18 +127,32 @@ def compare(test, ref, emission=None, pixels=None, sampled=None, test_emission=N
     sample of the image, and the dict adds pixels_sampled and the standard errors over that
     sample relative_rmse_se, relmse_se and mean_relative_error_se.
     """
+    return _mrcs._compare(*_comparison(test, ref, emission, pixels, sampled, test_emission, allow_nonfinite, "compare"))
+
+
+def relative_error_map(test, ref, emission=None, pixels=None, sampled=None, test_emission=None, allow_nonfinite=False):
+    """Per pixel, the relative error that compare()'s mean_relative_error averages, sum over RGB of
+    |test - ref| / sum of |ref|: an H x W float32 array, NaN where compare() would leave the pixel
+    out (an emitter, outside `pixels` or `sampled`, non-finite) or the reference is near-black
+    (below 1e-3 of its mean). The arguments and their defaults are compare()'s."""
+    return _mrcs._relative_error_map(*_comparison(test, ref, emission, pixels, sampled, test_emission, allow_nonfinite,
+                                                  "relative_error_map"))
+
+
+def _comparison(test, ref, emission, pixels, sampled, test_emission, allow_nonfinite, name):
+    """compare()'s arguments as the library takes them."""
     if emission is None and isinstance(ref, Render):
         emission = ref.emission
     if test_emission is None and isinstance(test, Render):
         test_emission = test.emission
     if pixels is not None and sampled is not None:
-        raise Error("compare: pixels or sampled, not both")
+        raise Error("%s: pixels or sampled, not both" % name)
     if pixels is None and sampled is None and isinstance(ref, Render):
         sampled = ref.sampled
     selection = pixels if sampled is None else sampled
-    return _mrcs._compare(_image(test), _image(ref), None if emission is None else _image(emission),
-                          None if selection is None else _selection(selection), sampled is not None,
-                          None if test_emission is None else _image(test_emission), allow_nonfinite)
+    return (_image(test), _image(ref), None if emission is None else _image(emission),
+            None if selection is None else _selection(selection), sampled is not None,
+            None if test_emission is None else _image(test_emission), allow_nonfinite)
 
 
 def _selection(pixels):

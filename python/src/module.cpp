@@ -424,16 +424,26 @@ NB_MODULE(_mrcs, m) {
                               to_python(kept.clusters), std::move(r));
     }, "scene"_a, "progress"_a.none(), "flags"_a);
 
-    m.def("_compare", [](const ImageArray& test, const ImageArray& reference, const std::optional<ImageArray>& emission,
-                         const std::optional<ImageArray>& pixels, bool sample, const std::optional<ImageArray>& test_emission,
-                         bool allow_nonfinite) {
-        auto image = [](const std::optional<ImageArray>& a) { return a ? to_image(*a) : Image(); };
-        const Image mask = image(emission), selection = image(pixels), test_mask = image(test_emission);
-        return to_python(to_json(compare_images(
-            to_image(test), to_image(reference),
-            {emission ? &mask : nullptr, pixels ? &selection : nullptr, sample, test_emission ? &test_mask : nullptr,
-             allow_nonfinite})));
-    }, "test"_a, "reference"_a, "emission"_a = nb::none(), "pixels"_a = nb::none(), "sample"_a = false,
+    // compare_images() and relative_error_map() take the same arguments.
+    auto comparison = [](auto measure) {
+        return [measure](const ImageArray& test, const ImageArray& reference, const std::optional<ImageArray>& emission,
+                         const std::optional<ImageArray>& pixels, bool sample,
+                         const std::optional<ImageArray>& test_emission, bool allow_nonfinite) {
+            auto image = [](const std::optional<ImageArray>& a) { return a ? to_image(*a) : Image(); };
+            const Image mask = image(emission), selection = image(pixels), test_mask = image(test_emission);
+            return measure(to_image(test), to_image(reference),
+                           CompareOptions{emission ? &mask : nullptr, pixels ? &selection : nullptr, sample,
+                                          test_emission ? &test_mask : nullptr, allow_nonfinite});
+        };
+    };
+    m.def("_compare", comparison([](const Image& test, const Image& reference, const CompareOptions& options) {
+        return to_python(to_json(compare_images(test, reference, options)));
+    }), "test"_a, "reference"_a, "emission"_a = nb::none(), "pixels"_a = nb::none(), "sample"_a = false,
+       "test_emission"_a = nb::none(), "allow_nonfinite"_a = false);
+    m.def("_relative_error_map", comparison([](const Image& test, const Image& reference, const CompareOptions& options) {
+        std::vector<float> map = relative_error_map(test, reference, options);
+        return owned_array(std::move(map), {static_cast<size_t>(reference.height), static_cast<size_t>(reference.width)});
+    }), "test"_a, "reference"_a, "emission"_a = nb::none(), "pixels"_a = nb::none(), "sample"_a = false,
        "test_emission"_a = nb::none(), "allow_nonfinite"_a = false);
 
     m.def("_batch", [](const std::string& path, bool force, int threads, const nb::object& progress) {

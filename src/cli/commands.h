@@ -15,5 +15,6 @@ Action add_bench_command(CLI::App& app);
 Action add_matrix_command(CLI::App& app);
 Action add_batch_command(CLI::App& app);
 Action add_methods_command(CLI::App& app);
+Action add_report_command(CLI::App& app);
 
 }  // namespace mrcs::cli

@@ -98,6 +98,8 @@ int run(int argc, char** argv) {
     add("bench", "shadow-ray throughput of the full render against a raw Embree loop over the same rays",
         mrcs::cli::add_bench_command);
     add("methods", "list the rendering methods (--method NAME) and their own flags", mrcs::cli::add_methods_command);
+    add("report", "a study's web page: every run beside its reference, error maps, zoom, exposure, numbers "
+        "(opens from file://)", mrcs::cli::add_report_command);
     const mrcs::Ranks& world = mrcs::Ranks::world();
     if (const std::string wrong = command_error(app, argc, argv); !wrong.empty()) return fail(wrong, kUsageStatus);
     try {

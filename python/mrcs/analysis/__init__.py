@@ -13,6 +13,7 @@ tabulates and plots. By concept:
     cluster      MPI's table (scripts/mpi_table.py)
     bench        the per-ISA tables of `mrcs bench` (scripts/bench_tables.py)
     demo         scripts/demo.sh's summary line
+    study_report the study's web page (`mrcs report`, report()), its viewer in report_page/
     equal_time   the equal-time studies (scripts/equal_time.py; a package of its own)
 
 What scripts/ and python/tests call (all but the figures' and equal_time's helpers) is importable
@@ -25,16 +26,17 @@ from .estimators import estimators_summary, method_label, setting
 from .io import (atomic_write, mean_exr, read_exr, read_json, read_results, replace_block, write_csv,
                  write_text)
 from .lightslice import LIGHTSLICE_PAIRS, lightslice_summary
-from .metrics import cached_compares, errors, hdr_flip, layer_errors, run_flips
+from .metrics import cached_compares, errors, hdr_flip, hdr_flip_map, layer_errors, run_flips
 from .paper_table import TABLE1_PAPER, TABLE1_REPORT, table1
 from .plots import plot_error_vs_time, plot_study, pyplot, side_by_side
 from .results import (ReportError, Run, as_number, cell, filter_rows, load_runs, matches, render_seconds,
                       setting_id, sort_key, study_output, study_points, with_cells)
+from .study_report import report
 
 __all__ = ["LIGHTSLICE_PAIRS", "TABLE1_PAPER", "TABLE1_REPORT", "ReportError", "Run", "as_number", "at_equal_cost",
            "atomic_write", "bench_tables", "cached_compares", "cell", "cost_to", "crossings", "demo_summary",
-           "error_at", "errors", "estimators_summary", "filter_rows", "frontier", "hdr_flip", "layer_errors",
+           "error_at", "errors", "estimators_summary", "filter_rows", "frontier", "hdr_flip", "hdr_flip_map", "layer_errors",
            "lightslice_summary", "load_runs", "matches", "mean_exr", "method_label", "mpi_table",
            "plot_error_vs_time", "plot_study", "pyplot", "read_exr", "read_json", "read_results",
-           "render_seconds", "replace_block", "run_flips", "setting", "setting_id", "side_by_side", "sort_key",
+           "render_seconds", "replace_block", "report", "run_flips", "setting", "setting_id", "side_by_side", "sort_key",
            "study_output", "study_points", "table1", "time_to", "with_cells", "write_csv", "write_text"]

@@ -15,10 +15,17 @@ from .io import Layers, mean_exr, read_exr, read_json, write_text
 
 def hdr_flip(test: np.ndarray, reference: np.ndarray) -> float:
     """The mean HDR-FLIP error (flip-evaluator) of test against reference, H x W x 3 linear arrays."""
+    return hdr_flip_map(test, reference)[1]
+
+
+def hdr_flip_map(test: np.ndarray, reference: np.ndarray) -> tuple[np.ndarray, float]:
+    """HDR-FLIP (flip-evaluator) of test against reference (H x W x 3 linear arrays, negative values
+    clamped to 0): the per-pixel error map (H x W float32, 0 to 1) and its mean."""
     import flip_evaluator
 
     clean = [np.ascontiguousarray(np.maximum(x, 0.0), dtype=np.float32) for x in (reference, test)]
-    return float(flip_evaluator.evaluate(clean[0], clean[1], "HDR", applyMagma=False)[1])
+    error, mean, _ = flip_evaluator.evaluate(clean[0], clean[1], "HDR", applyMagma=False)
+    return np.asarray(error, dtype=np.float32).reshape(test.shape[:2]), float(mean)
 
 
 def errors(test_exr: str | os.PathLike, reference_exr: str | os.PathLike) -> dict[str, Any]:

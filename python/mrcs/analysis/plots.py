@@ -93,6 +93,27 @@ def plot_error_vs_time(curves: Mapping[tuple[str, str], list[tuple]], scene: str
     return fig
 
 
+def report_error_figure(points: Mapping[str, Sequence[tuple[float, float, float]]], title: str, path_png: str) -> None:
+    """The study report's plot of a scene (mrcs.analysis.report): relative RMSE against render
+    seconds, log-log, a series per method of (seconds, error, its standard error or 0); written to path_png."""
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(7.5, 4.2))
+    for label, series in points.items():
+        series = sorted(series)
+        ax.errorbar([p[0] for p in series], [100 * p[1] for p in series], yerr=[100 * p[2] for p in series],
+                    marker="o", ms=3.5, lw=1.2, capsize=2, color=colour(label), label=label)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("render seconds (rows + clustering + columns)")
+    ax.set_ylabel("relative RMSE (%)")
+    ax.set_title(title, fontsize=9)
+    ax.grid(True, which="both", lw=0.3, alpha=0.5)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path_png, dpi=100)
+    plt.close(fig)
+
+
 def side_by_side(rows: Sequence[Sequence[tuple[str, str]]], folder: str | os.PathLike,
                  reference: str | None = None, spread: float = 0.5) -> Figure:
     """Runs' images side by side: rows = [[(run id, title), ...], ...], each run's PNG from `folder`
