@@ -3,7 +3,8 @@
 
     scripts/equal_time.py batch [SCENE ...]     run studies/STUDY_SCENE.json (mrcs batch), timed
     scripts/equal_time.py analyse [SCENE ...]   the extra compares, the plots, the tables, the doc
-    scripts/equal_time.py all [SCENE ...]       both (what scripts/equal_time.sh runs)
+    scripts/equal_time.py report [SCENE ...]    each scene's page (mrcs report) in docs/STUDY/report/SCENE/
+    scripts/equal_time.py all [SCENE ...]       all three (what scripts/equal_time.sh runs)
 
 --study large (the default): studies/equal_time_large_SCENE.json, every method over the whole image
 at 512 to 640 pixels wide against a sparse reference, and `scaling` (the Cornell box at 256 and 1024
@@ -16,18 +17,21 @@ only: a column of the points CSVs and tables). --root FOLDER reads studies/ and 
 out/STUDY/stages.json under FOLDER instead of the repository. Runs in the venv of scripts/setup.sh:
 mrcs.analysis.equal_time does the work, and its docstring says what is measured and written. A VPL
 run's report without cache_keys (made by an older build) is an error naming it: render it again.
+The pages (mrcs.analysis.report, what `mrcs report` runs) hold the images of 6 runs a scene (each
+method's lowest error first) beside the scene's reference run, with the scene's plots; their errors
+are the batch's, against the study's `ref` (one half of the merged reference the analysis uses).
 """
 import argparse
 import os
 
-from mrcs.analysis import ReportError, equal_time
+from mrcs.analysis import ReportError, equal_time, report
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("command", choices=["batch", "analyse", "all"])
+    p.add_argument("command", choices=["batch", "analyse", "report", "all"])
     p.add_argument("scenes", nargs="*", metavar="SCENE")
     p.add_argument("--study", choices=list(equal_time.STUDIES), default="large",
                    help="large: whole images at 512+ pixels wide against sparse references (default); "
@@ -53,6 +57,13 @@ def main():
             p.exit(1, "equal_time.py: error: %s\n" % e)
         print("wrote %s (plots, crops, CSV, summary.md)%s" %
               (layout.docs, ", and %s" % layout.doc if os.path.exists(layout.doc) else ""))
+    if args.command in ("report", "all"):
+        for s in scenes:
+            if not os.path.exists(os.path.join(layout.output(s), "results.json")):
+                continue
+            plots = [os.path.join(layout.docs, "%s_%s.png" % (s, kind)) for kind in ("error_vs_time", "crops")]
+            print(report(layout.study(s), os.path.join(layout.docs, "report", s), max_runs=6,
+                         plots=[f for f in plots if os.path.exists(f)]))
 
 
 if __name__ == "__main__":

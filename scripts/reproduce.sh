@@ -49,3 +49,16 @@ cp "$out/lightslice_time/results.csv" "$docs/lightslice/timings.csv"
 $py scripts/lightslice_summary.py "$docs/lightslice/results.csv" --timings "$docs/lightslice/timings.csv" \
   --out "$docs/lightslice" --images "$out/lightslice" --hdr-flip
 echo "reproduce: docs/studies/ regenerated"
+
+# Each study's page (mrcs report, docs/DESIGN.md section 19): its runs beside their references, error
+# maps, numbers and plots, in docs/studies/STUDY/report/ (open index.html). At most 6 runs a scene
+# have their images there (each method's lowest error first), so a page stays small enough to commit.
+shopt -s nullglob
+report() { local study=$1; shift; ./build/mrcs report "studies/$study.json" -o "$docs/$study/report" --max-runs 6 "$@"; }
+report table1
+report figures --plots "$docs"/figures/fig2_convergence.png
+report estimators --plots "$docs"/estimators/*.png
+report results
+report lightslice --plots "$docs"/lightslice/*.png
+report lightslice_time
+echo "reproduce: the study reports are in $docs/*/report/index.html"

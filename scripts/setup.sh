@@ -14,6 +14,7 @@ packages=(
   python3-venv python3-dev  # .venv and the module's build (docs/DESIGN.md section 16)
   clang-14 libclang-rt-14-dev libfuzzer-14-dev  # scripts/fuzz.sh: clang, its sanitizer runtimes, libFuzzer
   libopenmpi-dev openmpi-bin  # mpirun -np P mrcs ... (docs/DESIGN.md section 10; the build works without)
+  chromium chromium-driver  # the study report's browser tests (python/tests/test_report.py, docs/DESIGN.md section 19)
 )
 missing=()
 for p in "${packages[@]}"; do

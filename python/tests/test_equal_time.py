@@ -221,3 +221,17 @@ def test_the_doc_has_the_blocks_the_analysis_writes_and_no_other():
     assert all(doc.count("<!-- generated:%s -->" % b) == 1 and doc.count("<!-- end:%s -->" % b) == 1 for b in blocks)
     large = equal_time.Layout(ROOT, "large")  # the study scripts/equal_time.py runs by default
     assert {large.block(name) for name in equal_time.DOC_BLOCKS} <= set(blocks)
+
+
+def test_the_report_command_writes_each_scenes_page_with_its_plots(study):
+    equal_time.analyse(study, ["cornell_box"])  # the plots the page shows
+    run = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "equal_time.py"), "report", "cornell_box",
+                          "--root", study.root, "--study", "thumbnails"], capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    index = os.path.join(study.docs, "report", "cornell_box", "index.html")
+    assert run.stdout.strip() == index
+    page = json.loads(open(index).read().split('id="report-data">')[1].split("</script>")[0])
+    assert page["plots"] == ["plots/extra-0-cornell_box_error_vs_time.png", "plots/extra-1-cornell_box_crops.png"]
+    (scene,) = page["scenes"]
+    assert scene["base"]["id"] == "ref" and len(scene["runs"]) == len(mrcs.batch(study.study("cornell_box"))) - 1
+    assert sum(r["image"] for r in scene["runs"]) == 6  # max_runs

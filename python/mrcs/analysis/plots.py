@@ -102,8 +102,14 @@ def report_error_figure(points: Mapping[str, Sequence[tuple[float, float, float]
         series = sorted(series)
         ax.errorbar([p[0] for p in series], [100 * p[1] for p in series], yerr=[100 * p[2] for p in series],
                     marker="o", ms=3.5, lw=1.2, capsize=2, color=colour(label), label=label)
+    from matplotlib.ticker import FormatStrFormatter
+
     ax.set_xscale("log")
     ax.set_yscale("log")
+    for axis in (ax.xaxis, ax.yaxis):  # plain numbers: a scene's errors span less than a decade or two
+        axis.set_major_formatter(FormatStrFormatter("%g"))
+        axis.set_minor_formatter(FormatStrFormatter("%g"))
+    ax.tick_params(which="minor", labelsize=7)
     ax.set_xlabel("render seconds (rows + clustering + columns)")
     ax.set_ylabel("relative RMSE (%)")
     ax.set_title(title, fontsize=9)
