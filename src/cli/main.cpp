@@ -82,7 +82,7 @@ int run(int argc, char** argv) {
                          "the version, and which Embree kernels would run here (MRCS_EMBREE_CONFIG, "
                          "MRCS_PACKET_WIDTH) with the build's compiler and flags; fails where the config cannot run");
     app.footer(std::string("Under MPI (mpirun -np P mrcs render|batch|bench ...): ranks share the work, rank 0 writes "
-                           "every file; compare and matrix run on rank 0 alone. This build ") +
+                           "every file; compare, matrix and report run on rank 0 alone. This build ") +
                (mrcs::Ranks::built_with_mpi() ? "has MPI." : "has no MPI: it runs as one process."));
     std::vector<std::pair<CLI::App*, mrcs::cli::Action>> commands;
     auto add = [&](const char* name, const char* about, mrcs::cli::Action (*make)(CLI::App&)) {

@@ -91,7 +91,7 @@ Action add_report_command(CLI::App& app) {
     app.add_option("input", args->inputs,
                    "a study file (its output folder's results), a study's output folder (results.json), or the "
                    "JSON reports of renders (mrcs render --report; a render with --reference is compared to it)")
-        ->type_name("STUDY.json|RESULTS_DIR|REPORT.json...")->required();
+        ->type_name("STUDY.json|RESULTS_DIR|REPORT.json")->required();
     app.add_option("-o,--output", args->output,
                    "folder of the page: index.html (open it from the file system: it needs no network), data/ "
                    "(the images, as deflated half or float pixels), reports/ (each run's JSON report), plots/")
@@ -104,12 +104,12 @@ Action add_report_command(CLI::App& app) {
     app.add_option("--precision", args->precision,
                    "pixels as 16-bit (half) or 32-bit (float) floats; half keeps a report small enough to "
                    "commit (default: half)")
-        ->check(CLI::IsMember({"half", "float"}))->type_name("half|float");
+        ->check(CLI::IsMember({"half", "float"}).description(""))->type_name("half|float");
     app.add_flag("--no-hdr-flip", args->no_hdr_flip,
                  "no HDR-FLIP maps (by default each run against a whole-image reference has one; a sparse "
                  "reference has none)");
     app.add_option("--plots", args->plots, "figures (PNG, SVG) to show with the study's own plot, copied into DIR")
-        ->type_name("FILE...")->check(CLI::ExistingFile);
+        ->type_name("FILE")->check(CLI::ExistingFile.description(""));
     return [args] { return run_report(*args); };
 }
 

@@ -234,11 +234,16 @@ def _row(run: Run, varying: Sequence[str]) -> dict[str, Any]:
             "has_error_map": run.extra.get("has_error_map", False), "has_flip": run.extra.get("has_flip", False)}
 
 
-def _varying(runs: Sequence[Run]) -> list[str]:
-    """The parameters that differ between the runs (the ones that tell them apart), in name order."""
-    keys = sorted({k for r in runs for k in r.report.get("parameters", {})})
-    values = {k: {json.dumps(r.report.get("parameters", {}).get(k)) for r in runs} for k in keys}
-    return [k for k in keys if len(values[k]) > 1] or [k for k in keys if k in ("method",)]
+def _varying(runs: Sequence[Run], base: Run | None = None) -> list[str]:
+    """The parameters (but the method, a column of its own) that tell the runs apart, in name order:
+    those that differ between them, or with base those where it differs from what all runs share."""
+    def value(run, key):
+        return json.dumps(run.report.get("parameters", {}).get(key))
+
+    keys = sorted({k for r in runs + ([base] if base else []) for k in r.report.get("parameters", {})} - {"method"})
+    if base is None:
+        return [k for k in keys if len({value(r, k) for r in runs}) > 1]
+    return [k for k in keys if k in base.report.get("parameters", {}) and {value(r, k) for r in runs} != {value(base, k)}]
 
 
 def _write_data(folder: str, key: str, blobs: dict[str, Any]) -> int:
@@ -337,8 +342,9 @@ def _scene_page(s: int, scene: Scene, staging: str, kind: str, max_runs: int, wi
                 blobs["flip"] = blob(flip, kind)
                 run.extra.update(has_flip=True, hdr_flip=mean)
         size += _write_data(staging, run.key, blobs)
-    varying = _varying(scene.runs + ([scene.base] if scene.base.report else []))
-    base_row = _row(scene.base, varying)
+    varying = _varying(scene.runs)
+    base_row = _row(scene.base, _varying(scene.runs, scene.base) if scene.runs else
+                    sorted(set(scene.base.report.get("parameters", {})) - {"method"}))
     base_row.update(kind="reference" if scene.has_reference else "run", sparse=sparse,
                     pixels_sampled=int(base["sampled"].max(axis=-1).astype(bool).sum()) if sparse else None)
     r = scene.base.report

@@ -303,8 +303,11 @@
       const left = { item: base, layer: "rgb", caption: (base.kind === "reference" ? "reference: " : "") + base.id };
       if (!run) return [left, left];
       if (this.showReference) return [left, { item: base, layer: "rgb", caption: "reference: " + base.id + " (r)" }];
-      const layerOf = { image: "rgb", error: "rel", flip: "flip" }[this.mode];
-      const what = { image: "", error: " — relative error", flip: " — HDR-FLIP" }[this.mode];
+      // A run without the chosen map (no reference, no FLIP against a sparse one) shows its image.
+      const mode = (this.mode === "error" && !run.has_error_map) || (this.mode === "flip" && !run.has_flip)
+        ? "image" : this.mode;
+      const layerOf = { image: "rgb", error: "rel", flip: "flip" }[mode];
+      const what = { image: "", error: " — relative error", flip: " — HDR-FLIP" }[mode];
       return [left, { item: run, layer: layerOf, caption: run.id + what }];
     }
 
@@ -382,7 +385,7 @@
       report.colormaps[colourmap].forEach((c, i) => { bar.data.set(c, 4 * i); bar.data[4 * i + 3] = 255; });
       ctx.putImageData(bar, 0, 0);
       this.scaleText.textContent = colourmap === "error"
-        ? "relative error Σ|x − y| / Σ|y| from 0 to " + format(this.errorTop) + " (grey: not compared: an emitter, near-black or not sampled)"
+        ? "relative error Σ|x − y| / Σ|y| from 0 to " + Number(this.errorTop.toPrecision(2)) + " (grey: not compared: an emitter, near-black or not sampled)"
         : "HDR-FLIP from 0 to 1";
     }
 
