@@ -161,6 +161,17 @@ def test_every_run_is_shown_and_a_number_key_flips_it(browser, page):
     assert state()["mode"] == "flip"
     press(browser, "1")
     assert state()["run"] == IMAGED[0] and state()["mode"] == "flip"
+    # Shift and a number put that run in the left pane, to compare with; c the reference again.
+    from selenium.webdriver.common.action_chains import ActionChains
+    from selenium.webdriver.common.keys import Keys
+
+    ActionChains(browser).key_down(Keys.SHIFT).send_keys("3").key_up(Keys.SHIFT).perform()
+    time.sleep(0.2)
+    assert state()["left"] == IMAGED[2] and state()["run"] == IMAGED[0]
+    press(browser, "r")
+    assert state()["caption"] == IMAGED[2] + " (r)"
+    press(browser, "c")
+    assert state()["left"] == "full"
     assert severe(browser) == []
 
 

@@ -190,13 +190,19 @@ def imaged_runs(runs: Sequence[Run], max_runs: int) -> list[Run]:
 # The page's data
 
 
-def blob(array: np.ndarray, kind: str) -> dict[str, str]:
-    """An array as the page reads it: channel by channel (H x W x C -> C x H x W), each value's bytes
-    split into planes (little-endian), zlib-deflated, base64; kind: f2, f4 or u1."""
+def blob(array: np.ndarray, kind: str) -> dict[str, Any]:
+    """An H x W (x C) array as the page reads it (viewer.js: decode()): channel by channel
+    (C x H x W), each value's bits as an unsigned integer less its left neighbour's (modulo 2^bits:
+    neighbours share their high bits, so the differences are small where the image is smooth), each
+    difference's bytes split into planes (little-endian), zlib-deflated, base64; kind: f2, f4 or u1."""
     planar = np.moveaxis(np.atleast_3d(array), -1, 0)
     values = np.ascontiguousarray(planar, dtype={"f2": "<f2", "f4": "<f4", "u1": "u1"}[kind])
-    planes = values.reshape(-1).view(np.uint8).reshape(-1, values.itemsize).T
-    return {"type": kind, "data": base64.b64encode(zlib.compress(planes.tobytes(), 9)).decode("ascii")}
+    words = values.view({"f2": "<u2", "f4": "<u4", "u1": "u1"}[kind])
+    differences = words.copy()
+    differences[..., 1:] -= words[..., :-1]  # unsigned: wraps around
+    planes = differences.reshape(-1).view(np.uint8).reshape(-1, values.itemsize).T
+    return {"type": kind, "width": int(values.shape[-1]),
+            "data": base64.b64encode(zlib.compress(planes.tobytes(), 9)).decode("ascii")}
 
 
 def _colormap(name: str) -> list[list[int]]:

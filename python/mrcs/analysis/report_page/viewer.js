@@ -1,10 +1,10 @@
 // The study report's viewer (docs/DESIGN.md section 19). mrcs.analysis.report inlines this file
 // into index.html with the study's numbers (the JSON in #report-data); each image arrives from a
 // data/*.js file (file:// pages may load scripts, not fetch files) as base64 of zlib-deflated
-// floating-point pixels, channel by channel with the bytes of each value split into planes (they
-// deflate better so), and is inflated here by the browser's DecompressionStream. The page tone-maps
-// them itself (exposure, sRGB) and colours the error maps, so every value under the cursor is the
-// EXR's (to half precision with --precision half).
+// floating-point pixels, channel by channel, each less its left neighbour and its bytes split into
+// planes (they deflate better so), and is inflated here by the browser's DecompressionStream. The
+// page tone-maps them itself (exposure, sRGB) and colours the error maps, so every value under the
+// cursor is the EXR's (to half precision with --precision half).
 "use strict";
 (function () {
   const report = JSON.parse(document.getElementById("report-data").textContent);
@@ -52,7 +52,9 @@
     return halfTable;
   }
 
-  // A blob {data, type: "f2" | "f4" | "u1"} as a Float32Array: its byte planes put back together.
+  // A blob {data, type: "f2" | "f4" | "u1", width} as a Float32Array (study_report.blob() wrote it):
+  // the byte planes put back together into words, each word the sum of the differences from the
+  // start of its row (the typed array wraps around as the writer's unsigned arithmetic did).
   async function decode(blob) {
     const planes = await inflate(blob.data);
     const size = { f2: 2, f4: 4, u1: 1 }[blob.type];
@@ -62,9 +64,12 @@
       const plane = planes.subarray(b * n, (b + 1) * n);
       for (let i = 0; i < n; ++i) bytes[i * size + b] = plane[i];  // little-endian, as numpy wrote them
     }
+    const words = new { 1: Uint8Array, 2: Uint16Array, 4: Uint32Array }[size](bytes.buffer);
+    for (let row = 0; row < n; row += blob.width)
+      for (let i = row + 1; i < row + blob.width; ++i) words[i] += words[i - 1];
     if (blob.type === "f4") return new Float32Array(bytes.buffer);
-    if (blob.type === "u1") return Float32Array.from(bytes);
-    const table = halves(), words = new Uint16Array(bytes.buffer), out = new Float32Array(n);
+    if (blob.type === "u1") return Float32Array.from(words);
+    const table = halves(), out = new Float32Array(n);
     for (let i = 0; i < n; ++i) out[i] = table[words[i]];
     return out;
   }
@@ -109,6 +114,7 @@
       this.spec = spec;
       this.imaged = spec.runs.filter((r) => r.image);  // the runs with pixels, keyed 1..9, 0, then arrows
       this.run = 0;  // index into imaged
+      this.compareWith = null;  // the left pane's image: the base (null) or a run (index into imaged)
       this.mode = "image";  // of the run's pane: image, error, flip
       this.showReference = false;
       this.exposure = 0;
@@ -132,8 +138,8 @@
         this.modeButtons[mode] = b;
         bar.append(b);
       }
-      this.referenceButton = element("button", { textContent: "reference (r)", onclick: () => this.flipReference() });
-      if (s.base.kind === "reference") bar.append(this.referenceButton);
+      this.referenceButton = element("button", { textContent: "flip to the left (r)", onclick: () => this.flipReference() });
+      bar.append(this.referenceButton);
       this.topInput = element("input", { type: "range", min: -3, max: 1, step: 0.05, value: Math.log10(this.errorTop) });
       this.topInput.oninput = () => { this.errorTop = Math.pow(10, Number(this.topInput.value)); this.redraw(true); };
       if (s.base.kind === "reference") bar.append(element("label", {}, ["error scale ", this.topInput]));
@@ -277,10 +283,15 @@
       this.redraw(true);
     }
     flipReference() {
-      if (this.spec.base.kind !== "reference") return;
       this.showReference = !this.showReference;
       this.redraw(true);
     }
+    setComparison(k) {  // null: the base
+      if (k !== null && (k < 0 || k >= this.imaged.length)) return;
+      this.compareWith = k;
+      this.redraw(true);
+    }
+    comparison() { return this.compareWith === null ? this.spec.base : this.imaged[this.compareWith]; }
     setExposure(ev) {
       this.exposure = Math.min(Math.max(ev, -8), 8);
       this.exposureInput.value = this.exposure;
@@ -299,10 +310,10 @@
 
     // What each pane shows: [{item, layer, caption}].
     sources() {
-      const base = this.spec.base, run = this.current();
-      const left = { item: base, layer: "rgb", caption: (base.kind === "reference" ? "reference: " : "") + base.id };
+      const other = this.comparison(), run = this.current();
+      const left = { item: other, layer: "rgb", caption: (other.kind === "reference" ? "reference: " : "") + other.id };
       if (!run) return [left, left];
-      if (this.showReference) return [left, { item: base, layer: "rgb", caption: "reference: " + base.id + " (r)" }];
+      if (this.showReference) return [left, { item: other, layer: "rgb", caption: left.caption + " (r)" }];
       // A run without the chosen map (no reference, no FLIP against a sparse one) shows its image.
       const mode = (this.mode === "error" && !run.has_error_map) || (this.mode === "flip" && !run.has_flip)
         ? "image" : this.mode;
@@ -394,12 +405,12 @@
       const [mx, my] = this.mouse(pane, e), v = this.view, s = this.spec;
       const x = Math.floor((mx - v.x) / v.zoom), y = Math.floor((my - v.y) / v.zoom);
       if (x < 0 || y < 0 || x >= s.width || y >= s.height) return;
-      const p = y * s.width + x, n = s.width * s.height, base = s.base, run = this.current();
+      const p = y * s.width + x, n = s.width * s.height, base = this.comparison(), run = this.current();
       const rgb = async (item) => {
         const values = await layer(item, "rgb");
         return [values[p], values[n + p], values[2 * n + p]];
       };
-      const values = { x, y, base: await rgb(base) };
+      const values = { x, y, left: base.id, base: await rgb(base) };
       if (base.sparse) values.sampled = (await layer(base, "sampled"))[p] > 0;
       if (run) {
         values.run = await rgb(run);
@@ -439,7 +450,10 @@
   document.addEventListener("keydown", (e) => {
     if (!active || e.ctrlKey || e.metaKey || e.altKey || e.target.tagName === "INPUT") return;
     const s = active;
-    if (/^[0-9]$/.test(e.key)) s.setRun((Number(e.key) + 9) % 10);
+    const digit = /^Digit[0-9]$/.test(e.code) ? (Number(e.code.slice(5)) + 9) % 10 : null;
+    if (digit !== null && e.shiftKey) s.setComparison(digit);
+    else if (digit !== null) s.setRun(digit);
+    else if (e.key === "c") s.setComparison(null);
     else if (e.key === "ArrowRight") s.setRun(s.run + 1);
     else if (e.key === "ArrowLeft") s.setRun(s.run - 1);
     else if (e.key === "i") s.setMode("image");
@@ -459,8 +473,8 @@
     data,
     state: (i) => {
       const s = scenes[i], run = s.current();
-      return { run: run ? run.id : null, mode: s.mode, showReference: s.showReference, exposure: s.exposure,
-               view: s.view, caption: s.panes[1].caption.textContent };
+      return { run: run ? run.id : null, left: s.comparison().id, mode: s.mode, showReference: s.showReference,
+               exposure: s.exposure, view: s.view, caption: s.panes[1].caption.textContent };
     },
   };
   Promise.all(scenes.map((s) => s.redraw(true)))
