@@ -53,12 +53,15 @@ echo "reproduce: docs/studies/ regenerated"
 # Each study's page (mrcs report, docs/DESIGN.md section 19): its runs beside their references, error
 # maps, numbers and plots, in docs/studies/STUDY/report/ (open index.html). At most 6 runs a scene
 # have their images there (each method's lowest error first), so a page stays small enough to commit.
-shopt -s nullglob
-report() { local study=$1; shift; ./build/mrcs report "studies/$study.json" -o "$docs/$study/report" --max-runs 6 "$@"; }
+shopt -s nullglob  # a study without plots yet has none to add
+report() {  # STUDY [PLOT ...]
+  local study=$1; shift
+  ./build/mrcs report "studies/$study.json" -o "$docs/$study/report" --max-runs 6 ${1:+--plots "$@"}
+}
 report table1
-report figures --plots "$docs"/figures/fig2_convergence.png
-report estimators --plots "$docs"/estimators/*.png
+report figures "$docs"/figures/fig2_convergence.png
+report estimators "$docs"/estimators/*.png
 report results
-report lightslice --plots "$docs"/lightslice/*.png
+report lightslice "$docs"/lightslice/*.png
 report lightslice_time
 echo "reproduce: the study reports are in $docs/*/report/index.html"
