@@ -98,7 +98,17 @@ def press(driver, key):
     from selenium.webdriver.common.action_chains import ActionChains
 
     ActionChains(driver).send_keys(key).perform()
-    time.sleep(0.2)  # the redraw decodes asynchronously
+    settle(driver)
+
+
+def settle(driver):
+    """Waits for every scene's redraw (it decodes asynchronously) to finish."""
+    for _ in range(200):
+        if not driver.execute_script("return document.querySelectorAll('.scene').length && "
+                                     "[...document.querySelectorAll('.scene').keys()].some(i => mrcsReport.state(i).busy)"):
+            return
+        time.sleep(0.025)
+    pytest.fail("the page is still drawing")
 
 
 def pane_rect(driver, scene, pane):
@@ -117,9 +127,13 @@ def hover_pixel(driver, scene, pane, x, y):
     px = view["x"] + (x + 0.5) * view["zoom"]
     py = view["y"] + (y + 0.5) * view["zoom"]
     ActionChains(driver).move_to_element_with_offset(canvas, int(px - width / 2), int(py - height / 2)).perform()
-    time.sleep(0.1)
     readout = driver.find_element("css selector", "#scene-%d .readout" % scene)
-    return json.loads(readout.get_attribute("data-values"))
+    for _ in range(200):  # the readout decodes asynchronously too
+        values = json.loads(readout.get_attribute("data-values") or "{}")
+        if (values.get("x"), values.get("y")) == (x, y):
+            return values
+        time.sleep(0.025)
+    pytest.fail("no readout at (%d, %d): %s" % (x, y, values))
 
 
 def test_the_page_loads_without_a_console_error_and_lists_every_run(browser, page, study):
@@ -166,7 +180,7 @@ def test_every_run_is_shown_and_a_number_key_flips_it(browser, page):
     from selenium.webdriver.common.keys import Keys
 
     ActionChains(browser).key_down(Keys.SHIFT).send_keys("3").key_up(Keys.SHIFT).perform()
-    time.sleep(0.2)
+    settle(browser)
     assert state()["left"] == IMAGED[2] and state()["run"] == IMAGED[0]
     press(browser, "r")
     assert state()["caption"] == IMAGED[2] + " (r)"

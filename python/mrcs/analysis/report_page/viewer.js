@@ -324,6 +324,15 @@
 
     // Tone-maps or colours the panes' images again (retone) or only moves them.
     async redraw(retone) {
+      this.drawing = (this.drawing || 0) + 1;
+      try {
+        await this.draw(retone);
+      } finally {
+        this.drawing -= 1;
+      }
+    }
+
+    async draw(retone) {
       const serial = (this.serial = (this.serial || 0) + 1);
       const run = this.current();
       this.modeButtons.error.disabled = !run || !run.has_error_map;
@@ -474,7 +483,7 @@
     state: (i) => {
       const s = scenes[i], run = s.current();
       return { run: run ? run.id : null, left: s.comparison().id, mode: s.mode, showReference: s.showReference,
-               exposure: s.exposure, view: s.view, caption: s.panes[1].caption.textContent };
+               exposure: s.exposure, view: s.view, caption: s.panes[1].caption.textContent, busy: s.drawing > 0 };
     },
   };
   Promise.all(scenes.map((s) => s.redraw(true)))
