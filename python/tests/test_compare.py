@@ -77,3 +77,22 @@ def test_a_pixel_is_left_out_where_the_test_sees_an_emitter():
     clean[3, 3] = reference[3, 3]
     expected = mrcs.compare(clean, reference, test_emission)
     assert both["relative_rmse"] == expected["relative_rmse"] and both["pixels_compared"] == 32
+
+
+def test_the_relative_error_map_is_what_the_mean_relative_error_averages():
+    test, reference, emission = known_case()
+    test_emission = np.zeros_like(emission)
+    test_emission[3, 3] = 1.0
+    pixels = np.ones((5, 7), dtype=bool)
+    pixels[0, 0] = False
+    args = dict(emission=emission, pixels=pixels, test_emission=test_emission)
+    rel = mrcs.relative_error_map(test, reference, **args)
+    assert rel.shape == (5, 7) and rel.dtype == np.float32
+    out = np.isnan(rel)
+    assert out.sum() == 4 and out[1, 2] and out[4, 6] and out[3, 3] and out[0, 0]
+    by_hand = np.abs(test - reference).sum(axis=2, dtype=np.float64) / np.abs(reference).sum(axis=2, dtype=np.float64)
+    assert np.allclose(rel[~out], by_hand[~out], rtol=1e-6)
+    assert math.isclose(rel[~out].astype(np.float64).mean(),
+                        mrcs.compare(test, reference, **args)["mean_relative_error"], rel_tol=1e-6)
+    with pytest.raises(mrcs.Error, match="pixels or sampled, not both"):
+        mrcs.relative_error_map(test, reference, pixels=pixels, sampled=pixels)
