@@ -242,14 +242,16 @@ def _row(run: Run, varying: Sequence[str]) -> dict[str, Any]:
 
 def _varying(runs: Sequence[Run], base: Run | None = None) -> list[str]:
     """The parameters (but the method, a column of its own) that tell the runs apart, in name order:
-    those that differ between them, or with base those where it differs from what all runs share."""
-    def value(run, key):
-        return json.dumps(run.report.get("parameters", {}).get(key))
+    those with more than one value among the runs that have them (a method's own flags, constant
+    over its runs, are left out), or with base those where it differs from what the runs share."""
+    def values(key):
+        return {json.dumps(r.report["parameters"][key]) for r in runs if key in r.report.get("parameters", {})}
 
     keys = sorted({k for r in runs + ([base] if base else []) for k in r.report.get("parameters", {})} - {"method"})
     if base is None:
-        return [k for k in keys if len({value(r, k) for r in runs}) > 1]
-    return [k for k in keys if k in base.report.get("parameters", {}) and {value(r, k) for r in runs} != {value(base, k)}]
+        return [k for k in keys if len(values(k)) > 1]
+    own = base.report.get("parameters", {})
+    return [k for k in keys if k in own and values(k) != {json.dumps(own[k])}]
 
 
 def _write_data(folder: str, key: str, blobs: dict[str, Any]) -> int:
