@@ -70,8 +70,9 @@ def browser():
 
     options = webdriver.ChromeOptions()
     options.binary_location = chromium
+    # --no-sandbox: CI runs as root; --disable-dev-shm-usage: a container's /dev/shm is small.
     for flag in ("--headless=new", "--no-sandbox", "--window-size=1400,1600", "--force-device-scale-factor=1",
-                 "--disable-gpu"):
+                 "--disable-gpu", "--disable-dev-shm-usage"):
         options.add_argument(flag)
     options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
     driver = webdriver.Chrome(service=Service(driver_path), options=options)
