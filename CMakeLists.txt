@@ -36,6 +36,7 @@ pkg_check_modules(TINYGLTF REQUIRED IMPORTED_TARGET tinygltf)
 
 add_library(mrcs_core
   src/bias_compensation.cpp
+  src/brdf.cpp
   src/camera.cpp
   src/clustering.cpp
   src/compare.cpp
