@@ -65,46 +65,51 @@ float visible_normal_pdf(float alpha, float cos_o, float cos_h, float sin2_h) {
 // Directional albedos of the pieces the glTF BRDF is linear in, tabulated over cos(n, wo) and roughness:
 //   specular[0] = int D V cos_i dwi, specular[1] = int w D V cos_i dwi (w Schlick's weight of |v.h|),
 //   diffuse = int w cos_i / pi dwi (of cos_o alone).
-// Integrated once, by stratified visible-normal (specular) and cosine (diffuse) samples, whose
-// weights G2/G1 and w are smooth: the table is good to about 1e-4 between its nodes.
+// Integrated once, by stratified visible normals (specular) and cosine directions (diffuse), whose
+// weights G2/G1 and w are smooth. The visible normals' first coordinate is warped, u = 1 - (1 - s)^3,
+// so that the strata resolve GGX's long tail (the share reflected below the horizon, 0.4% at
+// roughness 0.25); the nodes lie at cos = t^2, denser at grazing views where the albedo falls fastest.
 class AlbedoTable {
 public:
-    static constexpr int kNodes = 32, kStrata = 32;
+    static constexpr int kNodes = 32, kRadial = 64, kAngular = 16, kDiffuse = 32;
 
     AlbedoTable() {
         for (int i = 0; i < kNodes; ++i) {
             const float cos_o = node_cos(i);
             const vec3 v(std::sqrt(glm::max(0.0f, 1.0f - cos_o * cos_o)), 0.0f, cos_o);
             double wd = 0.0;
-            for (int a = 0; a < kStrata; ++a)
-                for (int b = 0; b < kStrata; ++b) {
-                    const vec3 l = sample_cosine_hemisphere((a + 0.5f) / kStrata, (b + 0.5f) / kStrata);
+            for (int a = 0; a < kDiffuse; ++a)
+                for (int b = 0; b < kDiffuse; ++b) {
+                    const vec3 l = sample_cosine_hemisphere((a + 0.5f) / kDiffuse, (b + 0.5f) / kDiffuse);
                     wd += ggx::schlick_weight(glm::dot(v, glm::normalize(v + l)));
                 }
-            diffuse_[i] = static_cast<float>(wd / (kStrata * kStrata));
+            diffuse_[i] = static_cast<float>(wd / (kDiffuse * kDiffuse));
             for (int j = 0; j < kNodes; ++j) {
                 const float alpha = glm::max(node_roughness(j) * node_roughness(j), Brdf::kMinAlpha);
                 double s0 = 0.0, s1 = 0.0;
-                for (int a = 0; a < kStrata; ++a)
-                    for (int b = 0; b < kStrata; ++b) {
-                        const vec3 h = sample_visible_normal(v, alpha, vec2((a + 0.5f) / kStrata, (b + 0.5f) / kStrata));
+                for (int a = 0; a < kRadial; ++a) {
+                    const double s = (a + 0.5) / kRadial, du_ds = 3.0 * (1.0 - s) * (1.0 - s);
+                    const float u = static_cast<float>(1.0 - (1.0 - s) * (1.0 - s) * (1.0 - s));
+                    for (int b = 0; b < kAngular; ++b) {
+                        const vec3 h = sample_visible_normal(v, alpha, vec2(u, (b + 0.5f) / kAngular));
                         const float vh = glm::dot(v, h);
                         const vec3 l = 2.0f * vh * h - v;
                         if (l.z <= 0.0f) continue;
                         // f cos / pdf = 4 V cos_o cos_i / G1(v) = G2 / G1.
-                        const double g = 4.0f * ggx::visibility(alpha, cos_o, l.z) * cos_o * l.z / ggx::masking(alpha, cos_o);
+                        const double g = du_ds * 4.0f * ggx::visibility(alpha, cos_o, l.z) * cos_o * l.z / ggx::masking(alpha, cos_o);
                         s0 += g;
                         s1 += g * ggx::schlick_weight(vh);
                     }
-                specular_[0][i][j] = static_cast<float>(s0 / (kStrata * kStrata));
-                specular_[1][i][j] = static_cast<float>(s1 / (kStrata * kStrata));
+                }
+                specular_[0][i][j] = static_cast<float>(s0 / (kRadial * kAngular));
+                specular_[1][i][j] = static_cast<float>(s1 / (kRadial * kAngular));
             }
         }
     }
 
-    // Linear in cos_o and roughness between the nodes.
+    // Linear in sqrt(cos_o) and roughness between the nodes.
     void lookup(float cos_o, float roughness, float& s0, float& s1, float& wd) const {
-        const float x = glm::clamp(cos_o, 0.0f, 1.0f) * (kNodes - 1), y = glm::clamp(roughness, 0.0f, 1.0f) * (kNodes - 1);
+        const float x = std::sqrt(glm::clamp(cos_o, 0.0f, 1.0f)) * (kNodes - 1), y = glm::clamp(roughness, 0.0f, 1.0f) * (kNodes - 1);
         const int i = glm::min(static_cast<int>(x), kNodes - 2), j = glm::min(static_cast<int>(y), kNodes - 2);
         const float fx = x - i, fy = y - j;
         auto bilinear = [&](const Grid& g) {
@@ -118,7 +123,10 @@ public:
 private:
     using Grid = std::array<std::array<float, kNodes>, kNodes>;
     // The first node stands for grazing view, where the integrands' limit is approached.
-    static float node_cos(int i) { return glm::max(static_cast<float>(i) / (kNodes - 1), 1e-4f); }
+    static float node_cos(int i) {
+        const float t = static_cast<float>(i) / (kNodes - 1);
+        return glm::max(t * t, 1e-4f);
+    }
     static float node_roughness(int j) { return static_cast<float>(j) / (kNodes - 1); }
     std::array<Grid, 2> specular_;
     std::array<float, kNodes> diffuse_;

@@ -2,6 +2,7 @@ find_package(GTest REQUIRED)
 add_executable(mrcs_tests
   test_alpha_mask.cpp
   test_bias_compensation.cpp
+  test_brdf.cpp
   test_camera.cpp
   test_cli.cpp
   test_clustering.cpp
@@ -18,6 +19,7 @@ add_executable(mrcs_tests
   test_lightcuts_method.cpp
   test_lightslice.cpp
   test_log.cpp
+  test_materials.cpp
   test_method_registry.cpp
   test_progress.cpp
   test_mrcs.cpp
