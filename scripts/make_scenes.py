@@ -14,6 +14,9 @@ atrium       a Sponza-like courtyard: two storeys of arcades (tessellated column
              rendered with --env scenes/sky.hdr (a sky gradient with a glow around the sun, also written here)
 office       an open-plan office lit only by 208 small emissive ceiling panels and four spots, with desks,
              partitions and cabinets: the many-light problem with real lights
+glossy_cornell_box  the Cornell room with a glossy dielectric floor, a rough gold block and a copper sphere
+spheres      a MetalRoughSpheres-like grid (metallic 0..1 x roughness 0.05..1) under a sun (and --env scenes/sky.hdr)
+glossy_office  the office with a polished floor and lacquered desks, at 160 x 100
 sunroom      a closed room lit only by a low sun through one large window in its left wall; the camera
              looks up at the ceiling, the far walls and a cabinet, none of which the sun reaches: every
              pixel's light is the bounce off the sunlit floor (docs/EQUAL_TIME.md)
@@ -141,9 +144,10 @@ class Gltf:
         self.doc["accessors"].append(acc)
         return len(self.doc["accessors"]) - 1
 
-    def material(self, name, colour, emission=None, strength=1.0):
+    def material(self, name, colour, emission=None, strength=1.0, metallic=0.0, roughness=1.0):
+        """glTF's default metallicFactor is 1: every material says its own (a rough dielectric unless told)."""
         m = {"name": name, "pbrMetallicRoughness": {"baseColorFactor": list(colour) + [1.0],
-                                                    "metallicFactor": 0.0, "roughnessFactor": 1.0}}
+                                                    "metallicFactor": metallic, "roughnessFactor": roughness}}
         if emission:
             m["emissiveFactor"] = list(emission)
             if strength != 1.0:
@@ -265,11 +269,11 @@ def write_hdr(path, width, height, radiance):
     print("wrote %s: %dx%d" % (path, width, height))
 
 
-def room(g, lo, hi, white, left=None, right=None):
-    """Walls of the box lo..hi, open at the front (z = hi); left (x = lo) and right (x = hi) may have own materials."""
+def room(g, lo, hi, white, left=None, right=None, floor=None):
+    """Walls of the box lo..hi, open at the front (z = hi); left (x = lo), right (x = hi) and the floor may have own materials."""
     (x0, y0, z0), (x1, y1, z1) = lo, hi
     dx, dy, dz = x1 - x0, y1 - y0, z1 - z0
-    walls = [("floor", [x0, y0, z0], [0, 0, dz], [dx, 0, 0], white),
+    walls = [("floor", [x0, y0, z0], [0, 0, dz], [dx, 0, 0], white if floor is None else floor),
              ("ceiling", [x0, y1, z0], [dx, 0, 0], [0, 0, dz], white),
              ("back", [x0, y0, z0], [dx, 0, 0], [0, dy, 0], white),
              ("left", [x0, y0, z0], [0, dy, 0], [0, 0, dz], white if left is None else left),
@@ -287,13 +291,13 @@ def area_light(g, centre, size_x, size_z, material):
     g.mesh("light", m, material, smooth=False)
 
 
-def cornell_room(g):
+def cornell_room(g, floor=None):
     """The Cornell box's room (red left, green right wall) and its light."""
     white = g.material("white", (0.75, 0.75, 0.75))
     red = g.material("red", (0.63, 0.065, 0.05))
     green = g.material("green", (0.14, 0.45, 0.091))
     light = g.material("light", (0.78, 0.78, 0.78), emission=(1.0, 0.9, 0.75), strength=40.0)
-    room(g, (-1, 0, -1), (1, 2, 1), white, left=red, right=green)
+    room(g, (-1, 0, -1), (1, 2, 1), white, left=red, right=green, floor=floor)
     area_light(g, (0, 1.98, 0), 0.5, 0.4, light)
 
 
@@ -317,6 +321,48 @@ def cornell_box(folder):
     # hits is a tie that Embree breaks differently on each ISA.
     g.camera("front", [0.01, 1, 3.4], [0.01, 1, 0], 0.78)
     g.write(folder, "cornell_box", (512, 512))
+
+
+def glossy_cornell_box(folder):
+    """The Cornell box with a glossy dielectric floor, a rough gold block and a smooth copper sphere."""
+    g = Gltf()
+    cornell_room(g, floor=g.material("glossy floor", (0.7, 0.7, 0.7), roughness=0.25))
+    gold = g.material("rough gold", (1.0, 0.78, 0.34), metallic=1.0, roughness=0.45)
+    copper = g.material("copper", (0.95, 0.64, 0.54), metallic=1.0, roughness=0.15)
+    b = Mesh()
+    b.box([0.1, 0.0, -0.5], [0.7, 0.9, 0.1])
+    g.mesh("gold block", b, gold, smooth=False)
+    s = Mesh()
+    s.sphere([0, 0, 0], 0.33, 32, 16)
+    g.mesh("copper sphere", s, copper, translation=[-0.45, 0.33, 0.2])
+    g.camera("front", [0.01, 1, 3.4], [0.01, 1, 0], 0.78)
+    g.write(folder, "glossy_cornell_box", (128, 128))
+
+
+def spheres(folder):
+    """A MetalRoughSpheres-like grid: metallic 0..1 down the rows, roughness 0.05..1 across, on a grey
+    ground, under a low sun; meant to be rendered with --env scenes/sky.hdr as well."""
+    g = Gltf()
+    g.mesh("ground", ground_quad(), g.material("ground", (0.5, 0.5, 0.5)), smooth=False)
+    metallics, roughnesses = (0.0, 0.25, 0.5, 0.75, 1.0), (0.05, 0.25, 0.5, 0.75, 1.0)
+    for row, metallic in enumerate(metallics):
+        for col, roughness in enumerate(roughnesses):
+            mat = g.material("m%.2f r%.2f" % (metallic, roughness), (0.9, 0.55, 0.3), metallic=metallic, roughness=roughness)
+            m = Mesh()
+            m.sphere([0, 0, 0], 0.4, 32, 16)
+            g.mesh("sphere m%.2f r%.2f" % (metallic, roughness), m, mat,
+                   translation=[-2.0 + col, 0.4, -2.0 + row])
+    elevation = math.radians(40.0)
+    g.directional_light("sun", [0.5 * math.cos(elevation), -math.sin(elevation), -0.866 * math.cos(elevation)],
+                        (1.0, 0.95, 0.85), 3.0)
+    g.camera("above", [0.0, 4.2, 4.6], [0.0, 0.0, -0.2], 0.75)
+    g.write(folder, "spheres", (160, 128))
+
+
+def ground_quad(half=6.0):
+    m = Mesh()
+    m.quad([-half, 0, half], [2 * half, 0, 0], [0, 0, -2 * half])
+    return m
 
 
 def holed_wall(folder):
@@ -501,12 +547,13 @@ def sky(folder, width=128, height=64):
     write_hdr(os.path.join(folder, "sky.hdr"), width, height, radiance)
 
 
-def office(folder):
+def office(folder, glossy=False):
+    """glossy: glossy_office, a polished floor (a dielectric of roughness 0.2) and lacquered desks (0.35), small images."""
     g = Gltf()
     wall = g.material("wall", (0.72, 0.72, 0.7))
-    carpet = g.material("carpet", (0.3, 0.32, 0.36))
+    carpet = g.material("polished floor" if glossy else "carpet", (0.3, 0.32, 0.36), roughness=0.2 if glossy else 1.0)
     ceiling = g.material("ceiling", (0.8, 0.8, 0.8))
-    desk = g.material("desk", (0.62, 0.48, 0.32))
+    desk = g.material("desk", (0.62, 0.48, 0.32), roughness=0.35 if glossy else 1.0)
     partition = g.material("partition", (0.35, 0.5, 0.62))
     cabinet = g.material("cabinet", (0.55, 0.55, 0.52))
     panel = g.material("ceiling panel", (0.8, 0.8, 0.8), emission=(1.0, 0.97, 0.92), strength=12.0)
@@ -546,7 +593,7 @@ def office(folder):
         g.punctual_light("spot %d" % k, pos, (1.0, 0.85, 0.65), 30.0, target=target, cone=(0.25, 0.45))
     g.camera("entrance", [-7.4, 2.55, 5.6], [0.5, 0.2, -2.0], 1.0)
     g.camera("cabinets", [6.5, 1.9, -0.9], [-1.0, 0.9, -5.8], 1.0)
-    g.write(folder, "office", (640, 400))
+    g.write(folder, "glossy_office" if glossy else "office", (160, 100) if glossy else (640, 400))
 
 
 def sunroom(folder):
@@ -595,6 +642,9 @@ def main():
     sky(args.out)
     office(args.out)
     sunroom(args.out)
+    glossy_cornell_box(args.out)
+    spheres(args.out)
+    office(args.out, glossy=True)
 
 
 if __name__ == "__main__":

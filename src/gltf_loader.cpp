@@ -41,11 +41,21 @@ Texture::Wrap to_wrap(int mode) {
     }
 }
 
+// A sampler's filter for every distance: rays carry no footprint to choose between magnification and
+// minification, so the magnification filter, else the minification filter's base (no mipmaps), else LINEAR.
+Texture::Filter to_filter(int mag, int min) {
+    if (mag == TINYGLTF_TEXTURE_FILTER_NEAREST) return Texture::Filter::Nearest;
+    if (mag < 0 && (min == TINYGLTF_TEXTURE_FILTER_NEAREST || min == TINYGLTF_TEXTURE_FILTER_NEAREST_MIPMAP_NEAREST ||
+                    min == TINYGLTF_TEXTURE_FILTER_NEAREST_MIPMAP_LINEAR))
+        return Texture::Filter::Nearest;
+    return Texture::Filter::Linear;
+}
+
 // Extensions whose data the loader reads.
 const std::set<std::string> kSupportedExtensions = {"KHR_lights_punctual", "KHR_materials_emissive_strength",
                                                     "KHR_texture_transform"};
-// Extensions that only add or change specular reflection, which Lambertian surfaces do not have:
-// ignoring them loses nothing the renderer could show, so they are accepted even when required.
+// Extensions that only add to or change the metallic-roughness model's specular reflection: a
+// render without them is still the file's base material, so they are accepted even when required.
 const std::set<std::string> kSpecularOnlyExtensions = {"KHR_materials_specular",   "KHR_materials_ior",
                                                        "KHR_materials_clearcoat",  "KHR_materials_sheen",
                                                        "KHR_materials_iridescence", "KHR_materials_anisotropy"};
@@ -171,7 +181,7 @@ private:
         for (const std::string& e : used)
             if (!kSupportedExtensions.count(e))
                 warn("extension " + e + " is not supported; ignored" +
-                     (kSpecularOnlyExtensions.count(e) ? " (it only changes specular reflection; surfaces are Lambertian)" : ""));
+                     (kSpecularOnlyExtensions.count(e) ? " (it only changes specular reflection; the base metallic-roughness material is rendered)" : ""));
     }
 
     void read_image_size(const tinygltf::Value& extras) {
@@ -184,16 +194,17 @@ private:
         scene_.image_size = glm::ivec2(w, h);
     }
 
-    // The scene texture of glTF texture `index`, decoded on first use: only base colour textures are.
-    int scene_texture(int index, const std::string& what) {
+    // The scene texture of glTF texture `index`, decoded on first use: colour (sRGB: base colour and
+    // emissive) or data (linear: metallic-roughness and normal).
+    int scene_texture(int index, const std::string& what, bool srgb = true) {
         if (index < 0 || index >= static_cast<int>(model_.textures.size()))
             fail(what + " uses texture " + std::to_string(index) + ", out of range");
-        auto [it, added] = textures_.emplace(index, static_cast<int>(scene_.textures.size()));
-        if (added) scene_.textures.push_back(decode_texture(index));
+        auto [it, added] = textures_.emplace(std::make_pair(index, srgb), static_cast<int>(scene_.textures.size()));
+        if (added) scene_.textures.push_back(decode_texture(index, srgb));
         return it->second;
     }
 
-    Texture decode_texture(int index) const {
+    Texture decode_texture(int index, bool srgb) const {
         const tinygltf::Texture& t = model_.textures[index];
         Texture tex;
         if (t.source < 0 || t.source >= static_cast<int>(model_.images.size()))
@@ -218,23 +229,28 @@ private:
         const bool has_alpha = comp == 2 || comp == 4;
         for (size_t p = 0; p < tex.texels.size(); ++p) {
             vec4 c;
-            for (int ch = 0; ch < 3; ++ch) c[ch] = srgb_to_linear(channel(p, comp >= 3 ? ch : 0));
+            for (int ch = 0; ch < 3; ++ch) {
+                const float x = channel(p, comp >= 3 ? ch : 0);
+                c[ch] = srgb ? srgb_to_linear(x) : x;
+            }
             c.a = has_alpha ? channel(p, comp - 1) : 1.0f;
             tex.texels[p] = c;
         }
         if (t.sampler >= 0 && t.sampler < static_cast<int>(model_.samplers.size())) {
-            tex.wrap_s = to_wrap(model_.samplers[t.sampler].wrapS);
-            tex.wrap_t = to_wrap(model_.samplers[t.sampler].wrapT);
+            const tinygltf::Sampler& sampler = model_.samplers[t.sampler];
+            tex.wrap_s = to_wrap(sampler.wrapS);
+            tex.wrap_t = to_wrap(sampler.wrapT);
+            tex.filter = to_filter(sampler.magFilter, sampler.minFilter);
         }
         return tex;
     }
 
     // The TEXCOORD set and KHR_texture_transform of a textureInfo.
-    TextureMapping texture_mapping(const tinygltf::TextureInfo& info, const std::string& what) const {
+    TextureMapping texture_mapping(int tex_coord, const tinygltf::ExtensionMap& extensions, const std::string& what) const {
         TextureMapping m;
-        m.set = info.texCoord;
-        auto ext = info.extensions.find("KHR_texture_transform");
-        if (ext != info.extensions.end()) {
+        m.set = tex_coord;
+        auto ext = extensions.find("KHR_texture_transform");
+        if (ext != extensions.end()) {
             const tinygltf::Value& v = ext->second;
             const std::string name = what + " KHR_texture_transform";
             auto number = [&](const tinygltf::Value& x, const std::string& key) {
@@ -259,6 +275,22 @@ private:
         return m;
     }
 
+    // A texture other than the base colour's, mapped at the hit; TEXCOORD_0 and _1 are kept.
+    TextureRef texture_ref(int index, int tex_coord, const tinygltf::ExtensionMap& extensions, const std::string& what, bool srgb) {
+        TextureRef ref;
+        if (index < 0) return ref;
+        const TextureMapping m = texture_mapping(tex_coord, extensions, what);
+        if (m.set > 1) {
+            warn_once(what + " uses TEXCOORD_" + std::to_string(m.set) + "; only TEXCOORD_0 and _1 are read: ignored");
+            return ref;
+        }
+        ref.texture = scene_texture(index, what, srgb);
+        ref.set = m.set;
+        ref.linear = m.linear;
+        ref.offset = m.offset;
+        return ref;
+    }
+
     void load_materials() {
         for (size_t i = 0; i < model_.materials.size(); ++i) {
             const tinygltf::Material& m = model_.materials[i];
@@ -272,8 +304,21 @@ private:
             const tinygltf::TextureInfo& base_texture = m.pbrMetallicRoughness.baseColorTexture;
             if (base_texture.index >= 0) {
                 mat.texture = scene_texture(base_texture.index, what);
-                mapping = texture_mapping(base_texture, what);
+                mapping = texture_mapping(base_texture.texCoord, base_texture.extensions, what);
             }
+            const auto& pbr = m.pbrMetallicRoughness;
+            mat.metallic = static_cast<float>(pbr.metallicFactor);
+            mat.roughness = static_cast<float>(pbr.roughnessFactor);
+            if (!(mat.metallic >= 0.0f && mat.metallic <= 1.0f && mat.roughness >= 0.0f && mat.roughness <= 1.0f))
+                fail(what + " has a metallicFactor or roughnessFactor outside [0, 1]");
+            mat.metallic_roughness = texture_ref(pbr.metallicRoughnessTexture.index, pbr.metallicRoughnessTexture.texCoord,
+                                                 pbr.metallicRoughnessTexture.extensions, what + " metallicRoughnessTexture", false);
+            mat.normal = texture_ref(m.normalTexture.index, m.normalTexture.texCoord, m.normalTexture.extensions,
+                                     what + " normalTexture", false);
+            mat.normal_scale = static_cast<float>(m.normalTexture.scale);
+            if (!std::isfinite(mat.normal_scale)) fail(what + " has a non-finite normalTexture scale");
+            mat.emissive = texture_ref(m.emissiveTexture.index, m.emissiveTexture.texCoord, m.emissiveTexture.extensions,
+                                       what + " emissiveTexture", true);
             if (m.alphaMode == "MASK") mat.alpha_cutoff = static_cast<float>(m.alphaCutoff);
             else if (m.alphaMode == "BLEND") mat.alpha_cutoff = 0.5f;  // no blending: what is mostly opaque is opaque
             else if (m.alphaMode != "OPAQUE" && !m.alphaMode.empty()) fail(what + " has unknown alphaMode '" + m.alphaMode + "'");
@@ -583,6 +628,19 @@ private:
                 attributes.uvs.resize(n);
                 for (size_t i = 0; i < n; ++i) attributes.uvs[i] = mapping.apply(vec2(tc.at(i, 0), tc.at(i, 1)));
             }
+            for (int set = 0; set < 2; ++set) {
+                const Floats raw = read_attribute("TEXCOORD_" + std::to_string(set), {2}, n);
+                if (!raw.components) continue;
+                attributes.texcoords[set].resize(n);
+                for (size_t i = 0; i < n; ++i) attributes.texcoords[set][i] = vec2(raw.at(i, 0), raw.at(i, 1));
+            }
+            const Floats tangents = read_attribute("TANGENT", {4}, n);
+            if (tangents.components) {
+                // Tangents lie in the surface: the node's linear map carries them; a mirroring one flips the bitangent.
+                attributes.tangents.resize(n);
+                for (size_t i = 0; i < n; ++i)
+                    attributes.tangents[i] = vec4(linear * tangents.vec3_at(i), (mirrored ? -1.0f : 1.0f) * tangents.at(i, 3));
+            }
             const Floats colors = read_attribute("COLOR_0", {3, 4}, n);
             if (colors.components) {
                 attributes.colors.resize(n);
@@ -623,7 +681,7 @@ private:
     Scene scene_;
     uint32_t default_material_ = 0;
     std::vector<TextureMapping> mappings_;  // per scene material: its base colour texture's mapping
-    std::map<int, int> textures_;           // glTF texture -> scene texture
+    std::map<std::pair<int, bool>, int> textures_;  // (glTF texture, sRGB) -> scene texture
     std::vector<Camera> gltf_cameras_;      // per glTF camera, not yet placed
     std::set<std::string> warned_;
 };

@@ -18,9 +18,10 @@ namespace {
 // Picks an area light in proportion to its power, then a point uniformly on it by area.
 class AreaLightSampler {
 public:
-    explicit AreaLightSampler(const Scene& scene) : scene_(scene) {
+    explicit AreaLightSampler(const Scene& scene) : scene_(scene), light_of_(scene.triangles.size(), -1) {
         double total = 0.0;
         for (const AreaLight& l : scene.area_lights) {
+            for (uint32_t t : l.triangles) light_of_[t] = static_cast<int>(light_cdf_.size());
             total += static_cast<double>(max_component(l.radiance)) * l.area;
             light_cdf_.push_back(total);
             std::vector<double> cdf;
@@ -44,9 +45,17 @@ public:
         Sample s;
         s.position = (1 - b.x - b.y) * scene_.positions[v.x] + b.x * scene_.positions[v.y] + b.y * scene_.positions[v.z];
         s.normal = scene_.triangle_normal(t);
-        s.radiance = scene_.cut_out(t, b.x, b.y) ? Color(0.0f) : light.radiance;  // holes do not emit
+        s.radiance = scene_.cut_out(t, b.x, b.y) ? Color(0.0f) : scene_.emitted(t, b.x, b.y);  // holes do not emit
         s.pdf_area = static_cast<float>(p_light / light.area);
         return s;
+    }
+
+    // The density with respect to area that sample() draws a point of triangle t with (0 off the lights).
+    float pdf_area(uint32_t t) const {
+        const int li = light_of_[t];
+        if (li < 0 || empty()) return 0.0f;
+        const double p_light = (light_cdf_[li] - (li ? light_cdf_[li - 1] : 0.0)) / light_cdf_.back();
+        return static_cast<float>(p_light / scene_.area_lights[li].area);
     }
 
 private:
@@ -54,9 +63,16 @@ private:
         return std::min<size_t>(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin(), cdf.size() - 1);
     }
     const Scene& scene_;
+    std::vector<int> light_of_;  // per triangle, its area light or -1
     std::vector<double> light_cdf_;
     std::vector<std::vector<double>> triangle_cdfs_;
 };
+
+// The power heuristic (beta 2) of a sample drawn with pdf a against the other strategy's b.
+float power_heuristic(float a, float b) {
+    const float a2 = a * a, b2 = b * b;
+    return a2 + b2 > 0.0f ? a2 / (a2 + b2) : 0.0f;
+}
 
 class PathTracer {
 public:
@@ -76,6 +92,7 @@ public:
         }
         SurfaceHit s = scene_.surface_at(hit.triangle, hit.u, hit.v, direction);
         seen = s.emission;
+        if (scene_.material_model == MaterialModel::Gltf) return dvec3(s.emission) + trace_brdf(s, direction, rng, rays);
         dvec3 radiance(s.emission);
         Color throughput(1.0f);
         for (int bounce = 0;; ++bounce) {
@@ -94,6 +111,80 @@ public:
     }
 
 private:
+    // The light reflected at s towards -direction, with glTF materials: every vertex samples its BRDF
+    // and the lights, area lights and the sky weighed against the BRDF by the power heuristic (the
+    // punctual lights and suns are deltas: light sampling alone reaches them).
+    dvec3 trace_brdf(SurfaceHit s, vec3 direction, Rng& rng, uint64_t& rays) const {
+        dvec3 radiance(0.0);
+        Color throughput(1.0f);
+        for (int bounce = 0;; ++bounce) {
+            const vec3 wo = -direction;
+            radiance += dvec3(throughput * direct_light_mis(s, wo, rng, rays));
+            const float u1 = rng.uniform(), u2 = rng.uniform(), u_lobe = rng.uniform();
+            const std::optional<Brdf::Sample> b = s.brdf.sample(s.shading_normal, wo, vec2(u1, u2), u_lobe);
+            if (!b || is_black(b->weight)) break;
+            throughput *= b->weight;
+            direction = b->wi;
+            ++rays;
+            const Hit hit = tracer_.intersect(tracer_.offset_origin(s.position, s.geometric_normal, direction), direction);
+            if (!hit.valid) {
+                if (options_.sky)
+                    radiance += dvec3(throughput * options_.sky->radiance(direction) *
+                                      power_heuristic(b->pdf, options_.sky->pdf(direction)));
+                break;
+            }
+            const SurfaceHit y = scene_.surface_at(hit.triangle, hit.u, hit.v, direction);
+            if (!is_black(y.emission)) {
+                // The area light's density of y, in solid angle at s.
+                const vec3 d = y.position - s.position;
+                const float cos_y = glm::abs(glm::dot(y.geometric_normal, direction));
+                const float p_light = cos_y > 0.0f ? area_.pdf_area(hit.triangle) * glm::dot(d, d) / cos_y : 0.0f;
+                radiance += dvec3(throughput * y.emission * power_heuristic(b->pdf, p_light));
+            }
+            if (bounce == options_.max_bounces) break;
+            s = y;
+        }
+        return radiance;
+    }
+
+    // Sum over lights of f(wo, wi) . Le or I . cos_x / pdf . V, the area lights and the sky weighed
+    // against BRDF sampling.
+    Color direct_light_mis(const SurfaceHit& s, const vec3& wo, Rng& rng, uint64_t& rays) const {
+        const vec3& n = s.shading_normal;
+        Color sum(0.0f);
+        for (const Vpl& light : punctual_) {
+            const vec3 wi = glm::normalize(light.position - s.position);
+            const Color c = unshadowed(light.intensity(-wi), light.position, s) * s.brdf.eval(n, wo, wi);
+            if (!is_black(c) && visible(s, light.position, rays)) sum += c;
+        }
+        if (!area_.empty()) {
+            const AreaLightSampler::Sample y = area_.sample(rng);
+            const vec3 d = y.position - s.position;
+            const float d2 = glm::dot(d, d), cos_y = -glm::dot(y.normal, d) / std::sqrt(d2);
+            if (cos_y > 0.0f && d2 > 0.0f) {
+                const vec3 wi = d / std::sqrt(d2);
+                const float p_light = y.pdf_area * d2 / cos_y;
+                const Color c = unshadowed(y.radiance * cos_y / y.pdf_area, y.position, s) * s.brdf.eval(n, wo, wi) *
+                                power_heuristic(p_light, s.brdf.pdf(n, wo, wi));
+                if (!is_black(c) && visible(s, y.position, rays)) sum += c;
+            }
+        }
+        for (const DirectionalLight& sun : scene_.directional_lights) {
+            const Color c = sun.irradiance * glm::max(0.0f, -glm::dot(n, sun.direction)) * s.brdf.eval(n, wo, -sun.direction);
+            if (!is_black(c) && open_towards(s, -sun.direction, rays)) sum += c;
+        }
+        if (options_.sky) {
+            const Environment::Sample d = options_.sky->sample(rng.uniform_double(), rng.uniform());
+            const float cos_x = glm::dot(n, d.direction);
+            if (d.pdf > 0.0f && cos_x > 0.0f) {
+                const Color c = options_.sky->radiance(d.direction) * (cos_x / d.pdf) * s.brdf.eval(n, wo, d.direction) *
+                                power_heuristic(d.pdf, s.brdf.pdf(n, wo, d.direction));
+                if (!is_black(c) && open_towards(s, d.direction, rays)) sum += c;
+            }
+        }
+        return sum;
+    }
+
     // Sum over lights of I . cos_x / d^2 . V (the caller applies the BRDF).
     Color direct_light(const SurfaceHit& s, Rng& rng, uint64_t& rays) const {
         Color sum(0.0f);

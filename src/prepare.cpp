@@ -8,11 +8,13 @@
 
 namespace mrcs {
 
-std::unique_ptr<LoadedScene> load_scene(const std::string& path, double* load_seconds, double* bvh_seconds) {
+std::unique_ptr<LoadedScene> load_scene(const std::string& path, MaterialModel materials, double* load_seconds,
+                                        double* bvh_seconds) {
     auto s = std::make_unique<LoadedScene>();
     Stopwatch load;
     std::vector<std::string> warnings;
     s->scene = load_gltf(path, &warnings);
+    s->scene.material_model = materials;
     if (Ranks::world().root())  // every rank loads the scene; one says what is odd about it
         for (const std::string& w : warnings) log_warning(w);
     if (load_seconds) *load_seconds = load.seconds();
@@ -84,7 +86,7 @@ std::shared_ptr<const T> RenderCache::find_or_make(Entries<T>& entries, const st
 std::shared_ptr<const LoadedScene> RenderCache::scene(const RenderSettings& s, Timings& t,
                                                       std::vector<std::string>& reused) {
     return find_or_make(scenes_, cache_key(s, kSceneKey), "scene", reused,
-                        [&] { return std::shared_ptr<const LoadedScene>(load_scene(s.scene, &t.load, &t.bvh)); });
+                        [&] { return std::shared_ptr<const LoadedScene>(load_scene(s.scene, s.materials, &t.load, &t.bvh)); });
 }
 
 std::shared_ptr<const Environment> RenderCache::sky(const RenderSettings& s, std::vector<std::string>& reused) {

@@ -28,8 +28,13 @@ T interpolate(const std::vector<T>& attribute, const glm::uvec3& i, float u, flo
 
 }  // namespace
 
-vec4 Texture::sample(vec2 uv) const {
+vec4 Texture::sample(vec2 uv, Filter with) const {
     if (width <= 0 || height <= 0) return vec4(1.0f);
+    if (with == Filter::Nearest) {
+        const int i = glm::clamp(static_cast<int>(std::floor(wrap_coordinate(uv.x, wrap_s) * width)), 0, width - 1);
+        const int j = glm::clamp(static_cast<int>(std::floor(wrap_coordinate(uv.y, wrap_t) * height)), 0, height - 1);
+        return texels[static_cast<size_t>(j) * width + i];
+    }
     float x = wrap_coordinate(uv.x, wrap_s) * width - 0.5f;
     float y = wrap_coordinate(uv.y, wrap_t) * height - 0.5f;
     int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
@@ -77,6 +82,9 @@ uint32_t Scene::add_mesh(const std::vector<vec3>& mesh_positions, const std::vec
         normals.push_back(smooth ? glm::normalize(attributes.normals[i]) : vec3(0.0f));
         uvs.push_back(attributes.uvs.size() == n ? attributes.uvs[i] : vec2(0.0f));
         colors.push_back(attributes.colors.size() == n ? attributes.colors[i] : vec4(1.0f));
+        for (int set = 0; set < 2; ++set)
+            texcoords[set].push_back(attributes.texcoords[set].size() == n ? attributes.texcoords[set][i] : vec2(0.0f));
+        tangents.push_back(attributes.tangents.size() == n ? attributes.tangents[i] : vec4(0.0f));
     }
     for (const glm::uvec3& t : mesh_triangles) {
         triangles.push_back(t + glm::uvec3(base));
@@ -132,31 +140,87 @@ uint32_t Scene::mesh_of(uint32_t t) const {
     return static_cast<uint32_t>(std::upper_bound(mesh_starts_.begin(), mesh_starts_.end(), t) - mesh_starts_.begin()) - 1;
 }
 
+vec4 Scene::sample(const TextureRef& ref, uint32_t t, float u, float v) const {
+    if (ref.texture < 0) return vec4(1.0f);
+    const vec2 uv = ref.linear * interpolate(texcoords[ref.set], triangles[t], u, v) + ref.offset;
+    return textures[ref.texture].sample(uv);
+}
+
+namespace {
+
+// The normal map's direction at a hit about the front-side normal n (glTF's tangent space: the
+// tangent along +u, the bitangent n x tangent times TANGENT.w; without TANGENT, the triangle's
+// dP/du, as the glTF sample viewer generates it).
+vec3 mapped_normal(const Scene& scene, const Material& mat, uint32_t t, float u, float v, const vec3& n) {
+    const vec4 texel = scene.sample(mat.normal, t, u, v);
+    vec3 m = vec3(texel) * 2.0f - vec3(1.0f);
+    m = vec3(m.x * mat.normal_scale, m.y * mat.normal_scale, m.z);
+    const glm::uvec3& i = scene.triangles[t];
+    vec3 tangent = vec3(interpolate(scene.tangents, i, u, v));
+    float sign = scene.tangents[i.x].w < 0.0f ? -1.0f : 1.0f;
+    if (glm::dot(tangent, tangent) <= 0.0f) {
+        const std::vector<vec2>& uv = scene.texcoords[mat.normal.set];
+        const vec3 e1 = scene.positions[i.y] - scene.positions[i.x], e2 = scene.positions[i.z] - scene.positions[i.x];
+        const vec2 d1 = uv[i.y] - uv[i.x], d2 = uv[i.z] - uv[i.x];
+        const float det = d1.x * d2.y - d1.y * d2.x;
+        if (det == 0.0f) return n;
+        tangent = (e1 * d2.y - e2 * d1.y) / det;
+        sign = 1.0f;
+    }
+    tangent -= n * glm::dot(n, tangent);
+    const float len = glm::length(tangent);
+    if (!(len > 0.0f)) return n;
+    tangent /= len;
+    const vec3 bitangent = sign * glm::cross(n, tangent);
+    const vec3 w = m.x * tangent + m.y * bitangent + m.z * n;
+    const float wl = glm::length(w);
+    return wl > 0.0f ? w / wl : n;
+}
+
+}  // namespace
+
 SurfaceHit Scene::surface_at(uint32_t t, float u, float v, const vec3& dir) const {
     const glm::uvec3& i = triangles[t];
     const float w = 1.0f - u - v;
+    const bool gltf = material_model == MaterialModel::Gltf;
+    const Material& mat = materials[triangle_material[t]];
     SurfaceHit hit;
     hit.triangle = t;
     hit.position = w * positions[i.x] + u * positions[i.y] + v * positions[i.z];
     const vec3 front = triangle_normal(t);
     const bool front_facing = glm::dot(front, dir) < 0.0f;
     hit.geometric_normal = front_facing ? front : -front;
-    vec3 ns = hit.geometric_normal;
+    vec3 s = front;
     if (triangle_smooth[t]) {
-        vec3 s = w * normals[i.x] + u * normals[i.y] + v * normals[i.z];
-        float len = glm::length(s);
-        if (len > 0.0f) {
-            s /= len;
-            // Shading normals follow the geometric side the ray sees.
-            ns = glm::dot(s, hit.geometric_normal) < 0.0f ? -s : s;
-        }
+        const vec3 smooth = w * normals[i.x] + u * normals[i.y] + v * normals[i.z];
+        const float len = glm::length(smooth);
+        if (len > 0.0f) s = smooth / len;
     }
-    hit.shading_normal = ns;
-    const Material& mat = materials[triangle_material[t]];
+    if (gltf && mat.normal.texture >= 0) s = mapped_normal(*this, mat, t, u, v, s);
+    // Shading normals follow the geometric side the ray sees.
+    hit.shading_normal = glm::dot(s, hit.geometric_normal) < 0.0f ? -s : s;
+    const Texture::Filter lambert_filter = Texture::Filter::Linear;  // what mrcs filtered with before glTF materials
     hit.albedo = mat.base_color * Color(interpolate(colors, i, u, v));
-    if (mat.texture >= 0) hit.albedo *= Color(textures[mat.texture].sample(interpolate(uvs, i, u, v)));
-    hit.emission = front_facing ? mat.emission : Color(0.0f);
+    if (mat.texture >= 0) {
+        const Texture& tex = textures[mat.texture];
+        hit.albedo *= Color(tex.sample(interpolate(uvs, i, u, v), gltf ? tex.filter : lambert_filter));
+    }
+    hit.emission = front_facing ? emitted(t, u, v) : Color(0.0f);
+    if (!gltf) {
+        hit.brdf = lambertian_brdf(hit.albedo);
+        return hit;
+    }
+    const vec4 mr = sample(mat.metallic_roughness, t, u, v);
+    hit.brdf.base_color = hit.albedo;
+    hit.brdf.metallic = glm::clamp(mat.metallic * mr.b, 0.0f, 1.0f);
+    hit.brdf.roughness = glm::clamp(mat.roughness * mr.g, 0.0f, 1.0f);
     return hit;
+}
+
+Color Scene::emitted(uint32_t t, float u, float v) const {
+    const Material& mat = materials[triangle_material[t]];
+    if (material_model == MaterialModel::Lambert || mat.emissive.texture < 0) return mat.emission;
+    return mat.emission * Color(sample(mat.emissive, t, u, v));
 }
 
 bool Scene::cut_out(uint32_t t, float u, float v) const {
@@ -164,7 +228,10 @@ bool Scene::cut_out(uint32_t t, float u, float v) const {
     if (!mat.alpha_cutoff) return false;
     const glm::uvec3& i = triangles[t];
     float alpha = mat.alpha * interpolate(colors, i, u, v).a;
-    if (mat.texture >= 0) alpha *= textures[mat.texture].sample(interpolate(uvs, i, u, v)).a;
+    if (mat.texture >= 0) {
+        const Texture& tex = textures[mat.texture];
+        alpha *= tex.sample(interpolate(uvs, i, u, v), material_model == MaterialModel::Gltf ? tex.filter : Texture::Filter::Linear).a;
+    }
     return alpha < *mat.alpha_cutoff;
 }
 

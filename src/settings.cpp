@@ -131,6 +131,12 @@ const std::vector<Setting>& settings() {
                 [](auto& a) -> auto& { return a.settings.edge_spp; }),
         setting("seed", "seed of every random choice (VPLs, pixel samples, paths)", whole_range(0, kMaxSeed),
                 {G::Scene, kEveryMethod, kVplKey | kGatherKey}, [](auto& a) -> auto& { return a.settings.seed; }),
+        setting("materials",
+                "how surfaces reflect: gltf (the glTF 2.0 metallic-roughness BRDF, normal, metallic-roughness and "
+                "emissive maps, samplers' filters) or lambert (albedo = base colour and nothing else: what mrcs "
+                "rendered before glTF materials)",
+                one_of({"gltf", "lambert"}), {G::Scene, kEveryMethod, kSceneKey | kVplKey | kGatherKey},  // MaterialModel's order
+                [](auto& a) -> auto& { return a.settings.materials; }),
         setting("threads", "worker threads (0 = all cores); the output does not depend on it", whole_range(0, 1024),
                 {G::Run, kEveryMethod, 0, false}, [](auto& a) -> auto& { return a.threads; }),
         setting("levels", "deepest VPL level kept: 0 = direct light only, 1 = one bounce, ...", whole_range(0, 16),

@@ -3,6 +3,7 @@
 #include "test_scenes.h"
 
 #include "mrcs/image_io.h"
+#include "mrcs/path_tracer.h"
 
 #include <cstring>
 
@@ -23,7 +24,7 @@ uint64_t pixel_hash(const Image& image) {
 
 uint64_t render_hash(const std::string& args) {
     const std::string dir = test::out_dir("Materials");
-    const test::RunResult r = test::run_mrcs("render " + test::scene_path("cornell_box") + " --width 20 --height 20 " + args +
+    const test::RunResult r = test::run_mrcs("render " + test::scene_path("cornell_box") + " --width 20 --height 20 --materials lambert " + args +
                                                  " -o " + dir + "/out.exr --threads 2",
                                              dir);
     EXPECT_EQ(r.status, 0) << r.err;
@@ -33,8 +34,45 @@ uint64_t render_hash(const std::string& args) {
 }  // namespace
 
 // The hashes were computed at main's 0da5e4e, before glTF materials, with the same commands less
-// --materials lambert.
+// --materials lambert (the path tracer through its Lambertian code path, untouched).
 TEST(Materials, LambertRendersTheBytesItRenderedBefore) {
     EXPECT_EQ(render_hash("--method full --area-samples 16 --hemicube 4"), 14267079262856863988ull);
     EXPECT_EQ(render_hash("--method path --spp 4 --max-bounces 2"), 2222000928573190255ull);
+}
+
+// A sun on a glossy plane, seen through a pinhole: the path tracer's direct light alone (no emitter,
+// no sky, so its BRDF-sampled rays find nothing) is, at every pixel, E cos(theta) f(wo, wi) with wo
+// towards the camera, and not the Lambertian E cos(theta) rho / pi.
+TEST(Materials, SunOnAGlossyPlaneIsECosF) {
+    Scene scene = test::plane(0.7f);
+    scene.materials[0].base_color = Color(0.9f, 0.6f, 0.3f);
+    scene.materials[0].metallic = 0.4f;
+    scene.materials[0].roughness = 0.3f;
+    scene.material_model = MaterialModel::Gltf;
+    DirectionalLight sun;
+    sun.direction = glm::normalize(vec3(0.4f, -1.0f, 0.2f));
+    sun.irradiance = Color(3.0f, 2.0f, 1.0f);
+    scene.directional_lights = {sun};
+    scene.finalize();
+    const RayTracer tracer(scene);
+    const ImageCamera camera(scene.cameras[0], 40, 30);
+    PathTracerOptions options;
+    options.spp = 1;
+    options.max_bounces = 0;
+    const PathTracerResult path = render_path_traced(tracer, camera, options, false);
+    Brdf brdf;
+    brdf.base_color = scene.materials[0].base_color;
+    brdf.metallic = 0.4f;
+    brdf.roughness = 0.3f;
+    const vec3 n(0.0f, 1.0f, 0.0f), wi = -sun.direction;
+    double lambert_gap = 0.0;
+    for (int y = 0; y < camera.height(); ++y)
+        for (int x = 0; x < camera.width(); ++x) {
+            const vec3 wo = -camera.direction(x + 0.5f, y + 0.5f);
+            const dvec3 expected = dvec3(sun.irradiance * glm::dot(n, wi) * brdf.eval(n, wo, wi));
+            const dvec3 got = path.radiance[static_cast<size_t>(y) * camera.width() + x];
+            for (int c = 0; c < 3; ++c) ASSERT_NEAR(got[c], expected[c], 1e-4 * expected[c]) << x << " " << y << " " << c;
+            lambert_gap = glm::max(lambert_gap, std::abs(got.x - double(sun.irradiance.x * glm::dot(n, wi) * brdf.base_color.x * kInvPi)));
+        }
+    EXPECT_GT(lambert_gap, 0.05);  // the specular highlight: not the Lambertian value
 }

@@ -1,7 +1,10 @@
-// An independent, unbiased estimate of the same light transport: a diffuse path tracer with
-// next-event estimation to the area, punctual and directional lights and the sky, and no clamping.
-// The sky is reached by next-event estimation only (one direction per vertex, drawn by the sky's
-// own importance distribution): bounce rays that miss add nothing, camera rays that miss see it.
+// An independent, unbiased estimate of the same light transport: a path tracer with next-event
+// estimation to the area, punctual and directional lights and the sky, and no clamping.
+// --materials gltf: every vertex samples its BRDF (brdf.h), and the area lights and the sky are
+// reached both ways, weighed by the power heuristic; punctual lights and suns by light sampling.
+// --materials lambert: the diffuse path tracer mrcs had before, byte for byte: cosine bounces, and
+// light reached by next-event estimation only (one sky direction per vertex, drawn by the sky's own
+// importance distribution): bounce rays that miss or hit an emitter add nothing.
 #pragma once
 
 #include "mrcs/camera.h"
@@ -16,7 +19,7 @@ namespace mrcs {
 
 struct PathTracerOptions {
     int spp = 64;
-    int max_bounces = 1;  // diffuse bounces after the first hit: 0 = direct light only
+    int max_bounces = 1;  // bounces after the first hit: 0 = direct light only
     uint64_t seed = 1;
     const Environment* sky = nullptr;  // none: black
     // The pixels to trace, y * width + x (a sparse reference's, docs/DESIGN.md section 15); none:

@@ -31,8 +31,9 @@ struct LoadedScene {
     float diagonal = 0.0f;
 };
 
-// Loads a glTF scene and builds its BVH; its warnings go to the log (log.h).
-std::unique_ptr<LoadedScene> load_scene(const std::string& path, double* load_seconds, double* bvh_seconds);
+// Loads a glTF scene, to be read with that material model, and builds its BVH; its warnings go to the log (log.h).
+std::unique_ptr<LoadedScene> load_scene(const std::string& path, MaterialModel materials, double* load_seconds,
+                                        double* bvh_seconds);
 // The image size of the settings (--width, --height), else the scene's extras.image_size, else 512.
 glm::ivec2 image_size(const RenderSettings& settings, const std::optional<glm::ivec2>& scene_size);
 // The camera of the settings, over the settings' image size.

@@ -2,6 +2,7 @@
 // give them, and where its files go.
 #pragma once
 
+#include "mrcs/brdf.h"
 #include "mrcs/method_flags.h"
 #include "mrcs/resource_guard.h"
 #include "mrcs/vpl.h"
@@ -28,6 +29,7 @@ struct RenderSettings {
     int spp = 1;
     int edge_spp = 0;  // samples of the pixels that straddle an edge (edge_sampling.h); 0: off
     uint64_t seed = 1;
+    MaterialModel materials = MaterialModel::Gltf;  // how the surfaces reflect (docs/DESIGN.md, Materials)
 
     VplOptions vpl;                // its seed is `seed`
     double clamp_distance = 0.02;  // fraction of the scene's bounding-box diagonal

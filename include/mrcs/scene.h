@@ -1,7 +1,8 @@
-// The scene as mrcs sees it: world-space triangles with Lambertian materials, area and
+// The scene as mrcs sees it: world-space triangles with glTF metallic-roughness materials, area and
 // punctual lights and cameras. Built by the glTF loader or by hand in tests.
 #pragma once
 
+#include "mrcs/brdf.h"
 #include "mrcs/common.h"
 
 #include <optional>
@@ -10,13 +11,27 @@
 
 namespace mrcs {
 
-// An RGBA texture (RGB sRGB-decoded, alpha linear), sampled bilinearly with glTF's wrap modes.
+// An RGBA texture (RGB sRGB-decoded unless it holds data, alpha linear), sampled with glTF's wrap
+// modes and its sampler's filter. Rays carry no footprint, so there is no minification: the
+// magnification filter (else the minification filter's base, else LINEAR) serves every distance.
 struct Texture {
     enum class Wrap { Repeat, Clamp, Mirror };
+    enum class Filter { Linear, Nearest };
     int width = 0, height = 0;
     std::vector<vec4> texels;  // linear RGB and alpha, row-major, top row first (glTF's uv origin)
     Wrap wrap_s = Wrap::Repeat, wrap_t = Wrap::Repeat;
-    vec4 sample(vec2 uv) const;
+    Filter filter = Filter::Linear;
+    vec4 sample(vec2 uv, Filter with) const;
+    vec4 sample(vec2 uv) const { return sample(uv, filter); }
+};
+
+// A material's texture other than the base colour's: the texture, its TEXCOORD set and its
+// KHR_texture_transform (uv' = linear uv + offset), applied at the hit.
+struct TextureRef {
+    int texture = -1;  // index into Scene::textures; -1: none
+    int set = 0;       // TEXCOORD_0 or TEXCOORD_1
+    glm::mat2 linear{1.0f};
+    vec2 offset{0.0f};
 };
 
 struct Material {
@@ -28,6 +43,13 @@ struct Material {
     // alphaMode MASK (BLEND is read as MASK at 0.5): where alpha x texture alpha x vertex alpha is
     // below the cutoff the surface is a hole, empty space for every ray. Unset: opaque.
     std::optional<float> alpha_cutoff;
+    // pbrMetallicRoughness (read by --materials gltf): the factors, x the texture's B and G channels.
+    // A material built in code is a rough dielectric; the loader sets the file's (glTF's default metallic is 1).
+    float metallic = 0.0f, roughness = 1.0f;
+    TextureRef metallic_roughness;
+    TextureRef normal;           // tangent-space normal map
+    float normal_scale = 1.0f;   // its scale
+    TextureRef emissive;         // x emission (sRGB)
 };
 
 // An isotropic point or a glTF spot light (radiant intensity in W/sr).
@@ -76,15 +98,18 @@ struct VertexAttributes {
     std::vector<vec3> normals;
     std::vector<vec2> uvs;
     std::vector<vec4> colors;
+    std::vector<vec4> tangents;      // TANGENT: xyz, w = the bitangent's sign
+    std::vector<vec2> texcoords[2];  // raw TEXCOORD_0 and TEXCOORD_1 (uvs: the base colour's, mapped)
 };
 
 // The interaction at a ray hit, with normals flipped to the side the ray came from.
 struct SurfaceHit {
     vec3 position{0.0f};
     vec3 geometric_normal{0.0f};
-    vec3 shading_normal{0.0f};
-    Color albedo{0.0f};
-    Color emission{0.0f};  // Le towards the ray origin (zero on back faces)
+    vec3 shading_normal{0.0f};  // interpolated, and with --materials gltf bent by the normal map
+    Color albedo{0.0f};         // the base colour (texture and vertex colour applied): Lambertian readers' rho
+    Brdf brdf;                  // everything the material says at this point (lambertian_brdf(albedo) with --materials lambert)
+    Color emission{0.0f};       // Le towards the ray origin (zero on back faces)
     uint32_t triangle = 0;
 };
 
@@ -95,6 +120,10 @@ struct Scene {
     std::vector<vec3> normals;  // per vertex, used where triangle_smooth is set
     std::vector<vec2> uvs;      // per vertex, of the material's base colour texture (zero where the mesh has none)
     std::vector<vec4> colors;   // per vertex, COLOR_0 (white where the mesh has none)
+    // Per vertex, raw TEXCOORD_0 and TEXCOORD_1 (zero where the mesh has none), for the textures but
+    // the base colour's, and TANGENT (zero where the mesh has none: tangents then come from the uvs).
+    std::vector<vec2> texcoords[2];
+    std::vector<vec4> tangents;
     std::vector<glm::uvec3> triangles;
     std::vector<uint32_t> triangle_material;
     std::vector<uint8_t> triangle_smooth;
@@ -105,6 +134,10 @@ struct Scene {
     std::vector<DirectionalLight> directional_lights;
     std::vector<Camera> cameras;  // in the order of the scene's camera nodes
     std::optional<glm::ivec2> image_size;  // from the scene's extras.image_size
+    // How surface_at reads the materials (--materials): lambert is the reading before glTF materials
+    // (albedo = base colour, bilinear textures, no normal, metallic-roughness or emissive maps), kept
+    // so that older results reproduce, and the default of scenes built in code; the pipeline sets it.
+    MaterialModel material_model = MaterialModel::Lambert;
 
     // Appends a triangle mesh (world space); returns the index of its first triangle.
     uint32_t add_mesh(const std::vector<vec3>& positions, const std::vector<glm::uvec3>& triangles,
@@ -124,6 +157,11 @@ struct Scene {
     SurfaceHit surface_at(uint32_t t, float u, float v, const vec3& dir) const;
     // Whether triangle t can have holes (its material is alpha-tested).
     bool alpha_tested(uint32_t t) const { return materials[triangle_material[t]].alpha_cutoff.has_value(); }
+    // Le of triangle t's front face at barycentrics (u, v): its material's emission, with
+    // --materials gltf times its emissive texture.
+    Color emitted(uint32_t t, float u, float v) const;
+    // A material texture at barycentrics (u, v) of triangle t, filtered as --materials says; none: white.
+    vec4 sample(const TextureRef& ref, uint32_t t, float u, float v) const;
     // Whether barycentrics (u, v) of triangle t fall in a hole of its alpha mask.
     bool cut_out(uint32_t t, float u, float v) const;
     bool has_lights() const { return !area_lights.empty() || !punctual_lights.empty() || !directional_lights.empty(); }
