@@ -19,7 +19,7 @@ void sample_area_light(const Scene& scene, const AreaLight& light, int count, Rn
     std::vector<double> cdf(light.triangles.size());
     double total = 0.0;
     for (size_t i = 0; i < light.triangles.size(); ++i) cdf[i] = total += scene.triangle_area(light.triangles[i]);
-    const Color flux = light.radiance * (kPi * light.area / count);
+    const float flux_per_radiance = kPi * light.area / count;
     for (int k = 0; k < count; ++k) {
         const double u = (k + rng.uniform_double()) / count * total;
         const size_t i = std::min<size_t>(std::lower_bound(cdf.begin(), cdf.end(), u) - cdf.begin(), cdf.size() - 1);
@@ -32,7 +32,7 @@ void sample_area_light(const Scene& scene, const AreaLight& light, int count, Rn
         Vpl vpl;
         vpl.position = (1 - b.x - b.y) * scene.positions[v.x] + b.x * scene.positions[v.y] + b.y * scene.positions[v.z];
         vpl.normal = scene.triangle_normal(t);
-        vpl.flux = flux;
+        vpl.flux = scene.emitted(t, b.x, b.y) * flux_per_radiance;  // Le where the sample lies (an emissive texture's)
         vpl.kind = Vpl::Kind::Cosine;
         vpl.level = 0;
         vpl.triangle = t;

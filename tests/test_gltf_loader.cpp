@@ -462,5 +462,41 @@ TEST(GltfLoader, BuffersAreReadOnlyFromRegularFiles) {
     std::filesystem::remove(fifo);
 }
 
+// --materials gltf reads pbrMetallicRoughness's factors times the metallicRoughnessTexture's B and G
+// (linear, not sRGB), the sampler's NEAREST filter and the normal map (tangent along +u without
+// TANGENT); --materials lambert reads the albedo alone.
+TEST(GltfLoader, MetallicRoughnessNormalMapAndNearestSamplerWithGltfMaterials) {
+    test::GltfWriter w = test::lit_quad();
+    const int mr = w.texture_rgba(2, 1, {0, 255, 128, 255, 0, 64, 255, 255});
+    w.doc["samplers"][mr]["magFilter"] = 9728;  // NEAREST
+    const int normal = w.texture_rgba(1, 1, {191, 128, 255, 255});
+    auto& m = w.doc["materials"][0];
+    m["pbrMetallicRoughness"]["metallicFactor"] = 0.5;
+    m["pbrMetallicRoughness"]["roughnessFactor"] = 0.8;
+    m["pbrMetallicRoughness"]["metallicRoughnessTexture"] = {{"index", mr}};
+    m["normalTexture"] = {{"index", normal}};
+    w.attribute(0, "TEXCOORD_0", w.floats(kQuadUvs, "VEC2", 2));
+    Scene s = load_gltf(w.write("metallic_roughness"));
+    s.material_model = MaterialModel::Gltf;
+    auto hit = [&](float x, float y) { return s.surface_at(0, x - y, y, vec3(0, 0, -1)); };
+    // Nearest: u = 0.45 is still texel 0, all of it.
+    for (float x : {0.2f, 0.45f}) {
+        EXPECT_FLOAT_EQ(hit(x, 0.1f).brdf.roughness, 0.8f);
+        EXPECT_FLOAT_EQ(hit(x, 0.1f).brdf.metallic, 0.5f * 128.0f / 255.0f);
+    }
+    EXPECT_FLOAT_EQ(hit(0.8f, 0.1f).brdf.roughness, 0.8f * 64.0f / 255.0f);
+    EXPECT_FLOAT_EQ(hit(0.8f, 0.1f).brdf.metallic, 0.5f);
+    EXPECT_FALSE(hit(0.8f, 0.1f).brdf.is_lambertian());
+    EXPECT_EQ(hit(0.8f, 0.1f).brdf.base_color, hit(0.8f, 0.1f).albedo);
+    // The normal map's (0.498, 0.004, 1) about the quad's +z, tangent +x: tilted 26.5 degrees towards +x.
+    const vec3 n = hit(0.5f, 0.2f).shading_normal;
+    EXPECT_NEAR(n.x, 0.446f, 2e-3f);
+    EXPECT_NEAR(n.y, 0.0035f, 2e-3f);
+    EXPECT_NEAR(n.z, 0.895f, 2e-3f);
+    s.material_model = MaterialModel::Lambert;
+    EXPECT_TRUE(hit(0.8f, 0.1f).brdf.is_lambertian());
+    EXPECT_EQ(hit(0.5f, 0.2f).shading_normal, vec3(0, 0, 1));
+}
+
 }  // namespace
 }  // namespace mrcs
