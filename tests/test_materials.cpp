@@ -2,6 +2,7 @@
 #include "command_line.h"
 #include "test_scenes.h"
 
+#include "mrcs/environment.h"
 #include "mrcs/image_io.h"
 #include "mrcs/path_tracer.h"
 
@@ -75,4 +76,37 @@ TEST(Materials, SunOnAGlossyPlaneIsECosF) {
             lambert_gap = glm::max(lambert_gap, std::abs(got.x - double(sun.irradiance.x * glm::dot(n, wi) * brdf.base_color.x * kInvPi)));
         }
     EXPECT_GT(lambert_gap, 0.05);  // the specular highlight: not the Lambertian value
+}
+
+// A glossy plane under a constant sky L: its direct light is L times the BRDF's directional albedo at
+// every pixel. The path tracer reaches the sky both by the sky's sampling and by the BRDF's rays; the
+// power heuristic's weights must sum to one (double counting would give up to 2 L albedo).
+TEST(Materials, GlossyPlaneUnderAConstantSkyIsLTimesAlbedo) {
+    Scene scene = test::plane(0.7f);
+    scene.materials[0].base_color = Color(0.9f, 0.6f, 0.3f);
+    scene.materials[0].metallic = 0.6f;
+    scene.materials[0].roughness = 0.35f;
+    scene.material_model = MaterialModel::Gltf;
+    const RayTracer tracer(scene);
+    const ImageCamera camera(scene.cameras[0], 8, 6);
+    const Environment sky = Environment::constant(Color(2.0f));
+    PathTracerOptions options;
+    options.spp = 4096;
+    options.max_bounces = 0;
+    options.sky = &sky;
+    const PathTracerResult path = render_path_traced(tracer, camera, options, false);
+    Brdf brdf;
+    brdf.base_color = scene.materials[0].base_color;
+    brdf.metallic = 0.6f;
+    brdf.roughness = 0.35f;
+    const vec3 n(0.0f, 1.0f, 0.0f);
+    double ratio = 0.0;
+    for (int y = 0; y < camera.height(); ++y)
+        for (int x = 0; x < camera.width(); ++x) {
+            const dvec3 expected = 2.0 * dvec3(brdf.albedo(n, -camera.direction(x + 0.5f, y + 0.5f)));
+            const dvec3 got = path.radiance[static_cast<size_t>(y) * camera.width() + x];
+            for (int c = 0; c < 3; ++c) EXPECT_NEAR(got[c], expected[c], 0.05 * expected[c]) << x << " " << y << " " << c;
+            ratio += got.x / expected.x;
+        }
+    EXPECT_NEAR(ratio / (camera.width() * camera.height()), 1.0, 0.01);
 }
