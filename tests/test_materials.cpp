@@ -110,3 +110,55 @@ TEST(Materials, GlossyPlaneUnderAConstantSkyIsLTimesAlbedo) {
         }
     EXPECT_NEAR(ratio / (camera.width() * camera.height()), 1.0, 0.01);
 }
+
+// A glossy plane lit by a square area light out of the camera's view: the path tracer's direct
+// light (light samples and BRDF rays that hit the light, weighed by the power heuristic) converges
+// at every pixel to the integral over the light of Le f cos_x cos_y / d^2, by a midpoint rule.
+TEST(Materials, GlossyPlaneUnderAnAreaLightMatchesTheIntegralOverTheLight) {
+    Scene scene = test::plane(0.7f);
+    scene.materials[0].base_color = Color(0.8f, 0.7f, 0.6f);
+    scene.materials[0].metallic = 0.5f;
+    scene.materials[0].roughness = 0.3f;
+    const uint32_t light = scene.add_material(Material{"light", Color(0.0f), -1, Color(6.0f)});
+    const vec3 corner(2.0f, 1.0f, -0.5f), eu(1.0f, 0.0f, 0.0f), ev(0.0f, 0.0f, 1.0f);  // faces down
+    test::add_quad(scene, corner, eu, ev, light);
+    scene.material_model = MaterialModel::Gltf;
+    scene.finalize();
+    const RayTracer tracer(scene);
+    const ImageCamera camera(scene.cameras[0], 8, 6);
+    PathTracerOptions options;
+    options.spp = 4096;
+    options.max_bounces = 0;
+    const PathTracerResult path = render_path_traced(tracer, camera, options, false);
+    Brdf brdf;
+    brdf.base_color = scene.materials[0].base_color;
+    brdf.metallic = 0.5f;
+    brdf.roughness = 0.3f;
+    const vec3 n(0.0f, 1.0f, 0.0f);
+    double ratio = 0.0;
+    for (int y = 0; y < camera.height(); ++y)
+        for (int x = 0; x < camera.width(); ++x) {
+            // The pixel's box filter (its paths are jittered over it) by 6 x 6 points, the light by 60 x 60.
+            constexpr int kSub = 6, kGrid = 60;
+            double expected = 0.0;
+            for (int a = 0; a < kSub; ++a)
+                for (int c = 0; c < kSub; ++c) {
+                    const float px = x + (a + 0.5f) / kSub, py = y + (c + 0.5f) / kSub;
+                    const vec3 o = camera.origin(px, py), d = camera.direction(px, py);
+                    const vec3 p = o + d * (-o.y / d.y);
+                    for (int i = 0; i < kGrid; ++i)
+                        for (int j = 0; j < kGrid; ++j) {
+                            const vec3 q = corner + eu * ((i + 0.5f) / kGrid) + ev * ((j + 0.5f) / kGrid);
+                            const vec3 w = q - p;
+                            const float d2 = glm::dot(w, w);
+                            const vec3 wi = w / std::sqrt(d2);
+                            expected += 6.0 * brdf.eval(n, -d, wi).x * wi.y * wi.y / d2;  // cos_x = cos_y = wi.y
+                        }
+                }
+            expected /= double(kGrid) * kGrid * kSub * kSub;  // dA: the light's area is 1
+            const double got = path.radiance[static_cast<size_t>(y) * camera.width() + x].x;
+            EXPECT_NEAR(got, expected, 0.05 * expected) << x << " " << y;
+            ratio += got / expected;
+        }
+    EXPECT_NEAR(ratio / (camera.width() * camera.height()), 1.0, 0.01);
+}
