@@ -42,7 +42,11 @@ target_compile_definitions(mrcs_tests PRIVATE
   MRCS_BINARY="$<TARGET_FILE:mrcs>")
 add_dependencies(mrcs_tests mrcs)
 include(GoogleTest)
-gtest_discover_tests(mrcs_tests DISCOVERY_TIMEOUT 60)
+# Each build tree's tests write under a folder of their own, so that two checkouts' suites running
+# at once do not overwrite each other's files in one /tmp/mrcs_tests.
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+gtest_discover_tests(mrcs_tests DISCOVERY_TIMEOUT 60
+                     PROPERTIES ENVIRONMENT "TMPDIR=${CMAKE_CURRENT_BINARY_DIR}/tmp")
 
 # Under mpirun -np 2 when built with MPI; without it, the binary must refuse to run as ranks.
 if(MPI_CXX_FOUND)
