@@ -69,6 +69,7 @@ add_library(mrcs_core
   src/output_paths.cpp
   src/overlay.cpp
   src/parse_error.cpp
+  src/passes.cpp
   src/path_tracer.cpp
   src/pixel_blocks.cpp
   src/pipeline.cpp

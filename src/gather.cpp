@@ -6,8 +6,8 @@
 
 namespace mrcs {
 
-std::vector<vec2> pixel_samples(int count, uint64_t seed, uint32_t pixel) {
-    if (count == 1) return {vec2(0.5f)};
+std::vector<vec2> pixel_samples(int count, uint64_t seed, uint32_t pixel, bool jitter) {
+    if (count == 1 && !jitter) return {vec2(0.5f)};
     Rng rng(hash_key(seed, 0x9a7e5, pixel));
     const int side = static_cast<int>(std::sqrt(static_cast<double>(count)));
     std::vector<vec2> out(count);
@@ -21,7 +21,7 @@ std::vector<vec2> pixel_samples(int count, uint64_t seed, uint32_t pixel) {
 }
 
 GatherPoints make_gather_points(const RayTracer& tracer, const ImageCamera& camera, int spp, uint64_t seed,
-                                const Environment* sky, int edge_spp) {
+                                const Environment* sky, int edge_spp, bool jitter) {
     const Scene& scene = tracer.scene();
     GatherPoints g;
     g.width = camera.width();
@@ -51,7 +51,7 @@ GatherPoints make_gather_points(const RayTracer& tracer, const ImageCamera& came
                         const uint32_t pixel = static_cast<uint32_t>(y) * g.width + x;
                         const int samples = g.sampling.samples(pixel);
                         const float n = static_cast<float>(samples);
-                        for (const vec2& s : pixel_samples(samples, seed, pixel)) {
+                        for (const vec2& s : pixel_samples(samples, seed, pixel, jitter)) {
                             const vec3 dir = camera.direction(x + s.x, y + s.y);
                             const Hit hit = tracer.intersect(camera.origin(x + s.x, y + s.y), dir);
                             if (!hit.valid) {

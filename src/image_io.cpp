@@ -49,7 +49,8 @@ void write_oiio(const std::string& path, const char* format, const OIIO::ImageSp
 
 }  // namespace
 
-void write_exr(const std::string& path, const Image& image, const std::vector<ImageLayer>& layers) {
+void write_exr(const std::string& path, const Image& image, const std::vector<ImageLayer>& layers,
+               const ExrAttributes& attributes) {
     int channels = 3;
     for (const ImageLayer& l : layers) channels += l.channels;
     OIIO::ImageSpec spec(image.width, image.height, channels, OIIO::TypeDesc::FLOAT);
@@ -61,6 +62,7 @@ void write_exr(const std::string& path, const Image& image, const std::vector<Im
     spec.attribute("compression", "zip");
     // OpenImageIO stamps files with the current time unless told otherwise; keep runs byte-identical.
     spec.attribute("DateTime", "");
+    for (const auto& [name, text] : attributes) spec.attribute("mrcs:" + name, text);
     std::vector<float> data(static_cast<size_t>(image.width) * image.height * channels);
     for (size_t p = 0; p < image.pixels.size(); ++p) {
         float* px = &data[p * channels];
@@ -117,6 +119,14 @@ struct Channels {
         return pick(index);
     }
 };
+
+ExrAttributes mrcs_attributes(const OIIO::ImageSpec& spec) {
+    ExrAttributes attributes;
+    for (const OIIO::ParamValue& p : spec.extra_attribs)
+        if (p.name().string().rfind("mrcs:", 0) == 0 && p.type() == OIIO::TypeDesc::STRING)
+            attributes[p.name().string().substr(5)] = p.get_string();
+    return attributes;
+}
 
 Channels read_channels(const std::string& path) {
     if (!fs::is_regular_file(path)) throw Error(path + ": cannot open file (no such file)");
@@ -221,7 +231,7 @@ ImageLayers read_layers(const std::string& path) {
     const auto index_of = [&](const std::string& channel) {
         return static_cast<int>(std::find(names.begin(), names.end(), channel) - names.begin());
     };
-    ImageLayers result{c.spec.width, c.spec.height, {}};
+    ImageLayers result{c.spec.width, c.spec.height, {}, mrcs_attributes(c.spec)};
     const size_t pixels = static_cast<size_t>(c.spec.width) * c.spec.height, n = names.size();
     const auto add = [&](const std::string& name, const std::vector<int>& index) {
         ImageLayer l{name, static_cast<int>(index.size()), std::vector<float>(pixels * index.size())};
@@ -245,6 +255,15 @@ ImageLayers read_layers(const std::string& path) {
         add(triplet ? (layer.empty() ? "RGB" : layer) : alone ? layer : names[i], rgb);
     }
     return result;
+}
+
+ExrAttributes read_exr_attributes(const std::string& path) {
+    if (!fs::is_regular_file(path)) throw Error(path + ": cannot open file (no such file)");
+    static const bool exr_core = OIIO::attribute("openexr:core", 1);  // as read_channels
+    (void)exr_core;
+    auto in = OIIO::ImageInput::open(path);
+    if (!in) throw Error(bounded_message(path + ": cannot read image: " + OIIO::geterror()));
+    return mrcs_attributes(in->spec());
 }
 
 }  // namespace mrcs

@@ -5,6 +5,7 @@
 #include "mrcs/image_io.h"
 #include "mrcs/output_paths.h"
 #include "mrcs/overlay.h"
+#include "mrcs/passes.h"
 #include "mrcs/progress.h"
 #include "mrcs/threading.h"
 
@@ -75,9 +76,9 @@ std::vector<ImageLayer> aov_layers(const GatherPoints& g) {
     return layers;
 }
 
-}  // namespace
-
-RenderResult render(const RenderSettings& settings, const RenderOutputs& out, RenderCache& cache, const Ranks& ranks) {
+// One pass: the whole render unless --passes, --time-budget or --resume make it progressive.
+RenderResult render_single(const RenderSettings& settings, const RenderOutputs& out, RenderCache& cache,
+                           const Ranks& ranks) {
     const std::unique_ptr<Method> method = validate_render(settings, out);
     RenderResult r;
     const Ranks::Traffic traffic_before = ranks.traffic();
@@ -143,6 +144,18 @@ RenderResult render(const RenderSettings& settings, const RenderOutputs& out, Re
     report["mean_radiance"] = {mean.x, mean.y, mean.z};
     report.update(out.extra_report);
     r.extras = std::move(result.extras);
+    if (in.gather) r.exr_attributes = single_render_attributes(*method, settings, report);
+    return r;
+}
+
+}  // namespace
+
+RenderResult render(const RenderSettings& settings, const RenderOutputs& out, RenderCache& cache, const Ranks& ranks) {
+    if (settings.progressive()) return render_passes(settings, out, cache, ranks, render_single);
+    RenderResult r = render_single(settings, out, cache, ranks);
+    const auto state = r.exr_attributes.find("passes");  // a VPL method's render: its one pass
+    if (ranks.root() && out.on_pass && state != r.exr_attributes.end())
+        out.on_pass(PassUpdate{0, 1, r.image, nlohmann::json::parse(state->second)["per_pass"][0]});
     return r;
 }
 
@@ -150,7 +163,7 @@ nlohmann::json write_render(RenderResult& r, const RenderOutputs& out) {
     throw_if_stopped();  // a render stopped after its last loop writes nothing either
     check_render_outputs(out);  // none is written unless all can be (Python's save checks here)
     nlohmann::json& report = r.report;
-    write_exr(out.exr, r.image, r.layers);
+    write_exr(out.exr, r.image, r.layers, r.exr_attributes);
     const std::string png = preview_path(out);
     write_preview_png(png, r.image, out.exposure);
     if (!out.overlay.empty()) write_png(out.overlay, r.image.width, r.image.height, r.overlay);

@@ -109,10 +109,17 @@ std::shared_ptr<const GatherPoints> RenderCache::gather(const LoadedScene& scene
     return find_or_make(gathers_, gather_key(s, camera), "gather_points", reused, [&] {
         Stopwatch time;
         auto g = std::make_shared<const GatherPoints>(
-            make_gather_points(*scene.tracer, camera, s.spp, s.seed, sky, s.edge_spp));
+            make_gather_points(*scene.tracer, camera, s.spp, s.seed, sky, s.edge_spp, s.vpl.jitter));
         t.gather = time.seconds();
         return g;
     });
+}
+
+RenderCache RenderCache::sharing_scenes() const {
+    RenderCache c(capacity_);
+    c.scenes_ = scenes_;
+    c.skies_ = skies_;
+    return c;
 }
 
 PreparedInput prepare(const RenderSettings& settings, bool vpls, const ResourceCheck& check, RenderCache& cache,

@@ -142,7 +142,11 @@ const std::vector<Setting>& settings() {
                 "k-th entry, the last repeats",
                 whole_list(2, 4096), {G::Vpls, kVplMethods, kVplKey},
                 [](auto& a) -> auto& { return a.settings.vpl.hemicube; }),
-        setting("jitter", "jitter each hemicube ray inside its texel", switch_flag(), {G::Vpls, kVplMethods, kVplKey},
+        setting("jitter",
+                "jitter each hemicube ray inside its texel, a glTF sun's grid rays inside their cells and a "
+                "pixel's single gather point (--spp 1) inside the pixel, all keyed by --seed: what --passes needs to "
+                "converge at edges and on the VPLs' own texel pattern",
+                switch_flag(), {G::Vpls, kVplMethods, kVplKey | kGatherKey},
                 [](auto& a) -> auto& { return a.settings.vpl.jitter; }),
         setting("vpl-weights",
                 "flux of deposited VPLs: formfactor (energy-correct delta form factors) or seed (the report's formula)",
@@ -186,6 +190,28 @@ const std::vector<Setting>& settings() {
                 "deepest, recursively up to --levels deep; adds noise that close to surfaces",
                 switch_flag(), {G::Shading, kVplMethods, 0},  // applied after shading
                 [](auto& a) -> auto& { return a.settings.bias_compensation; }),
+        setting("passes",
+                "progressive passes: K independent VPL sets rendered one after the other and averaged, pass p the "
+                "render with --seed S+p (and --mrcs-seed, --lightcuts-seed M+p where given); memory one pass's; "
+                "with --time-budget the most passes",
+                whole_range(1, 1 << 20), {G::Shading, kVplMethods, 0, true, false, "1; unlimited with --time-budget"},
+                [](auto& a) -> auto& { return a.settings.passes; }),
+        setting("time-budget",
+                "progressive passes until this many seconds are spent (at least one; a pass started before the end "
+                "is finished); 0 = none",
+                finite_range(0.0, 1e9), {G::Shading, kVplMethods, 0},
+                [](auto& a) -> auto& { return a.settings.time_budget; }),
+        setting("clamp-decay",
+                "with --passes: pass p clamps at --clamp-distance x (p+1)^-B, so that the mean converges to the "
+                "unclamped image (B < 1/2 keeps its variance falling; 1/4 balances the clamp's bias against its "
+                "noise); 0 = the same clamp every pass",
+                finite_range(0.0, 1.0), {G::Shading, kVplMethods, 0},
+                [](auto& a) -> auto& { return a.settings.clamp_decay; }),
+        setting("resume",
+                "continue the progressive render of this EXR (its passes, seeds and running sums are in it) up to "
+                "--passes or --time-budget; refused where a setting differs",
+                any_text("FILE.exr", FlagKind::File), {G::Outputs, kVplMethods, 0, false, false, "none"},
+                [](auto& a) -> auto& { return a.settings.resume; }),
         setting("max-memory",
                 "refuse a run whose estimated peak memory is larger (bytes)", finite_range(1.0, 1e18),
                 {G::Run, kEveryMethod, 0, false, false,

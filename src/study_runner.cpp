@@ -5,6 +5,7 @@
 #include "mrcs/log.h"
 #include "mrcs/output_paths.h"
 #include "mrcs/parse_error.h"
+#include "mrcs/passes.h"
 #include "mrcs/pipeline.h"
 #include "mrcs/ranks.h"
 #include "mrcs/report.h"
@@ -185,7 +186,7 @@ void run_study(const ParsedStudy& parsed_study, const StudyOptions& options) {
     // redone. The root decides, from the files it sees, for every rank.
     const size_t n = study.runs.size();
     std::vector<nlohmann::json> reports(n), rows(n);
-    std::vector<char> redo(n, 0);
+    std::vector<char> redo(n, 0), extend(n, 0);
     std::map<std::string, bool> redone;
     if (world.root())
         for (size_t i = 0; i < n; ++i) {
@@ -193,8 +194,15 @@ void run_study(const ParsedStudy& parsed_study, const StudyOptions& options) {
             if (!options.force) reports[i] = finished_report(run, parsed[i]);
             redo[i] = reports[i].is_null() || (!run.reference.empty() && redone[run.reference]);
             redone[run.id] = redo[i];
+            // A progressive run whose EXR holds fewer passes of the same settings goes on from it.
+            const RenderSettings& s = parsed[i].args.settings;
+            const int held = redo[i] && !options.force && s.resume.empty() && s.time_budget <= 0.0
+                                 ? resumable_passes(s, parsed[i].args.outputs.exr)
+                                 : 0;
+            extend[i] = held > 0 && held < s.passes;
         }
     world.broadcast(redo);
+    world.broadcast(extend);
     const size_t to_run = static_cast<size_t>(std::count(redo.begin(), redo.end(), 1));
     if (world.root())
         log_info(formatted("batch: %s: %zu runs, %zu to render, %zu done before%s", study.file.c_str(), n, to_run,
@@ -211,7 +219,12 @@ void run_study(const ParsedStudy& parsed_study, const StudyOptions& options) {
     const auto render = [&](size_t i, const Ranks& ranks) {
         RenderOutputs outputs = parsed[i].args.outputs;
         outputs.extra_report["study_run"] = study.runs[i].identity();
-        return run_render(parsed[i].args.settings, outputs, cache, ranks);
+        RenderSettings settings = parsed[i].args.settings;
+        if (extend[i]) {
+            settings.resume = outputs.exr;
+            if (ranks.root()) log_info(formatted("%s: extends the passes of %s", study.runs[i].id.c_str(), outputs.exr.c_str()));
+        }
+        return run_render(settings, outputs, cache, ranks);
     };
     // Runs this rank renders: all of them, or about its share when they are dealt.
     const bool dealt = world.size() > 1 && options.distribute == Distribute::Runs;

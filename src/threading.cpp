@@ -14,6 +14,9 @@ void set_flush_denormals() {
     _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
 }
 
+FlushDenormalsScope::FlushDenormalsScope() : saved_(_mm_getcsr()) { set_flush_denormals(); }
+FlushDenormalsScope::~FlushDenormalsScope() { _mm_setcsr(saved_); }
+
 namespace {
 
 class FlushDenormalsObserver : public tbb::task_scheduler_observer {

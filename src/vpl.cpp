@@ -63,7 +63,7 @@ public:
         const bool isotropic = source.kind != Vpl::Kind::Cosine;
         std::vector<ShotRay> rays = options_.sampling == VplSampling::Random
                                         ? random_rays(source, resolution, isotropic, rng)
-                                        : grid_rays(source, resolution, isotropic, rng);
+                                        : grid_rays(source, resolution, isotropic, key, rng);
         const vec3 origin = isotropic ? source.position : source.position + tracer_.epsilon() * source.normal;
         std::vector<Vpl> out;
         for (const ShotRay& r : rays) {
@@ -126,9 +126,24 @@ private:
         throw Error("internal: hemicube " + std::to_string(resolution) + " was not prepared");
     }
 
-    std::vector<ShotRay> grid_rays(const Vpl& source, int resolution, bool isotropic, Rng& rng) const {
+    // The ray grid's orientation, from a stream of the source's own (docs/DESIGN.md section 17): a
+    // uniform turn about the normal (a hemicube), or a uniform rotation of the whole cube (an
+    // isotropic light), so that over seeds the texels' directions cover every azimuth; the texel
+    // layout, and with it the form factors, is kept.
+    static Frame grid_frame(const Vpl& source, bool isotropic, uint64_t key) {
+        Rng rng(hash_key(key, 0x0a1e47));
+        const float u1 = rng.uniform(), u2 = rng.uniform();
+        Frame frame(isotropic ? sample_uniform_sphere(u1, u2) : source.normal);
+        const float phi = 2.0f * kPi * rng.uniform(), c = std::cos(phi), s = std::sin(phi);
+        const vec3 t = c * frame.t + s * frame.b;
+        frame.b = c * frame.b - s * frame.t;
+        frame.t = t;
+        return frame;
+    }
+
+    std::vector<ShotRay> grid_rays(const Vpl& source, int resolution, bool isotropic, uint64_t key, Rng& rng) const {
         const std::vector<CubeTexel>& grid = texels(resolution, isotropic);
-        const Frame frame(source.normal);
+        const Frame frame = grid_frame(source, isotropic, key);
         double seed_sum = 0.0;
         for (const CubeTexel& t : grid) seed_sum += t.distance_weight;
         std::vector<ShotRay> rays(grid.size());
@@ -137,7 +152,7 @@ private:
             vec3 local = t.centre;
             if (options_.jitter) local += (2.0f * rng.uniform() - 1.0f) * t.half_u + (2.0f * rng.uniform() - 1.0f) * t.half_v;
             local = glm::normalize(local);
-            rays[i].direction = isotropic ? local : glm::normalize(frame.to_world(local));
+            rays[i].direction = glm::normalize(frame.to_world(local));
             rays[i].weight = options_.weights == VplWeights::FormFactor
                                  ? t.form_factor
                                  : static_cast<float>(t.distance_weight / seed_sum);

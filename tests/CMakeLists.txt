@@ -21,6 +21,7 @@ add_executable(mrcs_tests
   test_method_registry.cpp
   test_progress.cpp
   test_mrcs.cpp
+  test_passes.cpp
   test_random_lights.cpp
   test_ray_tracer.cpp
   test_resource_guard.cpp
@@ -43,7 +44,7 @@ gtest_discover_tests(mrcs_tests DISCOVERY_TIMEOUT 60)
 
 # Under mpirun -np 2 when built with MPI; without it, the binary must refuse to run as ranks.
 if(MPI_CXX_FOUND)
-  foreach(case renders study failing-rank dead-rank)
+  foreach(case renders passes study failing-rank dead-rank)
     add_test(NAME mpi_${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_mpi.sh $<TARGET_FILE:mrcs>
              ${PROJECT_SOURCE_DIR}/scenes ${case})
   endforeach()

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # mrcs under mpirun -np 2 (docs/DESIGN.md section 10): renders, a study and failing ranks.
-#   test_mpi.sh MRCS SCENES_DIR CASE   with CASE one of renders, study, failing-rank, dead-rank
+#   test_mpi.sh MRCS SCENES_DIR CASE   with CASE one of renders, passes, study, failing-rank, dead-rank
 # Every render is compared byte for byte with the same render by one process.
 set -euo pipefail
 mrcs=$1 scenes=$2 case=$3
@@ -42,6 +42,30 @@ assert one.get("seeds", {}).get("relative_rmse") == two.get("seeds", {}).get("re
 EOF
     grep -q "ranks: 2" "two$k.log" || fail "the summary does not say it ran on 2 ranks"
   done
+  ;;
+passes)
+  # Progressive passes dealt whole to the ranks (docs/DESIGN.md section 17), an odd count so that one
+  # round leaves a rank idle: the same EXR (image, sums and header) as one process; and resumed.
+  runs=("mrcs --rows 20 --columns 30 --passes 3 --jitter" "full --passes 4 --bias-compensation --area-samples 8"
+        "lightcuts --lightcuts-error 0.05 --passes 3 --jitter")
+  for k in "${!runs[@]}"; do
+    read -r -a flags <<< "--method ${runs[$k]}"
+    "$mrcs" render "$cornell" --width 24 --height 16 "${flags[@]}" --threads 2 -o "one$k.exr" > /dev/null 2>&1
+    mpi "$mrcs" render "$cornell" --width 24 --height 16 "${flags[@]}" --threads 1 -o "two$k.exr" > /dev/null 2>&1
+    cmp "one$k.exr" "two$k.exr" || fail "--method ${runs[$k]}: 2 ranks wrote another EXR than 1 process"
+    /usr/bin/python3 - "one$k.json" "two$k.json" <<'EOF'
+import json, sys
+one, two = (json.load(open(p)) for p in sys.argv[1:])
+assert one["shadow_rays"] == two["shadow_rays"], (one["shadow_rays"], two["shadow_rays"])
+assert {p["rank"] for p in two["passes"]["per_pass"]} == {0, 1}, two["passes"]["per_pass"]
+assert one["passes"]["relative_standard_error"] == two["passes"]["relative_standard_error"]
+EOF
+  done
+  "$mrcs" render "$cornell" --width 24 --height 16 --method random --columns 30 --passes 2 -o half.exr > /dev/null 2>&1
+  mpi "$mrcs" render "$cornell" --width 24 --height 16 --method random --columns 30 --passes 5 --resume half.exr \
+    --threads 1 -o resumed.exr > /dev/null 2>&1
+  "$mrcs" render "$cornell" --width 24 --height 16 --method random --columns 30 --passes 5 -o five.exr > /dev/null 2>&1
+  cmp five.exr resumed.exr || fail "2 passes resumed to 5 under 2 ranks differ from 5 passes"
   ;;
 study)
   # The same study without MPI, with each run on both ranks, and with runs dealt to the ranks.

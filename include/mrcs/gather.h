@@ -40,16 +40,17 @@ struct GatherPoints {
     size_t tiles() const { return tile_begin.size() - 1; }
 };
 
-// Pixel centres for spp = 1, else spp stratified jittered samples per pixel (keyed by seed, pixel);
-// with edge_spp > 0, edge_spp samples at edge pixels (make_pixel_sampling). Primary rays that miss
-// see the sky, if there is one.
+// Pixel centres for spp = 1 (a uniform point of the pixel with `jitter`, so that progressive passes
+// anti-alias), else spp stratified jittered samples per pixel (keyed by seed, pixel); with
+// edge_spp > 0, edge_spp samples at edge pixels (make_pixel_sampling). Primary rays that miss see
+// the sky, if there is one.
 GatherPoints make_gather_points(const RayTracer& tracer, const ImageCamera& camera, int spp, uint64_t seed,
-                                const Environment* sky = nullptr, int edge_spp = 0);
+                                const Environment* sky = nullptr, int edge_spp = 0, bool jitter = false);
 
 // The gather points of the listed tiles only (for timing a render on a sample of tiles).
 GatherPoints select_tiles(const GatherPoints& gather, const std::vector<size_t>& tiles);
 
-// The sub-pixel offsets in [0,1)^2 of a pixel's `count` samples.
-std::vector<vec2> pixel_samples(int count, uint64_t seed, uint32_t pixel);
+// The sub-pixel offsets in [0,1)^2 of a pixel's `count` samples: one is the centre unless `jitter`.
+std::vector<vec2> pixel_samples(int count, uint64_t seed, uint32_t pixel, bool jitter = false);
 
 }  // namespace mrcs

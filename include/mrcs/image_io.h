@@ -5,6 +5,7 @@
 #include "mrcs/image.h"
 
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -18,8 +19,12 @@ struct ImageLayer {
     std::vector<float> data;  // width * height * channels
 };
 
-// 32-bit float RGB EXR, with optional extra layers.
-void write_exr(const std::string& path, const Image& image, const std::vector<ImageLayer>& layers = {});
+// Text attributes of an EXR header, by name; write_exr writes them as `mrcs:NAME`.
+using ExrAttributes = std::map<std::string, std::string>;
+
+// 32-bit float RGB EXR, with optional extra layers and header attributes.
+void write_exr(const std::string& path, const Image& image, const std::vector<ImageLayer>& layers = {},
+               const ExrAttributes& attributes = {});
 // 8-bit RGB PNG of already-converted pixels.
 void write_png(const std::string& path, int width, int height, const std::vector<uint8_t>& rgb);
 // Preview PNG: exposure and sRGB.
@@ -40,8 +45,11 @@ std::optional<Image> read_image_layer(const std::string& path, const std::string
 struct ImageLayers {
     int width = 0, height = 0;
     std::vector<ImageLayer> layers;
+    ExrAttributes attributes;  // the header's mrcs:NAME text attributes, by NAME
 };
 ImageLayers read_layers(const std::string& path);
+// The mrcs:NAME text attributes of an image file's header, by NAME, without reading its pixels.
+ExrAttributes read_exr_attributes(const std::string& path);
 
 // Calls write(tmp) with a temporary path next to `path` and renames it over `path` on success;
 // a device or FIFO (/dev/null) is written directly.

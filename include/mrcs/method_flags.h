@@ -21,6 +21,7 @@ struct MethodFlag {
     std::string help;
     std::string default_text;  // the value when not given (shown in --help); empty: none, the method resolves it
     FlagCheck check;
+    bool pass_seed = false;  // a seed: progressive pass p adds p to it where it is given (passes.h)
 };
 
 // The method flags a render was given, as text by name.

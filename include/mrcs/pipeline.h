@@ -37,6 +37,7 @@ struct RenderResult {
     Stopwatch total;                 // since the render started
     nlohmann::json report;           // as written, but for `outputs` and the total time
     MethodExtras extras;             // the method's (MethodResult::extras)
+    ExrAttributes exr_attributes;    // the EXR header's (a progressive render's passes, passes.h)
 };
 
 // Renders (with --reference, measures the image) and writes nothing but what the method itself

@@ -60,6 +60,9 @@ public:
                                        Timings& t, std::vector<std::string>& reused);
     std::shared_ptr<const GatherPoints> gather(const LoadedScene& scene, const Environment* sky, const ImageCamera& camera,
                                                const RenderSettings& s, Timings& t, std::vector<std::string>& reused);
+    // A cache that holds this one's scenes and skies and no VPL set or gather points: each pass of a
+    // progressive render (passes.h) shoots its own, so that memory holds one pass's.
+    RenderCache sharing_scenes() const;
 
 private:
     template <class T>

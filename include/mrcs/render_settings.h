@@ -2,6 +2,7 @@
 // give them, and where its files go.
 #pragma once
 
+#include "mrcs/image.h"
 #include "mrcs/method_flags.h"
 #include "mrcs/resource_guard.h"
 #include "mrcs/vpl.h"
@@ -9,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include <any>
+#include <functional>
 #include <map>
 #include <set>
 #include <string>
@@ -32,6 +34,13 @@ struct RenderSettings {
     VplOptions vpl;                // its seed is `seed`
     double clamp_distance = 0.02;  // fraction of the scene's bounding-box diagonal
     bool bias_compensation = false;  // add back what the clamp removes (VPL methods only)
+
+    // Progressive passes (docs/DESIGN.md section 17, passes.h), VPL methods only.
+    int passes = 1;             // with a time budget, the most passes (unlimited unless given)
+    double time_budget = 0.0;   // seconds; 0: none
+    double clamp_decay = 0.0;   // B: pass p clamps at clamp_distance x (p+1)^-B
+    std::string resume;         // a progressive render's EXR to continue
+    bool progressive() const { return passes > 1 || time_budget > 0.0 || !resume.empty(); }
 
     // The sky (docs/DESIGN.md section 8): a lat-long EXR or HDR file, or a constant colour; neither: none.
     std::string env;
@@ -64,6 +73,19 @@ const T* find_extra(const MethodExtras& extras, const std::string& name) {
     return it == extras.end() ? nullptr : std::any_cast<T>(&it->second);
 }
 
+// After each progressive pass (docs/DESIGN.md section 17; every render is at least one pass), on the
+// root: the pass's index (from 0, counting a resumed file's passes), the most passes the render will
+// make (0: until its time budget), the running mean image (emission included) and the pass's
+// entry of the report's passes block (seeds, seconds, shadow rays, error after it with a reference)
+// with the mean's relative_standard_error so far. Python's on_pass, and a live viewer, hang here.
+struct PassUpdate {
+    int pass = 0;
+    int planned = 0;
+    const Image& mean;
+    const nlohmann::json& stats;
+};
+using PassObserver = std::function<void(const PassUpdate&)>;
+
 // Where a render's files go and what extras it computes.
 struct RenderOutputs {
     std::string exr = "render.exr";
@@ -76,6 +98,7 @@ struct RenderOutputs {
     bool include_emitters = false;
     bool allow_nonfinite = false;  // --reference: NaN and infinite pixels counted and left out, not an error
     nlohmann::json extra_report = nlohmann::json::object();  // merged into the report (a study's run)
+    PassObserver on_pass;  // called after each pass of a progressive render; may be empty
 };
 
 // Everything `mrcs render` takes.

@@ -9,6 +9,19 @@ namespace mrcs {
 // same mode on every thread keeps output independent of the thread count.
 void set_flush_denormals();
 
+// While alive: the calling thread flushes denormals (as set_flush_denormals), restored after, so
+// that serial arithmetic outside the workers (the sums of progressive passes) is the same on any thread.
+class FlushDenormalsScope {
+public:
+    FlushDenormalsScope();
+    ~FlushDenormalsScope();
+    FlushDenormalsScope(const FlushDenormalsScope&) = delete;
+    FlushDenormalsScope& operator=(const FlushDenormalsScope&) = delete;
+
+private:
+    unsigned saved_;
+};
+
 // The number of worker threads TBB may use now.
 int active_threads();
 

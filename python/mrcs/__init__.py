@@ -69,7 +69,7 @@ def _watched(run, progress):
 
 
 @_keyword_parameters("render")
-def render(scene, method="full", progress=None, flags=None):
+def render(scene, method="full", progress=None, on_pass=None, flags=None):
     """Renders `scene` (a path, or a Scene from load() to reuse its BVH, VPL sets and gather points).
 
     The keywords are `mrcs render`'s flags, `_` for `-` (width=64, area_samples=16, hemicube=[8, 4],
@@ -78,8 +78,12 @@ def render(scene, method="full", progress=None, flags=None):
     the files are written as the command line writes them; else nothing is until Render.save().
     progress: a callable(label, done, total), False for none; default tqdm where installed.
     Ctrl-C stops the render (KeyboardInterrupt) and leaves no file.
+    on_pass: a callable(pass, image, stats) called after each pass of a VPL method (passes=K,
+    time_budget=S; a single render is one pass): the pass's index from 0, the running mean image
+    (H x W x 3 float32, emission included) and the pass's entry of the report's passes block
+    (seeds, seconds, shadow rays, relative_standard_error so far, error with reference=).
     """
-    return _watched(lambda callback: _mrcs._render(_scene(scene), method, callback, flags), progress)
+    return _watched(lambda callback: _mrcs._render(_scene(scene), method, callback, flags, on_pass), progress)
 
 
 def _scene(scene):

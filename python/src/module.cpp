@@ -27,6 +27,7 @@
 #include <algorithm>
 #include <chrono>
 #include <condition_variable>
+#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <memory>
@@ -268,13 +269,35 @@ std::vector<ImageLayer> to_layers(const std::vector<std::pair<std::string, AnyFl
     return layers;
 }
 
-// `keep`: the method's extras to keep (RenderOutputs::keep).
+// A float32 numpy array of `shape` over `values`, which it owns from now on.
+nb::ndarray<nb::numpy, float> owned_array(std::vector<float> values, const std::vector<size_t>& shape) {
+    auto* owned = new std::vector<float>(std::move(values));
+    const nb::capsule owner(owned, [](void* p) noexcept { delete static_cast<std::vector<float>*>(p); });
+    return nb::ndarray<nb::numpy, float>(owned->data(), shape.size(), shape.data(), owner);
+}
+
+// `keep`: the method's extras to keep (RenderOutputs::keep). `on_pass`: None, or a callable(pass,
+// mean image, stats) called after each pass (RenderOutputs::on_pass), from the render's thread
+// with the GIL taken.
 PyRender render_scene(const PyScene& scene, const std::string& method, const nb::object& progress,
-                      const nb::dict& flags, const std::set<std::string>& keep = {}) {
+                      const nb::dict& flags, const std::set<std::string>& keep = {},
+                      const nb::object& on_pass = nb::none()) {
     std::vector<std::string> tokens = command_line(scene.path, flags);
     tokens.insert(tokens.begin() + 1, {"--method", method});
     RenderArgs args = parse<RenderArgs>(tokens, add_render_flags, "mrcs render");
     args.outputs.keep = keep;
+    if (!on_pass.is_none()) {
+        // By pointer: the outputs are copied on threads without the GIL, where no reference count may move.
+        const nb::object* callback = &on_pass;
+        args.outputs.on_pass = [callback](const PassUpdate& u) {
+            std::vector<float> values(3 * u.mean.pixels.size());
+            std::memcpy(values.data(), u.mean.pixels.data(), values.size() * sizeof(float));
+            nb::gil_scoped_acquire gil;
+            (*callback)(u.pass, owned_array(std::move(values), {static_cast<size_t>(u.mean.height),
+                                                                 static_cast<size_t>(u.mean.width), 3}),
+                        to_python(u.stats));
+        };
+    }
     const bool write = flags.contains("output");
     if (write) check_render_outputs(args.outputs);  // before the work, as the command line
     std::shared_ptr<RenderCache> cache = scene.cache;
@@ -282,6 +305,7 @@ PyRender render_scene(const PyScene& scene, const std::string& method, const nb:
         [&] {
             ThreadScope threads(args.threads);
             PyRender made{render(args.settings, args.outputs, *cache, Ranks::self()), args.outputs};
+            made.outputs.on_pass = nullptr;  // the callback is the call's, not the Render's
             if (write) write_render(made.result, made.outputs);
             return made;
         },
@@ -289,12 +313,6 @@ PyRender render_scene(const PyScene& scene, const std::string& method, const nb:
     return r;
 }
 
-// A float32 numpy array of `shape` over `values`, which it owns from now on.
-nb::ndarray<nb::numpy, float> owned_array(std::vector<float> values, const std::vector<size_t>& shape) {
-    auto* owned = new std::vector<float>(std::move(values));
-    const nb::capsule owner(owned, [](void* p) noexcept { delete static_cast<std::vector<float>*>(p); });
-    return nb::ndarray<nb::numpy, float>(owned->data(), shape.size(), shape.data(), owner);
-}
 
 }  // namespace
 
@@ -396,9 +414,10 @@ NB_MODULE(_mrcs, m) {
         }, "path"_a, "png"_a = nb::none(), "report"_a = nb::none(),
            "Writes the EXR, the PNG (default: PATH with .png) and the report (PATH with .json) as `mrcs render` does.");
 
-    m.def("_render", [](const PyScene& scene, const std::string& method, const nb::object& progress, const nb::dict& flags) {
-        return render_scene(scene, method, progress, flags);
-    }, "scene"_a, "method"_a, "progress"_a.none(), "flags"_a);
+    m.def("_render", [](const PyScene& scene, const std::string& method, const nb::object& progress, const nb::dict& flags,
+                        const nb::object& on_pass) {
+        return render_scene(scene, method, progress, flags, {}, on_pass);
+    }, "scene"_a, "method"_a, "progress"_a.none(), "flags"_a, "on_pass"_a.none());
 
     m.def("_matrix", [](const PyScene& scene, const nb::object& progress, const nb::dict& flags) {
         const RenderArgs args = parse<RenderArgs>(command_line(scene.path, flags), add_matrix_flags, "mrcs matrix");

@@ -15,7 +15,7 @@ const MethodFlag kError{"lightcuts-error",
                         "0.02", finite_range(0.0, 1.0)};
 const MethodFlag kMaxCut{"max-cut", "nodes in one gather point's cut at most", "1000", whole_range(1, 1 << 26)};
 const MethodFlag kSeed{"lightcuts-seed", "seed of the light trees' representatives; default --seed", "",
-                       whole_range(0, std::numeric_limits<int64_t>::max())};
+                       whole_range(0, std::numeric_limits<int64_t>::max()), true};
 const MethodFlag kCutMap{"cut-map", "also write a PNG of the cut size per pixel in false colour, with its scale", "",
                          any_text("FILE.png")};
 

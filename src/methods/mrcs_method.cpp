@@ -23,7 +23,7 @@ const MethodFlag& mrcs_seed_flag() {
     static const MethodFlag flag{"mrcs-seed",
                                  "seed of MRCS's and random's own choices (row pixels, centres, projections, "
                                  "representatives, drawn VPLs); default --seed",
-                                 "", whole_range(0, std::numeric_limits<int64_t>::max())};
+                                 "", whole_range(0, std::numeric_limits<int64_t>::max()), true};
     return flag;
 }
 
@@ -95,6 +95,9 @@ int seed_count(const RenderSettings& s) {
     const int seeds = static_cast<int>(s.method_flags.whole(seeds_flag()));
     if (s.bias_compensation && seeds > 1)
         throw Error("--seeds does not take --bias-compensation: the seeds' estimates are measured without it");
+    if (s.progressive() && seeds > 1)
+        throw Error("--seeds does not take --passes, --time-budget or --resume: passes are independent estimates "
+                    "already, and their spread is the report's passes.relative_standard_error");
     return seeds;
 }
 
