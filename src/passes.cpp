@@ -467,10 +467,8 @@ int resumable_passes(const RenderSettings& settings, const std::string& path) {
     }
 }
 
-ExrAttributes single_render_attributes(const Method& method, const RenderSettings& settings,
-                                       const nlohmann::json& report) {
-    return passes_attributes(method.entry(), settings.to_json(method),
-                             nlohmann::json::array({pass_entry(method.entry(), 0, 0, report)}));
+nlohmann::json single_pass_entry(const Method& method, const nlohmann::json& report) {
+    return pass_entry(method.entry(), 0, 0, report);
 }
 
 }  // namespace mrcs

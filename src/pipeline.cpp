@@ -144,7 +144,8 @@ RenderResult render_single(const RenderSettings& settings, const RenderOutputs& 
     report["mean_radiance"] = {mean.x, mean.y, mean.z};
     report.update(out.extra_report);
     r.extras = std::move(result.extras);
-    if (in.gather) r.exr_attributes = single_render_attributes(*method, settings, report);
+    if (in.gather && out.on_pass && ranks.root())  // a VPL render is one pass
+        out.on_pass(PassUpdate{0, 1, r.image, single_pass_entry(*method, report)});
     return r;
 }
 
@@ -152,11 +153,7 @@ RenderResult render_single(const RenderSettings& settings, const RenderOutputs& 
 
 RenderResult render(const RenderSettings& settings, const RenderOutputs& out, RenderCache& cache, const Ranks& ranks) {
     if (settings.progressive()) return render_passes(settings, out, cache, ranks, render_single);
-    RenderResult r = render_single(settings, out, cache, ranks);
-    const auto state = r.exr_attributes.find("passes");  // a VPL method's render: its one pass
-    if (ranks.root() && out.on_pass && state != r.exr_attributes.end())
-        out.on_pass(PassUpdate{0, 1, r.image, nlohmann::json::parse(state->second)["per_pass"][0]});
-    return r;
+    return render_single(settings, out, cache, ranks);
 }
 
 nlohmann::json write_render(RenderResult& r, const RenderOutputs& out) {

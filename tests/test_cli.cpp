@@ -439,7 +439,7 @@ nlohmann::json small_study(const std::string& output) {
                           {"hemicube", {4}}, {"jitter", true}}},
             {"runs", nlohmann::json::parse(R"([
                 {"id": "full", "method": "full"},
-                {"id": "mrcs-{columns}", "method": "mrcs", "rows": 30, "reference": "full", "sweep": {"columns": [20, 80]}},
+                {"id": "mrcs-{columns}", "method": "mrcs", "rows": 30, "reference": "full", "sweep": {"columns": [20, 320]}},
                 {"id": "random", "method": "random", "columns": 80, "reference": "full", "overlay": true}])")}};
 }
 
@@ -468,8 +468,8 @@ TEST(Cli, BatchRendersEveryRunAsRenderWouldAndTabulatesThem) {
     ASSERT_EQ(mrcs("batch " + write_study(dir, small_study("out"))).status, 0);
     // A study run is the render command with the same flags: the same bytes.
     ASSERT_EQ(mrcs("render " + test::scene_path("cornell_box") + " --width 40 --height 32 --area-samples 16 --hemicube 4"
-                   " --jitter --method mrcs --rows 30 --columns 80 -o " + dir + "/alone.exr").status, 0);
-    EXPECT_EQ(bytes(dir + "/out/mrcs-80.exr"), bytes(dir + "/alone.exr"));
+                   " --jitter --method mrcs --rows 30 --columns 320 -o " + dir + "/alone.exr").status, 0);
+    EXPECT_EQ(bytes(dir + "/out/mrcs-320.exr"), bytes(dir + "/alone.exr"));
     EXPECT_TRUE(fs::is_regular_file(dir + "/out/random_overlay.png"));
     // Runs reuse the scene, the VPLs and the gather points they share.
     const nlohmann::json second = nlohmann::json::parse(bytes(dir + "/out/mrcs-20.json"));
@@ -491,10 +491,11 @@ TEST(Cli, BatchRendersEveryRunAsRenderWouldAndTabulatesThem) {
                                 "time_total", "time_render", "shadow_rays", "columns", "mrcs-seed", "area-samples"})
             EXPECT_TRUE(rows[i].contains(key)) << key;
     }
-    EXPECT_EQ(rows[2]["columns"], 80);
+    EXPECT_EQ(rows[2]["columns"], 320);
     EXPECT_EQ(rows[2]["row-estimator"], "point");
     EXPECT_FALSE(rows[3].contains("row-estimator"));  // random has no rows
-    // More columns, less error (MRCS at 80 against 20 on the same VPLs and rows).
+    // More columns, less error (MRCS at 320 against 20 on the same VPLs and rows: at 80 against 20 one
+    // seed's draw can go either way, MRCS's error having a heavy tail at so few clusters).
     EXPECT_LT(rows[2]["relative_rmse"].get<double>(), rows[1]["relative_rmse"].get<double>());
     const std::vector<std::string> csv = csv_without_timings(dir + "/out/results.csv");
     ASSERT_EQ(csv.size(), 5u);

@@ -281,9 +281,10 @@ TEST(EdgeSamplingCli, EveryMethodTakesEdgeSpp) {
 }
 
 // The Cornell box at 64 x 64 against the full render at --spp 64: --spp 1 --edge-spp 16 traces a
-// third of --spp 16's gather points (27% of the pixels are edges) for an error measured at 1.71 x
-// --spp 16's (0.0238 against 0.0139; 1.46 x before the camera moved inside the box and off its
-// axis), and well below --spp 4's (0.041).
+// third of --spp 16's gather points (27% of the pixels are edges) for an error measured at 1.84 x
+// --spp 16's (0.0235 against 0.0128; 1.71 x before the hemicubes' orientation was drawn per VPL,
+// 1.46 x before the camera moved inside the box and off its axis), and well below --spp 4's
+// (0.0386).
 TEST(EdgeSamplingCli, OnTheCornellBoxEdgeSpp16ComesNearSpp16AtAThirdOfItsGatherPoints) {
     const std::string dir = out_dir();
     const std::string base = "render " + test::scene_path("cornell_box") + " --width 64 --height 64 --area-samples 64 --hemicube 2";
@@ -297,8 +298,8 @@ TEST(EdgeSamplingCli, OnTheCornellBoxEdgeSpp16ComesNearSpp16AtAThirdOfItsGatherP
                          spp4 = run("spp4", "--spp 4");
     const double error = edges["error"]["relative_rmse"], error16 = spp16["error"]["relative_rmse"],
                  error4 = spp4["error"]["relative_rmse"];
-    EXPECT_LT(error, 1.8 * error16);
-    EXPECT_LT(error, 0.6 * error4);
+    EXPECT_LT(error, 2.0 * error16);
+    EXPECT_LT(error, 0.7 * error4);
     const double fraction = edges["gather_points"].get<double>() / spp16["gather_points"].get<double>();
     EXPECT_GT(fraction, 0.2);
     EXPECT_LT(fraction, 0.4);

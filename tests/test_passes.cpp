@@ -148,12 +148,14 @@ TEST(Passes, ResumingTwoPassesToFourIsTheFourPassRender) {
             EXPECT_EQ(resumed.report["passes"]["per_pass"][p][key], four.report["passes"]["per_pass"][p][key]) << key;
     EXPECT_EQ(resumed.report["passes"]["relative_standard_error"], four.report["passes"]["relative_standard_error"]);
     EXPECT_EQ(resumed.report["passes"]["per_pass"][3]["seed"], 4);
-    // From a single render too: its EXR holds its one pass.
+    // From one pass too (--passes 1: its EXR holds its one pass), which is the single render.
     RenderOutputs single_out;
     single_out.exr = (dir / "one.exr").string();
-    flags.erase("passes");
+    flags["passes"] = "1";
     RenderResult one = render_with(flags, single_out);
     write_render(one, single_out);
+    flags.erase("passes");
+    EXPECT_TRUE(same_bits(one.image, render_with(flags).image));
     flags["passes"] = "4";
     flags["resume"] = single_out.exr;
     EXPECT_TRUE(same_bits(render_with(flags).image, four.image));

@@ -78,9 +78,8 @@ RenderResult render_passes(const RenderSettings& settings, const RenderOutputs& 
 // and parameters but for --passes and --time-budget); 0 where it holds none or was made otherwise.
 int resumable_passes(const RenderSettings& settings, const std::string& path);
 
-// The EXR header of a single render of a VPL method: one pass, so that --resume and a study can
-// extend it.
-ExrAttributes single_render_attributes(const Method& method, const RenderSettings& settings,
-                                       const nlohmann::json& report);
+// The passes-block entry of a single render of a VPL method (its one pass), from its report: what
+// RenderOutputs::on_pass is given for it.
+nlohmann::json single_pass_entry(const Method& method, const nlohmann::json& report);
 
 }  // namespace mrcs

@@ -40,7 +40,11 @@ struct RenderSettings {
     double time_budget = 0.0;   // seconds; 0: none
     double clamp_decay = 0.0;   // B: pass p clamps at clamp_distance x (p+1)^-B
     std::string resume;         // a progressive render's EXR to continue
-    bool progressive() const { return passes > 1 || time_budget > 0.0 || !resume.empty(); }
+    // Made of passes (passes.h): more than one, a budget, a resume, or --passes given at all (so
+    // that `--passes 1` writes the EXR that --resume and a study can extend).
+    bool progressive() const {
+        return passes > 1 || time_budget > 0.0 || !resume.empty() || given.count("passes") > 0;
+    }
 
     // The sky (docs/DESIGN.md section 8): a lat-long EXR or HDR file, or a constant colour; neither: none.
     std::string env;
