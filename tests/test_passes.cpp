@@ -211,10 +211,12 @@ TEST(Passes, ObserverSeesEveryPassInOrderWithTheRunningMean) {
     EXPECT_TRUE(same_bits(last, r.image));
 }
 
-// Over 16 independent 4-pass runs, the mean of the runs' squared noise figures (each from its own
-// passes' spread) estimates the same relative variance as the spread of the runs' images does.
+// Over 64 independent 4-pass runs, the mean of the runs' squared noise figures (each from its own
+// passes' spread) estimates the same relative variance as the spread of the runs' images does
+// (measured: 0.059 +- 0.015 against 0.067 +- 0.024 over 16 runs; a noise figure without its 1/K
+// is 4 x too large and fails).
 TEST(Passes, NoiseFigureMatchesTheSpreadOverIndependentRuns) {
-    const int runs = 16, passes = 4;
+    const int runs = 64, passes = 4;
     std::vector<Image> images;
     std::vector<double> noise2;
     std::vector<Color> emission;
@@ -245,6 +247,7 @@ TEST(Passes, NoiseFigureMatchesTheSpreadOverIndependentRuns) {
     const double se_noise2 = std::sqrt(sd / runs);
     // The spread's own error: a variance from `runs` draws (chi-square with runs - 1 degrees).
     const double se_spread = spread * std::sqrt(2.0 / (runs - 1));
+
     EXPECT_LT(std::abs(mean_noise2 - spread), 3.0 * std::hypot(se_noise2, se_spread))
         << "noise figure^2 " << mean_noise2 << " +- " << se_noise2 << ", spread " << spread << " +- " << se_spread;
 }

@@ -38,4 +38,4 @@ def test_passes_are_keyword_parameters_and_refused_by_the_path_tracer():
     for name in ("passes", "time_budget", "clamp_decay", "resume", "on_pass"):
         assert name in parameters, name
     with pytest.raises(mrcs.Error, match="--passes is not read by --method path"):
-        mrcs.render(CORNELL, method="path", passes=2, **FLAGS)
+        mrcs.render(CORNELL, method="path", passes=2, width=16, progress=False)
