@@ -7,6 +7,7 @@
 #include "mrcs/method.h"
 #include "mrcs/pipeline.h"
 #include "mrcs/settings.h"
+#include "mrcs/study_runner.h"
 #include "mrcs/threading.h"
 #include "test_scenes.h"
 
@@ -15,6 +16,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <map>
 
 namespace mrcs {
@@ -171,6 +173,28 @@ TEST(Passes, ResumingTwoPassesToFourIsTheFourPassRender) {
     other = resumed_flags;
     other["passes"] = "2";
     EXPECT_THROW(render_with(other), UsageError);
+    fs::remove_all(dir);
+}
+
+// A study run asked for more passes than its EXR holds goes on from it: the 5-pass render's bytes.
+TEST(Passes, AStudyExtendsItsProgressiveRunInsteadOfRenderingItAgain) {
+    const fs::path dir = fs::temp_directory_path() / ("mrcs_passes_study_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    const auto study = [&](int passes) {
+        const nlohmann::json j = {
+            {"output", (dir / "out").string()},
+            {"defaults", {{"scene", test::scene_path("cornell_box")}, {"width", 16}, {"area-samples", 4}, {"hemicube", {4}}}},
+            {"runs", {{{"id", "r"}, {"method", "random"}, {"columns", 20}, {"passes", passes}}}}};
+        std::ofstream(dir / "study.json") << j.dump();
+        run_study(parse_study((dir / "study.json").string()), {});
+        return nlohmann::json::parse(std::ifstream(dir / "out" / "r.json"));
+    };
+    EXPECT_TRUE(study(2)["passes"]["resumed_from"].is_null());
+    const nlohmann::json extended = study(5);
+    EXPECT_EQ(extended["passes"]["resumed_from"], (dir / "out" / "r.exr").string());
+    EXPECT_EQ(extended["passes"]["passes"], 5);
+    const Image image = read_image((dir / "out" / "r.exr").string());
+    EXPECT_TRUE(same_bits(image, render_with({{"method", "random"}, {"columns", "20"}, {"passes", "5"}}).image));
     fs::remove_all(dir);
 }
 
