@@ -5,6 +5,7 @@
 #include "mrcs/image_io.h"
 #include "mrcs/output_paths.h"
 #include "mrcs/overlay.h"
+#include "mrcs/passes.h"
 #include "mrcs/progress.h"
 #include "mrcs/render_observer.h"
 #include "mrcs/tev.h"
@@ -85,15 +86,10 @@ std::vector<ImageLayer> gather_layers(const GatherPoints& g, bool aovs) {
     return layers;
 }
 
-}  // namespace
-
-RenderResult render(const RenderSettings& settings, const RenderOutputs& out, RenderCache& cache, const Ranks& ranks) {
+// One pass: the whole render unless --passes, --time-budget or --resume make it progressive.
+RenderResult render_single(const RenderSettings& settings, const RenderOutputs& out, RenderCache& cache,
+                           const Ranks& ranks) {
     const std::unique_ptr<Method> method = validate_render(settings, out);
-    // --tev: the root shows the render as it goes (its loops report to the observer of this thread).
-    std::unique_ptr<TevObserver> tev;
-    if (!out.tev.empty() && ranks.root())
-        tev = std::make_unique<TevObserver>(out.tev, out.tev_name.empty() ? out.exr : out.tev_name);
-    const ObserverScope watched(tev ? tev.get() : current_observer());
     RenderObserver* const observer = ranks.root() ? current_observer() : nullptr;
     RenderResult r;
     const Ranks::Traffic traffic_before = ranks.traffic();
@@ -165,14 +161,29 @@ RenderResult render(const RenderSettings& settings, const RenderOutputs& out, Re
     report["mean_radiance"] = {mean.x, mean.y, mean.z};
     report.update(out.extra_report);
     r.extras = std::move(result.extras);
+    if (in.gather && out.on_pass && ranks.root())  // a VPL render is one pass
+        out.on_pass(PassUpdate{0, 1, r.image, single_pass_entry(*method, report)});
     return r;
+}
+
+}  // namespace
+
+RenderResult render(const RenderSettings& settings, const RenderOutputs& out, RenderCache& cache, const Ranks& ranks) {
+    validate_render(settings, out);  // before a viewer is asked to show anything
+    // --tev: the root shows the render as it goes (its loops report to the observer of this thread).
+    std::unique_ptr<TevObserver> tev;
+    if (!out.tev.empty() && ranks.root())
+        tev = std::make_unique<TevObserver>(out.tev, out.tev_name.empty() ? out.exr : out.tev_name);
+    const ObserverScope watched(tev ? tev.get() : current_observer());
+    if (settings.progressive()) return render_passes(settings, out, cache, ranks, render_single);
+    return render_single(settings, out, cache, ranks);
 }
 
 nlohmann::json write_render(RenderResult& r, const RenderOutputs& out) {
     throw_if_stopped();  // a render stopped after its last loop writes nothing either
     check_render_outputs(out);  // none is written unless all can be (Python's save checks here)
     nlohmann::json& report = r.report;
-    write_exr(out.exr, r.image, r.layers);
+    write_exr(out.exr, r.image, r.layers, r.exr_attributes);
     const std::string png = preview_path(out);
     write_preview_png(png, r.image, out.exposure);
     if (!out.overlay.empty()) write_png(out.overlay, r.image.width, r.image.height, r.overlay);
