@@ -395,6 +395,27 @@ TEST(Tev, EveryMethodsBlocksMakeItsImage) {
     fs::remove_all(dir);
 }
 
+TEST(Tev, AProgressiveRenderShowsItsFirstPassBlockByBlockThenTheMeanAfterEachPass) {
+    const fs::path dir = temp_dir();
+    RenderArgs args = small_render("full", (dir / "passes.exr").string());
+    set_setting(args, *find_setting("passes"), "3");
+    const Streamed s = render_streamed(args);
+    EXPECT_EQ(s.rebuilt.block_count, 9u) << "the first pass's 8 x 8 tiles, and no later pass's";
+    std::vector<const Update*> means;  // whole images of R, G and B alone: the mean after a pass
+    for (const Update& u : s.stream.updates)
+        if (u.channels == std::vector<std::string>{"R", "G", "B"} && u.width == 20 && u.height == 22)
+            means.push_back(&u);
+    ASSERT_EQ(means.size(), 3u) << "one mean per pass";
+    EXPECT_FALSE(same_bits(means[0]->data, means[2]->data)) << "each pass moves the mean";
+    std::vector<float> rgb;  // the EXR's, interleaved as the update carries it
+    for (size_t p = 0; p < s.exr.at("R").size(); ++p)
+        for (const char* c : {"R", "G", "B"}) rgb.push_back(s.exr.at(c)[p]);
+    EXPECT_TRUE(same_bits(means[2]->data, rgb)) << "the last mean is the image";
+    ASSERT_EQ(s.rebuilt.all.channels.size(), s.exr.size());
+    for (const auto& [name, values] : s.exr) EXPECT_TRUE(same_bits(s.rebuilt.all.channels.at(name), values)) << name;
+    fs::remove_all(dir);
+}
+
 TEST(Tev, CameraRayMethodsGetTheirLayersAtTheEndByCreatingTheImageAgain) {
     const fs::path dir = temp_dir();
     const Streamed s = render_streamed(small_render("path", (dir / "path.exr").string()));
