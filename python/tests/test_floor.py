@@ -111,6 +111,7 @@ def test_the_small_copy_of_a_study_keeps_its_variants_and_is_valid():
     assert runs["full-s{seed}"]["env-lights"] == 64 and runs["full-s{seed}"]["sun-grid"] == 16
     assert runs["full-s{seed}"]["hemicube"] == [2] and runs["full-s{seed}"]["env-grid"] == 1
     assert runs["eg{env-grid}-s{seed}"]["sweep"]["env-grid"] == [2]
-    assert runs["hc{hemicube}-s{seed}"]["sweep"]["hemicube"] == [[4]]
     listed = run_cli("batch", "--list", path)
     assert listed.returncode == 0, listed.stderr
+    runs = {r["id"]: r for r in json.loads(open(script.small_study("holed_wall", 16, 64, 32, 16)).read())["runs"]}
+    assert runs["full-s{seed}"]["hemicube"] == [8] and runs["hc{hemicube}-s{seed}"]["sweep"]["hemicube"] == [[16]]

@@ -14,6 +14,7 @@ tabulates and plots. By concept:
     bench        the per-ISA tables of `mrcs bench` (scripts/bench_tables.py)
     demo         scripts/demo.sh's summary line
     equal_time   the equal-time studies (scripts/equal_time.py; a package of its own)
+    floor        the floor taken apart per scene (scripts/floor_table.py; `from mrcs.analysis import floor`)
 
 What scripts/ and python/tests call (all but the figures' and equal_time's helpers) is importable
 from mrcs.analysis itself."""
