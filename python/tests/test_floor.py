@@ -56,7 +56,7 @@ def test_subset_means_of_k_seeds_have_c_over_k_of_variance():
 def test_jackknife_of_a_mean_is_its_standard_error():
     x = np.array([1.0, 2.0, 4.0, 7.0])
     leave_one_out = [np.delete(x, i).mean() for i in range(x.size)]
-    assert floor.jackknife_se(x.mean(), leave_one_out) == pytest.approx(x.std(ddof=1) / math.sqrt(x.size))
+    assert floor.jackknife_se(leave_one_out) == pytest.approx(x.std(ddof=1) / math.sqrt(x.size))
 
 
 @pytest.fixture(scope="module")

@@ -40,8 +40,8 @@ LIMITS: list[tuple[str, str]] = [
     ("sky suns (--env-lights)", "env-lights"),
     ("sky grid (--env-grid)", "env-grid"),
 ]
-# Flags that differ between settings without changing what is rendered.
-IGNORED = {"seed", "id", "reference", "threads", "output", "exr", "png", "json"}
+# A results.json row's keys that are not a setting's flags.
+IGNORED = {"seed", "id", "reference"}
 
 
 def fit_bias_variance(sizes: Sequence[float], e2: Sequence[float]) -> tuple[float, float]:
@@ -77,8 +77,7 @@ class Setting:
         self.reference = rows[0]["reference"]
         self.flags = {k: v for k, v in rows[0].items() if k not in IGNORED and not _is_output(k)}
         self.seeds = [int(r["seed"]) for r in rows]
-        self.layers = [read_exr(os.path.join(folder, r["id"] + ".exr")) for r in rows]
-        self.images = [l["RGB"] for l in self.layers]
+        self.images = [read_exr(os.path.join(folder, r["id"] + ".exr"))["RGB"] for r in rows]
 
 
 def _is_output(key: str) -> bool:
@@ -119,7 +118,7 @@ class Reference:
         return self.e2(self.twin["RGB"], left_out, self.one) / 4.0
 
 
-def jackknife_se(full: float, replicates: Sequence[float]) -> float:
+def jackknife_se(replicates: Sequence[float]) -> float:
     """The delete-one jackknife's standard error of an estimate from its n leave-one-out replicates."""
     r = np.asarray(replicates, dtype=float)
     n = r.size
@@ -128,13 +127,14 @@ def jackknife_se(full: float, replicates: Sequence[float]) -> float:
 
 def estimate(stat: Callable[[Sequence[int], int | None], float], seeds: int) -> tuple[float, float]:
     """(value, standard error) of stat(kept seed indices, left-out pixel group): jackknife over the
-    seeds and over the pixel groups, in quadrature."""
+    seeds and over the pixel groups, in quadrature (over the pixels alone below 3 seeds, where a
+    fit without one seed has a single image)."""
     everything = list(range(seeds))
     value = stat(everything, None)
     over_seeds = [stat([i for i in everything if i != s], None) for s in everything] if seeds > 2 else []
     over_pixels = [stat(everything, g) for g in range(GROUPS)]
-    se_seeds = jackknife_se(value, over_seeds) if over_seeds else float("nan")
-    se = np.sqrt(np.nan_to_num(se_seeds) ** 2 + jackknife_se(value, over_pixels) ** 2)
+    se_seeds = jackknife_se(over_seeds) if over_seeds else 0.0
+    se = np.sqrt(se_seeds ** 2 + jackknife_se(over_pixels) ** 2)
     return value, float(se)
 
 
