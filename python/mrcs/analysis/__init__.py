@@ -15,6 +15,7 @@ tabulates and plots. By concept:
     demo         scripts/demo.sh's summary line
     study_report the study's web page (`mrcs report`, report()), its viewer in report_page/
     equal_time   the equal-time studies (scripts/equal_time.py; a package of its own)
+    floor        the floor taken apart per scene (scripts/floor_table.py; `from mrcs.analysis import floor`)
 
 What scripts/ and python/tests call (all but the figures' and equal_time's helpers) is importable
 from mrcs.analysis itself."""
