@@ -9,6 +9,7 @@ add_executable(mrcs_tests
   test_edge_sampling.cpp
   test_error_text.cpp
   test_full_renderer.cpp
+  test_glossy.cpp
   test_fuzz_regressions.cpp
   test_gltf_loader.cpp
   test_hemicube.cpp
