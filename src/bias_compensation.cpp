@@ -28,14 +28,20 @@ namespace mrcs {
 // be hit by a gather ray: at x its removed share, I cos_x / d^2 (1 - d^2/r^2)_+ V, is added
 // exactly with its own shadow ray; in U(y) its term is simply left unclamped. The value written
 // is weight . (those two), weight = rho_x / (pi n) (n its pixel's samples), since (rho_x/pi) pi = rho_x.
+// A glossy surface (x or y) takes f(w_o, w) in place of rho/pi: its gather direction is drawn from
+// its BRDF (weight f cos / pdf), its clamped sum evaluates f towards each light, and its value is in
+// the units of its weight 1 / n.
 
 namespace {
 
 bool is_punctual(const Vpl& v) { return v.kind == Vpl::Kind::Point || v.kind == Vpl::Kind::Spot; }
 
-// A surface point that receives light.
+// A surface point that receives light: Lambertian (brdf null: the caller applies albedo / pi) or
+// glossy, seen from `outgoing`.
 struct Receiver {
     vec3 position, shading_normal, geometric_normal;
+    const Brdf* brdf = nullptr;
+    vec3 outgoing{0.0f};
 };
 
 class Compensator {
@@ -59,7 +65,7 @@ public:
 
     // What the clamp removed at gather point i, before its weight.
     Color removed_at(const GatherPoints& g, uint32_t i, uint64_t& rays) const {
-        const Receiver x{g.position[i], g.shading_normal[i], g.geometric_normal[i]};
+        const Receiver x{g.position[i], g.shading_normal[i], g.geometric_normal[i], g.glossy(i), g.outgoing[i]};
         return removed_from_punctual(x, rays) + gathered(x, levels_, i, 0, rays);
     }
 
@@ -98,7 +104,7 @@ private:
             const vec3 w = p.position - v.position;
             const float removed = 1.0f - glm::dot(w, w) / r2_;
             if (!(removed > 0.0f)) return Color(0.0f);
-            return unshadowed_contribution(v, p.position, p.shading_normal, Color(1.0f), 0.0f) * removed;
+            return unshadowed_contribution(v, p.position, p.shading_normal, Color(1.0f), 0.0f, p.brdf, p.outgoing) * removed;
         }, rays);
     }
 
@@ -106,15 +112,26 @@ private:
     Color clamped_sum(const Receiver& p, int deepest, uint64_t& rays) const {
         const size_t count = level_end_[std::min<size_t>(deepest, level_end_.size() - 1)];
         return visible_sum(p, by_level_.data(), count, [&](const Vpl& v) {
-            return unshadowed_contribution(v, p.position, p.shading_normal, Color(1.0f),
-                                           v.kind == Vpl::Kind::Cosine ? r2_ : 0.0f);
+            return unshadowed_contribution(v, p.position, p.shading_normal, Color(1.0f), is_punctual(v) ? 0.0f : r2_,
+                                           p.brdf, p.outgoing);
         }, rays);
     }
 
-    // pi (1 - d^2/r^2)_+ Lhat_deepest(y -> p) along one cosine direction from p.
+    // Lambertian p: pi (1 - d^2/r^2)_+ Lhat_deepest(y -> p) along one cosine direction from p; glossy
+    // p: (f cos / pdf) (1 - d^2/r^2)_+ Lhat_deepest(y -> p) along one direction drawn from its BRDF.
     Color gathered(const Receiver& p, int deepest, uint32_t index, int depth, uint64_t& rays) const {
         Rng rng(hash_key(key_, index, static_cast<uint64_t>(depth)));
-        const vec3 d = glm::normalize(Frame(p.shading_normal).to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform())));
+        vec3 d;
+        Color throughput(1.0f);  // glossy p: f cos / pdf
+        if (!p.brdf) {
+            d = glm::normalize(Frame(p.shading_normal).to_world(sample_cosine_hemisphere(rng.uniform(), rng.uniform())));
+        } else {
+            const float u1 = rng.uniform(), u2 = rng.uniform(), lobe = rng.uniform();
+            const std::optional<Brdf::Sample> s = p.brdf->sample(p.shading_normal, p.outgoing, vec2(u1, u2), lobe);
+            if (!s) return Color(0.0f);
+            d = s->wi;
+            throughput = s->weight;
+        }
         ++rays;
         // Nothing farther than r from p is compensated; the origin's offset is within epsilon of p.
         const Hit hit = tracer_.intersect(tracer_.offset_origin(p.position, p.geometric_normal, d), d, r_ + tracer_.epsilon());
@@ -123,12 +140,23 @@ private:
         const vec3 w = y.position - p.position;
         const float removed = 1.0f - glm::dot(w, w) / r2_;
         if (!(removed > 0.0f)) return Color(0.0f);
-        Color radiance = kPi * y.emission;
-        if (deepest >= 1 && !is_black(y.albedo)) {
-            const Receiver q{y.position, y.shading_normal, y.geometric_normal};
-            radiance += y.albedo * (clamped_sum(q, deepest - 1, rays) + gathered(q, deepest - 1, index, depth + 1, rays));
+        if (!p.brdf) {
+            Color radiance = kPi * y.emission;
+            if (deepest >= 1 && reflects(y)) radiance += reflected_pi(y, d, deepest, index, depth, rays);
+            return radiance * removed;
         }
-        return radiance * removed;
+        Color radiance = y.emission;
+        if (deepest >= 1 && reflects(y)) radiance += kInvPi * reflected_pi(y, d, deepest, index, depth, rays);
+        return throughput * radiance * removed;
+    }
+
+    // pi x the estimated radiance y reflects back along -d (towards the point it was found from) of
+    // the lights of levels below `deepest`.
+    Color reflected_pi(const SurfaceHit& y, const vec3& d, int deepest, uint32_t index, int depth, uint64_t& rays) const {
+        const bool lambertian = y.brdf.is_lambertian();
+        const Receiver q{y.position, y.shading_normal, y.geometric_normal, lambertian ? nullptr : &y.brdf, -d};
+        const Color light = clamped_sum(q, deepest - 1, rays) + gathered(q, deepest - 1, index, depth + 1, rays);
+        return lambertian ? y.albedo * light : kPi * light;
     }
 
     const RayTracer& tracer_;

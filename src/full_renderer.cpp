@@ -10,7 +10,8 @@
 
 namespace mrcs {
 
-PacketPoints::PacketPoints(const GatherPoints& g, const uint32_t* points, uint32_t count) : lanes(count) {
+PacketPoints::PacketPoints(const GatherPoints& g, const uint32_t* points, uint32_t count)
+    : lanes(count), glossy(false) {
     for (uint32_t l = 0; l < kLanes; ++l) {
         const bool point = l < count;
         const uint32_t i = point ? points[l] : 0;
@@ -19,7 +20,10 @@ PacketPoints::PacketPoints(const GatherPoints& g, const uint32_t* points, uint32
             shading_normal[c][l] = point ? g.shading_normal[i][c] : 0.0f;
             geometric_normal[c][l] = point ? g.geometric_normal[i][c] : 0.0f;
             weight[c][l] = point ? g.weight[i][c] : 0.0f;
+            glossy_lanes.outgoing[c][l] = point ? g.outgoing[i][c] : 0.0f;
         }
+        glossy_lanes.brdf[l] = point ? g.glossy(i) : nullptr;
+        glossy |= glossy_lanes.brdf[l] != nullptr;
     }
 }
 
@@ -30,7 +34,8 @@ namespace {
 template <Vpl::Kind K>
 int build_packet_of(const RayTracer& tracer, const PacketPoints& p, const Vpl& vpl, float clamp2, ShadowPacket& packet,
                     PacketContributions& contribution) {
-    unshadowed_contributions<K>(vpl, p.position, p.shading_normal, p.weight, clamp2, contribution.rgb);
+    unshadowed_contributions<K>(vpl, p.position, p.shading_normal, p.weight, clamp2, contribution.rgb,
+                                p.glossy ? &p.glossy_lanes : nullptr);
     // The lanes to trace (valid: -1), decided once for the early out, the rays and the count.
     ShadowPacket::Lanes rays;
     int any = 0;

@@ -20,6 +20,11 @@ std::vector<vec2> pixel_samples(int count, uint64_t seed, uint32_t pixel) {
     return out;
 }
 
+bool reflects(const SurfaceHit& hit) {
+    if (hit.brdf.is_lambertian()) return !is_black(hit.albedo);
+    return hit.brdf.metallic < 1.0f || !is_black(hit.brdf.base_color);
+}
+
 GatherPoints make_gather_points(const RayTracer& tracer, const ImageCamera& camera, int spp, uint64_t seed,
                                 const Environment* sky, int edge_spp) {
     const Scene& scene = tracer.scene();
@@ -35,7 +40,7 @@ GatherPoints make_gather_points(const RayTracer& tracer, const ImageCamera& came
 
     const int tiles_x = (g.width + GatherPoints::kTile - 1) / GatherPoints::kTile;
     const int tiles_y = (g.height + GatherPoints::kTile - 1) / GatherPoints::kTile;
-    struct Sample { SurfaceHit hit; uint32_t pixel; int samples; };
+    struct Sample { SurfaceHit hit; uint32_t pixel; int samples; vec3 outgoing; };
     std::vector<std::vector<Sample>> per_tile(static_cast<size_t>(tiles_x) * tiles_y);
 
     tbb::parallel_for(size_t(0), per_tile.size(), [&](size_t t) {
@@ -63,7 +68,7 @@ GatherPoints make_gather_points(const RayTracer& tracer, const ImageCamera& came
                             g.albedo[pixel] += sh.albedo / n;
                             g.normal[pixel] += sh.shading_normal / n;
                             g.depth[pixel] += hit.t / n;
-                            if (!is_black(sh.albedo)) per_tile[t].push_back({sh, pixel, samples});
+                            if (reflects(sh)) per_tile[t].push_back({sh, pixel, samples, -dir});
                         }
                     }
     });
@@ -77,7 +82,10 @@ GatherPoints make_gather_points(const RayTracer& tracer, const ImageCamera& came
             g.position.push_back(s.hit.position);
             g.shading_normal.push_back(s.hit.shading_normal);
             g.geometric_normal.push_back(s.hit.geometric_normal);
-            g.weight.push_back(s.hit.albedo * (kInvPi / static_cast<float>(s.samples)));
+            g.weight.push_back(s.hit.brdf.is_lambertian() ? s.hit.albedo * (kInvPi / static_cast<float>(s.samples))
+                                                          : Color(1.0f / static_cast<float>(s.samples)));
+            g.brdf.push_back(s.hit.brdf);
+            g.outgoing.push_back(s.outgoing);
             g.pixel.push_back(s.pixel);
         }
         g.tile_begin.push_back(static_cast<uint32_t>(g.pixel.size()));
@@ -97,6 +105,8 @@ GatherPoints select_tiles(const GatherPoints& g, const std::vector<size_t>& tile
             out.shading_normal.push_back(g.shading_normal[i]);
             out.geometric_normal.push_back(g.geometric_normal[i]);
             out.weight.push_back(g.weight[i]);
+            out.brdf.push_back(g.brdf[i]);
+            out.outgoing.push_back(g.outgoing[i]);
             out.pixel.push_back(g.pixel[i]);
         }
         out.tile_begin.push_back(static_cast<uint32_t>(out.pixel.size()));

@@ -21,7 +21,8 @@ using Node = LightTree::Node;
 
 LightTree::Kind tree_of(Vpl::Kind kind) {
     switch (kind) {
-    case Vpl::Kind::Cosine: return LightTree::Kind::Oriented;
+    case Vpl::Kind::Cosine:
+    case Vpl::Kind::Glossy: return LightTree::Kind::Oriented;
     case Vpl::Kind::Point:
     case Vpl::Kind::Spot: return LightTree::Kind::Omni;
     case Vpl::Kind::Directional: break;
@@ -128,6 +129,9 @@ private:
         if (kind_ != LightTree::Kind::Directional) node.box.extend(vpl.position);
         if (kind_ != LightTree::Kind::Omni) node.cone_axis = vpl.normal;
         node.flux = vpl.flux;
+        const EmissionBound e = emission_bound(vpl);
+        node.diffuse_peak = e.diffuse;
+        node.specular_peak = e.specular;
         node.representative = node.first_vpl = j;
     }
 
@@ -142,6 +146,8 @@ private:
         node.cone_axis = cone.axis;
         node.cone_angle = cone.angle;
         node.flux = a.flux + b.flux;
+        node.diffuse_peak = std::max(a.diffuse_peak, b.diffuse_peak);
+        node.specular_peak = std::max(a.specular_peak, b.specular_peak);
         node.first_vpl = std::min(a.first_vpl, b.first_vpl);
         const float wa = luminance(a.flux), wb = luminance(b.flux);
         const float p_left = wa + wb > 0.0f ? wa / (wa + wb) : 0.5f;
@@ -248,6 +254,48 @@ float squared_distance(const Bounds& box, const vec3& x) {
     return glm::dot(outside, outside);
 }
 
+// A GGX lobe's largest D(h) V cos over one direction with the other's cosine fixed at cos_fixed > 0:
+// the height-correlated V is at most 1 / (4 cos_fixed cos_free) and 1 / (2 alpha (cos_fixed + cos_free)),
+// so V cos_free is at most the smaller of 1 / (4 cos_fixed) and 1 / (2 alpha).
+float specular_peak(float alpha, float cos_fixed, float largest_d) {
+    return largest_d * std::min(0.25f / cos_fixed, 0.5f / alpha);
+}
+
+// Schlick's F is at most 1 for the dielectric's f0 = 0.04 and max(1, base colour) for a metal's.
+Color fresnel_bound(const Brdf& b) {
+    return Color(1.0f - b.metallic) + b.metallic * glm::max(Color(1.0f), b.base_color);
+}
+
+// Margin of the half-vector angle (radians) against float rounding in h and its cosine.
+constexpr float kAngleSlack = 1e-3f;
+
+// The largest f(wo, wi) cos(n, wi) of a glossy BRDF over the directions wi of a cone, per channel;
+// receive bounds cos(n, wi) over them. The diffuse lobe is at most (1 - metallic) base / pi times
+// that cosine. The half vector h of wo and wi is the midpoint of their arc; the mirror direction
+// of wo has h = n; midpoints of two arcs from wo are at least half as far apart as their ends
+// (Toponogov: the sphere is fatter than the plane), so h is at least half the cone's angular
+// distance from the mirror direction away from n, which bounds D(h).
+Color material_bound(const Brdf& b, const vec3& n, const vec3& wo, const vec3& axis, float angle, float receive) {
+    const float cos_o = glm::dot(n, wo);
+    if (!(cos_o > 0.0f)) return Color(0.0f);
+    const float alpha = b.alpha();
+    const vec3 mirror = 2.0f * cos_o * n - wo;
+    const float off = 0.5f * std::max(0.0f, angle_between(mirror, axis) - angle) - kAngleSlack;
+    const float largest_d = off > 0.0f ? ggx::distribution(alpha, std::cos(off), std::sin(off) * std::sin(off))
+                                       : ggx::distribution(alpha, 1.0f, 0.0f);
+    const Color diffuse = (1.0f - b.metallic) * b.base_color * kInvPi;
+    return diffuse * receive + fresnel_bound(b) * specular_peak(alpha, cos_o, largest_d);
+}
+
+// The cone of directions from x into the box: around its centre, out to its bounding sphere (all
+// directions from inside it).
+void cone_towards(const Bounds& box, const vec3& x, vec3& axis, float& angle) {
+    const vec3 to_centre = 0.5f * (box.lower + box.upper) - x;
+    const float distance = glm::length(to_centre), radius = 0.5f * box.diagonal();
+    axis = distance > 0.0f ? to_centre / distance : vec3(0.0f, 0.0f, 1.0f);
+    angle = distance > radius * (1.0f + 1e-4f) ? std::asin(glm::min(1.0f, radius / distance)) + kAngleSlack : kPi;
+}
+
 // One node of a gather point's cut.
 struct CutEntry {
     uint8_t tree;
@@ -325,7 +373,7 @@ private:
         const vec3& x = g_.position[i];
         const vec3& n = g_.shading_normal[i];
         CutEntry e{t, k, Color(0.0f), 0.0f, false, false};
-        const Color unshadowed = node_unshadowed_estimate(node, vpls_, x, n, g_.weight[i], clamp2_);
+        const Color unshadowed = node_unshadowed_estimate(node, vpls_, x, n, g_.weight[i], clamp2_, g_.glossy(i), g_.outgoing[i]);
         if (!is_black(unshadowed)) {
             const bool shared = parent && parent->traced &&
                                 tree.nodes[parent->node].representative == node.representative;
@@ -339,7 +387,8 @@ private:
             e.traced = true;
             if (e.visible) e.estimate = unshadowed;
         }
-        if (!node.leaf()) e.bound = luminance(node_bound(tree, node, x, n, g_.weight[i], clamp2_));
+        if (!node.leaf())
+            e.bound = luminance(node_bound(tree, node, x, n, g_.weight[i], clamp2_, g_.glossy(i), g_.outgoing[i]));
         return e;
     }
 
@@ -379,12 +428,28 @@ LightTrees build_light_trees(const std::vector<Vpl>& vpls, float scene_diagonal,
     return trees;
 }
 
+EmissionBound emission_bound(const Vpl& vpl) {
+    if (vpl.kind != Vpl::Kind::Glossy) return {intensity_per_flux(tree_of(vpl.kind)), 0.0f};
+    const Brdf& b = vpl.brdf;
+    const float cos_in = glm::dot(vpl.normal, vpl.incident);
+    if (!(cos_in > 0.0f)) return {0.0f, 0.0f};  // it emits nothing
+    const float alpha = b.alpha();
+    return {(1.0f - b.metallic) * max_component(b.base_color) * kInvPi,
+            max_component(fresnel_bound(b)) * specular_peak(alpha, cos_in, ggx::distribution(alpha, 1.0f, 0.0f))};
+}
+
 Color node_bound(const LightTree& tree, const Node& node, const vec3& x, const vec3& n_x, const Color& weight,
-                 float clamp2) {
-    float receive, geometry;  // bounds of the receiving cosine and of emission cosine / distance^2
+                 float clamp2, const Brdf* brdf, const vec3& outgoing) {
+    float receive, geometry;  // bounds of the receiving cosine and of emission / distance^2
+    vec3 axis;                // the cone of directions from x towards the lights (a glossy receiver's bound)
+    float angle;
+    // Glossy lights' intensity per flux is at most diffuse_peak x their cosine + specular_peak.
+    const bool glossy_lights = node.specular_peak > 0.0f;
     if (tree.kind == LightTree::Kind::Directional) {
         receive = cosine_bound(max_cosine_within(-n_x, node.cone_axis, node.cone_angle));
         geometry = 1.0f;
+        axis = -node.cone_axis;
+        angle = node.cone_angle + kAngleSlack;
     } else {
         receive = cosine_bound(max_cosine_towards(n_x, node.box, x));
         float emit = 1.0f;
@@ -392,21 +457,30 @@ Color node_bound(const LightTree& tree, const Node& node, const vec3& x, const v
             const float towards_x = std::acos(glm::clamp(max_cosine_towards(-node.cone_axis, node.box, x), -1.0f, 1.0f));
             emit = cosine_bound(std::cos(std::max(0.0f, towards_x - node.cone_angle)));
         }
-        geometry = emit / std::max(squared_distance(node.box, x), clamp2);  // infinite at distance 0 unclamped
+        const float d2 = std::max(squared_distance(node.box, x), clamp2);  // infinite at distance 0 unclamped
+        geometry = glossy_lights ? (node.diffuse_peak * emit + (emit > 0.0f ? node.specular_peak : 0.0f)) / d2 : emit / d2;
+        if (brdf) cone_towards(node.box, x, axis, angle);
     }
     if (receive == 0.0f || geometry == 0.0f) return Color(0.0f);
-    const float scale = receive * geometry * intensity_per_flux(tree.kind) * kBoundMargin;
+    const float per_flux = glossy_lights ? 1.0f : intensity_per_flux(tree.kind);
     const Color light = weight * node.flux;
     Color bound;
-    for (int c = 0; c < 3; ++c) bound[c] = light[c] > 0.0f ? light[c] * scale : 0.0f;
+    if (!brdf) {  // Lambertian: the weight holds albedo / pi, the material bound is the cosine's
+        const float scale = receive * geometry * per_flux * kBoundMargin;
+        for (int c = 0; c < 3; ++c) bound[c] = light[c] > 0.0f ? light[c] * scale : 0.0f;
+    } else {
+        const Color material = material_bound(*brdf, n_x, outgoing, axis, angle, receive);
+        const float scale = geometry * per_flux * kBoundMargin;
+        for (int c = 0; c < 3; ++c) bound[c] = light[c] > 0.0f ? light[c] * material[c] * scale : 0.0f;
+    }
     return bound;
 }
 
 Color node_unshadowed_estimate(const Node& node, const std::vector<Vpl>& vpls, const vec3& x, const vec3& n_x,
-                               const Color& weight, float clamp2) {
+                               const Color& weight, float clamp2, const Brdf* brdf, const vec3& outgoing) {
     Vpl representative = vpls[node.representative];
     representative.flux = node.flux;
-    return unshadowed_contribution(representative, x, n_x, weight, clamp2);
+    return unshadowed_contribution(representative, x, n_x, weight, clamp2, brdf, outgoing);
 }
 
 LightcutsResult render_lightcuts(const RayTracer& tracer, const GatherPoints& g, const std::vector<Vpl>& vpls,

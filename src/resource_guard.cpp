@@ -84,9 +84,11 @@ double gather_memory(int width, int height, int spp, int edge_spp) {
     // Before the edges are found: as if every pixel were one.
     const double pixels = static_cast<double>(width) * height, points = pixels * std::max(spp, edge_spp);
     const GatherPoints g;
-    // Per point: position, two normals, weight, pixel; while made, also its SurfaceHit and pixel.
-    const double per_point = 3 * sizeof(g.position[0]) + sizeof(g.weight[0]) + sizeof(g.pixel[0]) + sizeof(SurfaceHit) +
-                             sizeof(uint32_t);
+    // Per point: position, two normals, weight, BRDF, outgoing direction, pixel; while made, also its
+    // SurfaceHit, pixel, sample count and outgoing direction.
+    const double per_point = 3 * sizeof(g.position[0]) + sizeof(g.weight[0]) + sizeof(g.brdf[0]) +
+                             sizeof(g.outgoing[0]) + sizeof(g.pixel[0]) + sizeof(SurfaceHit) + sizeof(uint32_t) +
+                             sizeof(int) + sizeof(vec3);
     // Per pixel: first and count, emission, albedo, normal, depth.
     // With edges, also the edge mask, and the centre hits while they are found (under two SurfaceHits each).
     const double per_pixel = sizeof(g.pixel_first[0]) + sizeof(g.pixel_count[0]) + sizeof(g.emission[0]) +

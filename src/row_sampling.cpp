@@ -68,7 +68,7 @@ uint64_t sample_row(const RayTracer& tracer, const GatherPoints& g, RowSample sa
         for (uint32_t i = first; i < last; ++i) {
             size_t count = 0;
             for (size_t j = j0; j < j1; ++j) {
-                const Color c = unshadowed_contribution(vpls[j], g.position[i], g.shading_normal[i], g.weight[i], clamp2);
+                const Color c = unshadowed_contribution(vpls[j], g, i, clamp2);
                 if (is_black(c)) continue;
                 const RayTracer::Segment seg = shadow_segment(tracer, g.position[i], g.geometric_normal[i], vpls[j]);
                 rays[count] = make_shadow_ray(seg.origin, seg.direction, seg.tfar);

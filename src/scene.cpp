@@ -156,6 +156,8 @@ SurfaceHit Scene::surface_at(uint32_t t, float u, float v, const vec3& dir) cons
     hit.albedo = mat.base_color * Color(interpolate(colors, i, u, v));
     if (mat.texture >= 0) hit.albedo *= Color(textures[mat.texture].sample(interpolate(uvs, i, u, v)));
     hit.emission = front_facing ? mat.emission : Color(0.0f);
+    hit.brdf = lambertian_brdf(hit.albedo);  // TEMPORARY stub until brdf's
+    if (mat.glossy) hit.brdf = Brdf{hit.albedo, mat.metallic, mat.roughness, false};
     return hit;
 }
 

@@ -151,6 +151,12 @@ const std::vector<Setting>& settings() {
         setting("vpl-sampling", "hemicube (the ray grid) or random (3N^2 stratified cosine-distributed directions)",
                 one_of({"hemicube", "random"}), {G::Vpls, kVplMethods, kVplKey},  // VplSampling's order
                 [](auto& a) -> auto& { return a.settings.vpl.sampling; }),
+        setting("vpl-emission",
+                "how a VPL on a non-Lambertian surface emits: brdf (its surface's BRDF for the direction its light "
+                "came from, so the full render converges to --method path) or diffuse (a cosine VPL of the "
+                "surface's directional albedo for that direction, Hasan 2007); the same on Lambertian surfaces",
+                one_of({"brdf", "diffuse"}), {G::Vpls, kVplMethods, kVplKey},  // VplEmission's order
+                [](auto& a) -> auto& { return a.settings.vpl.emission; }),
         setting("clamp-distance",
                 "clamp d^2 to at least (F x scene diagonal)^2 in the VPL geometry term; 0 disables it",
                 finite_range(0.0, 1.0), {G::Vpls, kVplMethods, 0},  // applied when shading, not to the VPL set

@@ -60,13 +60,19 @@ public:
     // Every VPL deposited by one source, in texel order.
     std::vector<Vpl> shoot(const Vpl& source, int resolution, uint64_t key) const {
         Rng rng(key);
-        const bool isotropic = source.kind != Vpl::Kind::Cosine;
+        const bool isotropic = is_isotropic(source.kind);
+        const bool glossy = source.kind == Vpl::Kind::Glossy;
         std::vector<ShotRay> rays = options_.sampling == VplSampling::Random
                                         ? random_rays(source, resolution, isotropic, rng)
                                         : grid_rays(source, resolution, isotropic, rng);
         const vec3 origin = isotropic ? source.position : source.position + tracer_.epsilon() * source.normal;
         std::vector<Vpl> out;
         for (const ShotRay& r : rays) {
+            // A glossy source's texel sends its flux x pi f(w_in, w) x the texel's share, the
+            // cosine being in the share: the emitted distribution, which is f cos.
+            const Color sent = glossy ? source.flux * (kPi * source.brdf.eval(source.normal, r.direction, source.incident))
+                                      : source.flux;
+            if (is_black(sent)) continue;
             const Hit hit = tracer_.intersect(origin, r.direction);
             if (!hit.valid) continue;
             const SurfaceHit s = tracer_.scene().surface_at(hit.triangle, hit.u, hit.v, r.direction);
@@ -78,7 +84,7 @@ public:
                 const float dist = glm::length(s.position - source.position);
                 share *= cos_o * cos_i / (dist * dist);
             }
-            deposit(s, source.flux, share, source.level, out);
+            deposit(s, sent, share, source.level, -r.direction, out);
         }
         return out;
     }
@@ -98,24 +104,41 @@ public:
                 const vec3 origin = centre_ + a * frame.t + b * frame.b - 2.0f * radius_ * sun.normal;
                 const Hit hit = tracer_.intersect(origin, sun.normal);
                 if (!hit.valid) continue;
-                deposit(tracer_.scene().surface_at(hit.triangle, hit.u, hit.v, sun.normal), sun.flux, cell * cell, sun.level, out);
+                deposit(tracer_.scene().surface_at(hit.triangle, hit.u, hit.v, sun.normal), sun.flux, cell * cell, sun.level,
+                        -sun.normal, out);
             }
         return out;
     }
 
 private:
-    // The cosine VPL a ray leaves on the surface it hits: the source's flux times the albedo there
-    // times the ray's share, facing the ray's origin; nothing on a black surface.
-    static void deposit(const SurfaceHit& s, const Color& source_flux, float share, uint8_t source_level,
-                        std::vector<Vpl>& out) {
-        if (is_black(s.albedo)) return;
+    // The VPL a ray leaves on the surface it hits, facing the ray's origin, `incident` pointing back
+    // along the ray: on a Lambertian surface a cosine VPL of the arriving flux times the albedo
+    // there times the ray's share; on a glossy one, by --vpl-emission, a glossy VPL of the arriving
+    // flux times the share (its BRDF reflects it), or a cosine VPL of that times the surface's
+    // directional albedo for the incident direction. Nothing where the surface reflects nothing.
+    void deposit(const SurfaceHit& s, const Color& arriving, float share, uint8_t source_level, const vec3& incident,
+                 std::vector<Vpl>& out) const {
         Vpl vpl;
         vpl.position = s.position;
         vpl.normal = s.shading_normal;
-        vpl.flux = source_flux * s.albedo * share;
         vpl.kind = Vpl::Kind::Cosine;
         vpl.level = static_cast<uint8_t>(source_level + 1);
         vpl.triangle = s.triangle;
+        if (s.brdf.is_lambertian()) {
+            if (is_black(s.albedo)) return;
+            vpl.flux = arriving * s.albedo * share;
+        } else {
+            const Color albedo = s.brdf.albedo(s.shading_normal, incident);
+            if (is_black(albedo)) return;
+            if (options_.emission == VplEmission::Diffuse) {
+                vpl.flux = arriving * albedo * share;
+            } else {
+                vpl.kind = Vpl::Kind::Glossy;
+                vpl.flux = arriving * share;
+                vpl.incident = incident;
+                vpl.brdf = s.brdf;
+            }
+        }
         if (!is_black(vpl.flux)) out.push_back(vpl);
     }
 
@@ -197,7 +220,9 @@ Vpl directional_vpl(const DirectionalLight& light) {
 float scene_radius(const Scene& scene) { return 0.5f * scene.bounds().diagonal(); }
 
 Color emitted_power(const Vpl& vpl, float scene_radius) {
-    return vpl.kind == Vpl::Kind::Directional ? vpl.flux * (kPi * scene_radius * scene_radius) : vpl.flux;
+    if (vpl.kind == Vpl::Kind::Directional) return vpl.flux * (kPi * scene_radius * scene_radius);
+    if (vpl.kind == Vpl::Kind::Glossy) return vpl.flux * vpl.brdf.albedo(vpl.normal, vpl.incident);
+    return vpl.flux;
 }
 
 VplSet generate_vpls(const RayTracer& tracer, const VplOptions& options, const Environment* sky) {
@@ -237,7 +262,7 @@ VplSet generate_vpls(const RayTracer& tracer, const VplOptions& options, const E
             if (kind == Vpl::Kind::Directional)
                 set.rays += static_cast<uint64_t>(sun_grid(i)) * sun_grid(i);
             else
-                set.rays += static_cast<uint64_t>(kind == Vpl::Kind::Cosine ? 3 : 6) * resolution * resolution;
+                set.rays += static_cast<uint64_t>(is_isotropic(kind) ? 6 : 3) * resolution * resolution;
         }
         size_t count = 0;
         for (auto& s : shot) {

@@ -238,6 +238,8 @@ TEST(Environment, SkyTowardsPlusXLightsOnlyThePlusXFace) {
     g.position = {vec3(1, 0, 0), vec3(-1, 0, 0)};
     g.shading_normal = g.geometric_normal = {vec3(1, 0, 0), vec3(-1, 0, 0)};
     g.weight = {Color(0.5f * kInvPi), Color(0.5f * kInvPi)};
+    g.brdf = {lambertian_brdf(Color(0.5f)), lambertian_brdf(Color(0.5f))};
+    g.outgoing = g.shading_normal;
     g.pixel = {0, 1};
     g.tile_begin = {0, 2};
     const FullRenderResult r = render_full(tracer, g, vpls.vpls, ShadingOptions{}, false);

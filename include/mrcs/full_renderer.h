@@ -13,23 +13,57 @@ struct ShadingOptions {
     float clamp_distance = 0.0f;  // absolute: d^2 is replaced by max(d^2, clamp_distance^2); 0 = off
 };
 
+// The BRDFs of N gather points where they are evaluated per light, by lane: null on a Lambertian
+// lane (its weight holds albedo / pi), else the BRDF and the direction towards the camera.
+template <int N>
+struct GlossyLanes {
+    const Brdf* brdf[N];
+    float outgoing[3][N];
+};
+
 // Entry A_ij without visibility for N gather points at once, [component][lane] (structure of
 // arrays), and one VPL of kind K: the light it sends to each (zero when facing away). A sun's is
-// weight . E . max(0, n_x . -w): no distance, no clamping. Each step is a loop over the lanes with
-// no branch, which the compiler vectorises (the packet set-up runs sixteen lanes); the scalar
-// function below is the case of one lane, so every caller gets the same bits.
+// weight . E . max(0, n_x . -w): no distance, no clamping. With `glossy`, each glossy lane's weight
+// is first multiplied by its f(w_o, w_i), w_i towards the light; Lambertian lanes keep theirs, so
+// a Lambertian packet gives the same bits with or without it. Each step is a loop over the lanes
+// with no branch, which the compiler vectorises (the packet set-up runs sixteen lanes), but for
+// the BRDF's evaluation; the scalar function below is the case of one lane, so every caller gets
+// the same bits.
 template <Vpl::Kind K, int N>
 void unshadowed_contributions(const Vpl& vpl, const float (&x)[3][N], const float (&n)[3][N],
-                              const float (&weight)[3][N], float clamp2, float (&out)[3][N]) {
+                              const float (&weight)[3][N], float clamp2, float (&out)[3][N],
+                              const GlossyLanes<N>* glossy = nullptr) {
     const Vpl light = vpl;  // a local copy: no store to `out` can change it, so no lane reloads it
+    // weight . f on the glossy lanes that the light reaches (lit), towards(l) the unit direction to it.
+    float reflected[3][N];
+    auto reflect = [&](const int* lit, auto towards) {
+        for (int l = 0; l < N; ++l) {
+            Color f(1.0f);
+            if (const Brdf* brdf = glossy->brdf[l])
+                f = lit[l] ? brdf->eval(vec3(n[0][l], n[1][l], n[2][l]),
+                                        vec3(glossy->outgoing[0][l], glossy->outgoing[1][l], glossy->outgoing[2][l]),
+                                        towards(l))
+                           : Color(0.0f);
+            for (int c = 0; c < 3; ++c) reflected[c][l] = glossy->brdf[l] ? weight[c][l] * f[c] : weight[c][l];
+        }
+    };
     if constexpr (K == Vpl::Kind::Directional) {
+        float cosine[N];
+        int lit[N];
         for (int l = 0; l < N; ++l) {
             const vec3 n_x(n[0][l], n[1][l], n[2][l]);
-            const float cosine = glm::max(0.0f, -glm::dot(n_x, light.normal));
-            out[0][l] = weight[0][l] * light.flux.r * cosine;
-            out[1][l] = weight[1][l] * light.flux.g * cosine;
-            out[2][l] = weight[2][l] * light.flux.b * cosine;
+            cosine[l] = glm::max(0.0f, -glm::dot(n_x, light.normal));
+            lit[l] = cosine[l] > 0.0f;
         }
+        if (glossy) reflect(lit, [&](int) { return -light.normal; });
+        auto shade = [&](const float (&wt)[3][N]) {
+            for (int l = 0; l < N; ++l) {
+                out[0][l] = wt[0][l] * light.flux.r * cosine[l];
+                out[1][l] = wt[1][l] * light.flux.g * cosine[l];
+                out[2][l] = wt[2][l] * light.flux.b * cosine[l];
+            }
+        };
+        glossy ? shade(reflected) : shade(weight);
     } else {
         float w[3][N], d2[N], scale[N], inv_d[N];
         int lit[N];  // not bool: lanes as wide as the floats they select, for the vectoriser
@@ -54,23 +88,39 @@ void unshadowed_contributions(const Vpl& vpl, const float (&x)[3][N], const floa
                 for (int l = 0; l < N; ++l) out[c][l] = 0.0f;
             return;
         }
-        for (int l = 0; l < N; ++l) {
-            const Color intensity = light.intensity<K>(vec3(w[0][l], w[1][l], w[2][l]) * inv_d[l]);
-            const float r = weight[0][l] * intensity.r * scale[l], g = weight[1][l] * intensity.g * scale[l],
-                        b = weight[2][l] * intensity.b * scale[l];
-            out[0][l] = lit[l] ? r : 0.0f;
-            out[1][l] = lit[l] ? g : 0.0f;
-            out[2][l] = lit[l] ? b : 0.0f;
-        }
+        if (glossy) reflect(lit, [&](int l) { return -vec3(w[0][l], w[1][l], w[2][l]) * inv_d[l]; });
+        auto shade = [&](const float (&wt)[3][N]) {
+            for (int l = 0; l < N; ++l) {
+                const Color intensity = light.intensity<K>(vec3(w[0][l], w[1][l], w[2][l]) * inv_d[l]);
+                const float r = wt[0][l] * intensity.r * scale[l], g = wt[1][l] * intensity.g * scale[l],
+                            b = wt[2][l] * intensity.b * scale[l];
+                out[0][l] = lit[l] ? r : 0.0f;
+                out[1][l] = lit[l] ? g : 0.0f;
+                out[2][l] = lit[l] ? b : 0.0f;
+            }
+        };
+        glossy ? shade(reflected) : shade(weight);
     }
 }
 
-inline Color unshadowed_contribution(const Vpl& vpl, const vec3& x, const vec3& n_x, const Color& weight, float clamp2) {
+// One lane: brdf null for a Lambertian point (its weight holds albedo / pi), else its BRDF and
+// unit outgoing direction.
+inline Color unshadowed_contribution(const Vpl& vpl, const vec3& x, const vec3& n_x, const Color& weight, float clamp2,
+                                     const Brdf* brdf = nullptr, const vec3& outgoing = vec3(0.0f)) {
     const float xs[3][1] = {{x.x}, {x.y}, {x.z}}, ns[3][1] = {{n_x.x}, {n_x.y}, {n_x.z}},
                 ws[3][1] = {{weight.r}, {weight.g}, {weight.b}};
+    const GlossyLanes<1> lane{{brdf}, {{outgoing.x}, {outgoing.y}, {outgoing.z}}};
     float out[3][1];
-    Vpl::with_kind(vpl.kind, [&](auto k) { unshadowed_contributions<decltype(k)::value>(vpl, xs, ns, ws, clamp2, out); });
+    Vpl::with_kind(vpl.kind, [&](auto k) {
+        unshadowed_contributions<decltype(k)::value>(vpl, xs, ns, ws, clamp2, out, brdf ? &lane : nullptr);
+    });
     return Color(out[0][0], out[1][0], out[2][0]);
+}
+
+// The same at gather point i.
+inline Color unshadowed_contribution(const Vpl& vpl, const GatherPoints& g, size_t i, float clamp2) {
+    return unshadowed_contribution(vpl, g.position[i], g.shading_normal[i], g.weight[i], clamp2, g.glossy(i),
+                                   g.outgoing[i]);
 }
 
 // The shadow ray from gather point x (geometric normal ng) to a VPL of kind K: up to its position,
@@ -96,6 +146,8 @@ struct PacketPoints {
     alignas(64) float position[3][kLanes], shading_normal[3][kLanes], geometric_normal[3][kLanes],
         weight[3][kLanes];
     uint32_t lanes;
+    GlossyLanes<kLanes> glossy_lanes;  // read only where `glossy`
+    bool glossy;  // whether a lane is glossy: else the packet set-up evaluates no BRDF
 
     PacketPoints(const GatherPoints& gather, const uint32_t* points, uint32_t lanes);
 };

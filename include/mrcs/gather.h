@@ -19,9 +19,13 @@ struct GatherPoints {
     int width = 0, height = 0;
     PixelSampling sampling;  // how many samples each pixel has
 
-    // Structure of arrays, one entry per gather point that can receive light (albedo > 0).
+    // Structure of arrays, one entry per gather point that can reflect light (reflects()).
     std::vector<vec3> position, shading_normal, geometric_normal;
-    std::vector<Color> weight;      // albedo / (pi n), n its pixel's samples: A_ij = weight . I_j . cos / d^2 . V
+    // n its pixel's samples. Lambertian: albedo / (pi n), A_ij = weight . I_j . cos / d^2 . V; glossy:
+    // 1 / n, A_ij = weight . f(outgoing, w_ij) . I_j . cos / d^2 . V, its BRDF evaluated per light.
+    std::vector<Color> weight;
+    std::vector<Brdf> brdf;
+    std::vector<vec3> outgoing;     // unit, towards the camera: the BRDF's w_o
     std::vector<uint32_t> pixel;    // its pixel, y * width + x
     std::vector<uint32_t> tile_begin;  // gather points of tile t: [tile_begin[t], tile_begin[t+1])
 
@@ -37,8 +41,14 @@ struct GatherPoints {
     std::vector<float> depth;     // distance to the first hit, 0 for a miss
 
     size_t size() const { return pixel.size(); }
+    // Gather point i's BRDF where it is evaluated per light, null where it is Lambertian (in its weight).
+    const Brdf* glossy(size_t i) const { return brdf[i].is_lambertian() ? nullptr : &brdf[i]; }
     size_t tiles() const { return tile_begin.size() - 1; }
 };
+
+// Whether a surface reflects any light: a Lambertian one of some albedo, a glossy one always but
+// for a black metal.
+bool reflects(const SurfaceHit& hit);
 
 // Pixel centres for spp = 1, else spp stratified jittered samples per pixel (keyed by seed, pixel);
 // with edge_spp > 0, edge_spp samples at edge pixels (make_pixel_sampling). Primary rays that miss

@@ -24,7 +24,7 @@ struct LightcutsOptions {
 
 // One binary tree over the VPLs of one kind; nodes[0] is the root, leaves hold one VPL each.
 struct LightTree {
-    // Oriented: cosine VPLs. Omni: point and spot VPLs (spots bound as points). Directional: suns.
+    // Oriented: cosine and glossy VPLs. Omni: point and spot VPLs (spots bound as points). Directional: suns.
     enum class Kind : uint8_t { Oriented, Omni, Directional };
     static constexpr uint32_t kNone = ~0u;
 
@@ -33,6 +33,9 @@ struct LightTree {
         vec3 cone_axis{0, 0, 1};     // oriented: bounds the normals; directional: the directions of travel
         float cone_angle = 0.0f;     // the cone's half-angle in radians (0 for omni)
         Color flux{0.0f};            // sum of its lights' Vpl::flux (suns: irradiance)
+        // Its lights' intensity per unit of flux is at most diffuse_peak x cos(emission) +
+        // specular_peak (emission_bound); cosine VPLs: 1/pi and 0.
+        float diffuse_peak = 0.0f, specular_peak = 0.0f;
         uint32_t representative = kNone;  // a VPL index: the light that shades the node
         uint32_t first_vpl = kNone;  // its smallest VPL index: orders a cut's sum
         uint32_t left = kNone, right = kNone;  // children (kNone for a leaf)
@@ -53,16 +56,28 @@ LightTrees build_light_trees(const std::vector<Vpl>& vpls, float scene_diagonal,
 // 1/(4 pi), Directional 1 (the flux is the irradiance).
 float intensity_per_flux(LightTree::Kind kind);
 
+// A VPL's intensity over its flux, I(w) / flux, is at most diffuse x max(0, cos(n, w)) + specular
+// (0 where cos <= 0): cosine VPLs 1/pi and 0, omni 1/(4 pi) and 0, glossy ones the peaks of their
+// BRDF's lobes for their incident direction (the diffuse lobe's albedo / pi; the GGX lobe's largest
+// D V cos times the largest Fresnel).
+struct EmissionBound {
+    float diffuse, specular;
+};
+EmissionBound emission_bound(const Vpl& vpl);
+
 // The node's upper bound I_C . M_ub . G_ub on the sum of its lights' unshadowed contributions at
-// gather point x (shading normal n_x, weight = albedo / (pi n), n its pixel's samples), clamp2 the
-// squared clamp radius.
+// gather point x (shading normal n_x, weight as GatherPoints'), clamp2 the squared clamp radius.
+// A Lambertian point (brdf null): M_ub = albedo / pi (in the weight) x the largest cosine into the
+// node's box; a glossy one: the largest f(outgoing, w) cos over the directions w into the box (or the
+// sun tree's cone), the GGX lobe bounded conservatively, so that error 0 stays exact.
 Color node_bound(const LightTree& tree, const LightTree::Node& node, const vec3& x, const vec3& n_x,
-                 const Color& weight, float clamp2);
+                 const Color& weight, float clamp2, const Brdf* brdf = nullptr, const vec3& outgoing = vec3(0.0f));
 
 // The node's estimate without visibility: its representative's unshadowed contribution with the
 // node's total flux. For a leaf, exactly its VPL's unshadowed_contribution.
 Color node_unshadowed_estimate(const LightTree::Node& node, const std::vector<Vpl>& vpls, const vec3& x,
-                               const vec3& n_x, const Color& weight, float clamp2);
+                               const vec3& n_x, const Color& weight, float clamp2, const Brdf* brdf = nullptr,
+                               const vec3& outgoing = vec3(0.0f));
 
 struct LightcutsResult {
     std::vector<dvec3> radiance;     // per pixel, VPL light only (root rank only)

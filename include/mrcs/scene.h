@@ -2,6 +2,7 @@
 // punctual lights and cameras. Built by the glTF loader or by hand in tests.
 #pragma once
 
+#include "mrcs/brdf.h"
 #include "mrcs/common.h"
 
 #include <optional>
@@ -28,6 +29,9 @@ struct Material {
     // alphaMode MASK (BLEND is read as MASK at 0.5): where alpha x texture alpha x vertex alpha is
     // below the cutoff the surface is a hole, empty space for every ray. Unset: opaque.
     std::optional<float> alpha_cutoff;
+    // TEMPORARY (gather's stub until brdf's loader fields land): glossy = the glTF BRDF with these factors.
+    bool glossy = false;
+    float metallic = 0.0f, roughness = 1.0f;
 };
 
 // An isotropic point or a glTF spot light (radiant intensity in W/sr).
@@ -84,6 +88,7 @@ struct SurfaceHit {
     vec3 geometric_normal{0.0f};
     vec3 shading_normal{0.0f};
     Color albedo{0.0f};
+    Brdf brdf;             // the material's BRDF there (TEMPORARY stub until brdf's)
     Color emission{0.0f};  // Le towards the ray origin (zero on back faces)
     uint32_t triangle = 0;
 };
