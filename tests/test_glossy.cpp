@@ -285,3 +285,107 @@ TEST(Glossy, VplsEmitTheirBrdfOrTheirAlbedoDiffusely) {
 
 }  // namespace
 }  // namespace mrcs
+
+namespace mrcs {
+namespace {
+
+// Direct light of a point light at surface point (x, its BRDF, seen from wo), with its shadow ray.
+Color direct_from(const RayTracer& tracer, const PunctualLight& light, const SurfaceHit& s, const vec3& wo) {
+    const RayTracer::Segment seg = RayTracer::segment_to(s.position, s.geometric_normal, light.position, tracer.epsilon());
+    if (tracer.occluded(seg.origin, seg.direction, seg.tfar)) return Color(0.0f);
+    const vec3 to = light.position - s.position;
+    const float d2 = glm::dot(to, to);
+    const vec3 wi = to / std::sqrt(d2);
+    return s.brdf.eval(s.shading_normal, wo, wi) * light.intensity * (glm::max(0.0f, glm::dot(s.shading_normal, wi)) / d2);
+}
+
+// One bounce of glossy light: the full render of jittered VPL sets (--vpl-emission brdf, no clamp),
+// averaged over seeds, converges to the path tracer's estimate (direct light plus one bounce
+// drawn from each gather point's BRDF), computed here independently; diffuse emission does not.
+TEST(Glossy, TheFullRenderOfGlossyVplsConvergesToThePathTracersOneBounce) {
+    ThreadScope threads(0);
+    Scene s;
+    const uint32_t gold = s.add_material(glossy("gold", Color(1.0f, 0.78f, 0.34f), 1.0f, 0.3f));
+    const uint32_t shiny = s.add_material(glossy("shiny", Color(0.3f, 0.5f, 0.2f), 0.0f, 0.25f));
+    test::add_quad(s, {-2, 0, 2}, {4, 0, 0}, {0, 0, -3}, gold);  // floor y = 0, z in [-1, 2]
+    test::add_quad(s, {-2, 0, -1}, {4, 0, 0}, {0, 3, 0}, shiny);  // back wall z = -1
+    PunctualLight light;
+    light.position = vec3(0.6f, 1.2f, 0.8f);
+    light.intensity = Color(4.0f);
+    s.punctual_lights.push_back(light);
+    Camera cam;
+    const vec3 eye(0, 1.0f, 2.5f), forward = glm::normalize(vec3(0, 0.4f, -0.4f) - eye);
+    const vec3 right = glm::normalize(glm::cross(forward, vec3(0, 1, 0))), up = glm::cross(right, forward);
+    cam.camera_to_world = mat4(vec4(right, 0), vec4(up, 0), vec4(-forward, 0), vec4(eye, 1));
+    cam.yfov = 0.6f;
+    s.cameras.push_back(cam);
+    s.finalize();
+    const RayTracer tracer(s);
+    const int size = 8;
+    const GatherPoints g = make_gather_points(tracer, ImageCamera(s.cameras[0], size, size), 1, 1);
+    ASSERT_EQ(g.size(), static_cast<size_t>(size * size));
+
+    // The path tracer's: at each gather point, direct light and M bounces drawn from its BRDF (per
+    // pixel, as the renders are).
+    std::vector<dvec3> path(g.size(), dvec3(0.0)), bounce(g.size(), dvec3(0.0));
+    const int paths = 8192;
+    for (uint32_t i = 0; i < g.size(); ++i) {
+        SurfaceHit x;
+        x.position = g.position[i];
+        x.shading_normal = g.shading_normal[i];
+        x.geometric_normal = g.geometric_normal[i];
+        x.brdf = g.brdf[i];
+        const uint32_t p = g.pixel[i];
+        path[p] = dvec3(direct_from(tracer, light, x, g.outgoing[i]));
+        Rng rng(hash_key(77, i));
+        for (int k = 0; k < paths; ++k) {
+            const float u1 = rng.uniform(), u2 = rng.uniform(), lobe = rng.uniform();
+            const auto b = x.brdf.sample(x.shading_normal, g.outgoing[i], vec2(u1, u2), lobe);
+            if (!b) continue;
+            const Hit hit = tracer.intersect(tracer.offset_origin(x.position, x.geometric_normal, b->wi), b->wi);
+            if (!hit.valid) continue;
+            const SurfaceHit y = s.surface_at(hit.triangle, hit.u, hit.v, b->wi);
+            bounce[p] += dvec3(b->weight * direct_from(tracer, light, y, -b->wi)) / static_cast<double>(paths);
+        }
+        path[p] += bounce[p];
+    }
+    // The VPLs': K jittered sets, averaged.
+    auto vpl_mean = [&](VplEmission emission, int sets) {
+        std::vector<dvec3> mean(g.size(), dvec3(0.0));
+        for (int k = 0; k < sets; ++k) {
+            VplOptions o;
+            o.levels = 1;
+            o.hemicube = {32};
+            o.jitter = true;
+            o.emission = emission;
+            o.seed = 100 + k;
+            const std::vector<dvec3> r = render_full(tracer, g, generate_vpls(tracer, o).vpls, ShadingOptions{}, false).radiance;
+            for (size_t p = 0; p < mean.size(); ++p) mean[p] += r[p] / static_cast<double>(sets);
+        }
+        return mean;
+    };
+    auto relative_rmse = [&](const std::vector<dvec3>& test) {
+        double num = 0.0, den = 0.0;
+        for (size_t p = 0; p < path.size(); ++p) {
+            const dvec3 d = test[p] - path[p];
+            num += glm::dot(d, d);
+            den += glm::dot(path[p], path[p]);
+        }
+        return std::sqrt(num / den);
+    };
+    double bounce_share = 0.0, total = 0.0;
+    for (size_t p = 0; p < path.size(); ++p) bounce_share += glm::dot(bounce[p], dvec3(1.0)), total += glm::dot(path[p], dvec3(1.0));
+    const double brdf_8 = relative_rmse(vpl_mean(VplEmission::Brdf, 8)), brdf_32 = relative_rmse(vpl_mean(VplEmission::Brdf, 32));
+    const double diffuse_32 = relative_rmse(vpl_mean(VplEmission::Diffuse, 32));
+    std::printf("one bounce %.3f of the light; relative RMSE against the path tracer: brdf %.4f (8 sets), %.4f (32), "
+                "diffuse %.4f (32)\n", bounce_share / total, brdf_8, brdf_32, diffuse_32);
+    EXPECT_GT(bounce_share / total, 0.3);
+    // Noise that falls with the sets (fitted over sets and paths: no bias left to a tenth of it),
+    // where the diffuse approximation keeps its bias.
+    EXPECT_LT(brdf_32, 0.05);
+    EXPECT_LT(brdf_32, 0.85 * brdf_8);
+    EXPECT_GT(diffuse_32, 2.5 * brdf_32);
+}
+
+}  // namespace
+}  // namespace mrcs
