@@ -350,7 +350,8 @@ TEST(Glossy, TheFullRenderOfGlossyVplsConvergesToThePathTracersOneBounce) {
         path[p] += bounce[p];
     }
     // The VPLs': K jittered sets, averaged.
-    auto vpl_mean = [&](VplEmission emission, int sets) {
+    // Clamped at `clamp` (0: not), and with bias compensation added if `compensate`.
+    auto vpl_mean = [&](VplEmission emission, int sets, float clamp = 0.0f, bool compensate = false) {
         std::vector<dvec3> mean(g.size(), dvec3(0.0));
         for (int k = 0; k < sets; ++k) {
             VplOptions o;
@@ -359,7 +360,13 @@ TEST(Glossy, TheFullRenderOfGlossyVplsConvergesToThePathTracersOneBounce) {
             o.jitter = true;
             o.emission = emission;
             o.seed = 100 + k;
-            const std::vector<dvec3> r = render_full(tracer, g, generate_vpls(tracer, o).vpls, ShadingOptions{}, false).radiance;
+            const std::vector<Vpl> vpls = generate_vpls(tracer, o).vpls;
+            std::vector<dvec3> r = render_full(tracer, g, vpls, ShadingOptions{clamp}, false).radiance;
+            if (compensate) {
+                const CompensationResult c = compensate_bias(tracer, s, g, vpls, {clamp, 1, o.seed}, false);
+                const std::vector<dvec3> added = sum_per_pixel(g, c.value);
+                for (size_t p = 0; p < r.size(); ++p) r[p] += added[p];
+            }
             for (size_t p = 0; p < mean.size(); ++p) mean[p] += r[p] / static_cast<double>(sets);
         }
         return mean;
@@ -385,6 +392,20 @@ TEST(Glossy, TheFullRenderOfGlossyVplsConvergesToThePathTracersOneBounce) {
     EXPECT_LT(brdf_32, 0.05);
     EXPECT_LT(brdf_32, 0.85 * brdf_8);
     EXPECT_GT(diffuse_32, 2.5 * brdf_32);
+    // Clamped at a fifth of the scene's size the render falls short; bias compensation, drawing
+    // from and evaluating the glossy BRDFs, adds it back.
+    const float clamp = 0.2f * s.bounds().diagonal();
+    // Its one gather ray per point is noisy per pixel: compared on the image's total.
+    auto total_ratio = [&](const std::vector<dvec3>& test) {
+        dvec3 a(0.0), b(0.0);
+        for (size_t p = 0; p < path.size(); ++p) a += test[p], b += path[p];
+        return glm::dot(a, dvec3(1.0)) / glm::dot(b, dvec3(1.0));
+    };
+    const double clamped = total_ratio(vpl_mean(VplEmission::Brdf, 8, clamp));
+    const double compensated = total_ratio(vpl_mean(VplEmission::Brdf, 64, clamp, true));
+    std::printf("clamped %.4f, compensated %.4f of the path tracer's total\n", clamped, compensated);
+    EXPECT_LT(clamped, 0.9);
+    EXPECT_NEAR(compensated, 1.0, 0.03);
 }
 
 }  // namespace
