@@ -33,7 +33,7 @@ uint64_t pixel_hash(const std::string& exr) {
 TEST(Glossy, LambertMaterialsRenderTodaysBytes) {
     const std::string d = out_dir(), cornell = test::scene_path("cornell_box"), sunroom = test::scene_path("sunroom");
     const std::string small = " --width 24 --height 20 --area-samples 8 --threads 2 ";
-    const std::string lambert = "";
+    const std::string lambert = " --materials lambert";
     struct Case {
         std::string args;
         uint64_t hash;
@@ -60,7 +60,6 @@ TEST(Glossy, LambertMaterialsRenderTodaysBytes) {
 // A glTF material of the given factors.
 Material glossy(const std::string& name, Color base, float metallic, float roughness, Color emission = Color(0.0f)) {
     Material m{name, base, -1, emission};
-    m.glossy = true;
     m.metallic = metallic;
     m.roughness = roughness;
     return m;
@@ -88,6 +87,7 @@ Scene glossy_box() {
     c.camera_to_world = mat4(1.0f);
     c.camera_to_world[3] = vec4(0, 0, 0.9f, 1);
     s.cameras.push_back(c);
+    s.material_model = MaterialModel::Gltf;
     s.finalize();
     return s;
 }
@@ -229,6 +229,7 @@ TEST(Glossy, ASunOnAGlossyPlaneIsTheClosedFormAtEveryPixel) {
         sun.direction = glm::normalize(vec3(0, -1, 0.8f));
         sun.irradiance = Color(3.0f, 2.0f, 1.0f);
         s.directional_lights.push_back(sun);
+        s.material_model = MaterialModel::Gltf;
         s.finalize();
         const RayTracer tracer(s);
         const ImageCamera camera(s.cameras[0], 32, 24);
@@ -319,6 +320,7 @@ TEST(Glossy, TheFullRenderOfGlossyVplsConvergesToThePathTracersOneBounce) {
     cam.camera_to_world = mat4(vec4(right, 0), vec4(up, 0), vec4(-forward, 0), vec4(eye, 1));
     cam.yfov = 0.6f;
     s.cameras.push_back(cam);
+    s.material_model = MaterialModel::Gltf;
     s.finalize();
     const RayTracer tracer(s);
     const int size = 8;
