@@ -436,7 +436,7 @@ std::string write_study(const std::string& dir, const nlohmann::json& study) {
 nlohmann::json small_study(const std::string& output) {
     return {{"output", output},
             {"defaults", {{"scene", test::scene_path("cornell_box")}, {"width", 40}, {"height", 32}, {"area-samples", 16},
-                          {"hemicube", {4}}, {"jitter", true}}},
+                          {"hemicube", {4}}, {"jitter", true}, {"materials", "lambert"}}},  // the draws its errors assert on
             {"runs", nlohmann::json::parse(R"([
                 {"id": "full", "method": "full"},
                 {"id": "mrcs-{columns}", "method": "mrcs", "rows": 30, "reference": "full", "sweep": {"columns": [20, 80]}},
@@ -468,7 +468,7 @@ TEST(Cli, BatchRendersEveryRunAsRenderWouldAndTabulatesThem) {
     ASSERT_EQ(mrcs("batch " + write_study(dir, small_study("out"))).status, 0);
     // A study run is the render command with the same flags: the same bytes.
     ASSERT_EQ(mrcs("render " + test::scene_path("cornell_box") + " --width 40 --height 32 --area-samples 16 --hemicube 4"
-                   " --jitter --method mrcs --rows 30 --columns 80 -o " + dir + "/alone.exr").status, 0);
+                   " --jitter --materials lambert --method mrcs --rows 30 --columns 80 -o " + dir + "/alone.exr").status, 0);
     EXPECT_EQ(bytes(dir + "/out/mrcs-80.exr"), bytes(dir + "/alone.exr"));
     EXPECT_TRUE(fs::is_regular_file(dir + "/out/random_overlay.png"));
     // Runs reuse the scene, the VPLs and the gather points they share.
