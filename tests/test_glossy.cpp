@@ -29,7 +29,9 @@ uint64_t pixel_hash(const std::string& exr) {
     return h;
 }
 
-// The image hashes of main at 0da5e4e (before glossy materials), every surface Lambertian.
+// The image hashes before glossy materials, every surface Lambertian: of branch passes at 3b6a255
+// (main 0da5e4e with the hemicube's orientation drawn per source, section 17), the same commands
+// less --materials lambert.
 TEST(Glossy, LambertMaterialsRenderTodaysBytes) {
     const std::string d = out_dir(), cornell = test::scene_path("cornell_box"), sunroom = test::scene_path("sunroom");
     const std::string small = " --width 24 --height 20 --area-samples 8 --threads 2 ";
@@ -39,13 +41,13 @@ TEST(Glossy, LambertMaterialsRenderTodaysBytes) {
         uint64_t hash;
     };
     const Case cases[] = {
-        {cornell + small + "--method full", 16121378396507151980uLL},
-        {cornell + small + "--method full --vpl-emission diffuse", 16121378396507151980uLL},
-        {cornell + small + "--method full --levels 2 --bias-compensation --clamp-distance 0.1", 10040399516099799132uLL},
-        {cornell + small + "--method mrcs --rows 12 --columns 30", 10620925958556056683uLL},
-        {cornell + small + "--method random --columns 30", 3179820344399996582uLL},
-        {cornell + small + "--method lightcuts", 14544487854390665709uLL},
-        {cornell + small + "--method lightslice --slices 8 --columns 30 --slice-columns 40", 10515044945306807067uLL},
+        {cornell + small + "--method full", 7933398383727117172uLL},
+        {cornell + small + "--method full --vpl-emission diffuse", 7933398383727117172uLL},
+        {cornell + small + "--method full --levels 2 --bias-compensation --clamp-distance 0.1", 4339739882968544267uLL},
+        {cornell + small + "--method mrcs --rows 12 --columns 30", 18221614489204730267uLL},
+        {cornell + small + "--method random --columns 30", 7317556944304091645uLL},
+        {cornell + small + "--method lightcuts", 6335849724462614305uLL},
+        {cornell + small + "--method lightslice --slices 8 --columns 30 --slice-columns 40", 4489267348860057828uLL},
         {sunroom + small + "--method full --sun-grid 16", 1915458103090921371uLL},
         {sunroom + small + "--method lightcuts --sun-grid 16 --vpl-sampling random", 13076063581330273282uLL},
     };

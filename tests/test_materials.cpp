@@ -34,10 +34,11 @@ uint64_t render_hash(const std::string& args) {
 
 }  // namespace
 
-// The hashes were computed at main's 0da5e4e, before glTF materials, with the same commands less
-// --materials lambert (the path tracer through its Lambertian code path, untouched).
+// The hashes were computed before glTF materials, on branch passes at 3b6a255 (main 0da5e4e with the
+// hemicube's orientation drawn per source), with the same commands less --materials lambert (the
+// path tracer through its Lambertian code path, untouched).
 TEST(Materials, LambertRendersTheBytesItRenderedBefore) {
-    EXPECT_EQ(render_hash("--method full --area-samples 16 --hemicube 4"), 14267079262856863988ull);
+    EXPECT_EQ(render_hash("--method full --area-samples 16 --hemicube 4"), 6987708509563921907ull);
     EXPECT_EQ(render_hash("--method path --spp 4 --max-bounces 2"), 2222000928573190255ull);
 }
 
