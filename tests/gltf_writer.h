@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 namespace mrcs::test {
 
 inline std::string base64(const std::vector<uint8_t>& data) {
@@ -155,10 +157,15 @@ public:
         n["extensions"]["KHR_lights_punctual"]["light"] = doc["extensions"]["KHR_lights_punctual"]["lights"].size() - 1;
         add_node(n);
     }
+    // A folder of this process's own: tests that write a scene of the same name run at once (ctest -j).
+    static std::filesystem::path folder() {
+        const auto dir = std::filesystem::temp_directory_path() / "mrcs_tests" / ("gltf_" + std::to_string(getpid()));
+        std::filesystem::create_directories(dir);
+        return dir;
+    }
     std::string write(const std::string& name) {
         doc["buffers"] = {{{"byteLength", bin.size()}, {"uri", "data:application/octet-stream;base64," + base64(bin)}}};
-        const auto dir = std::filesystem::temp_directory_path() / "mrcs_tests";
-        std::filesystem::create_directories(dir);
+        const auto dir = folder();
         const std::string path = (dir / (name + ".gltf")).string();
         std::ofstream(path) << doc.dump();
         return path;
@@ -172,8 +179,7 @@ public:
         std::vector<uint8_t> payload = bin;
         while (payload.size() % 4) payload.push_back(0);
         const uint32_t total = 12 + 8 + static_cast<uint32_t>(json.size()) + 8 + static_cast<uint32_t>(payload.size());
-        const auto dir = std::filesystem::temp_directory_path() / "mrcs_tests";
-        std::filesystem::create_directories(dir);
+        const auto dir = folder();
         const std::string path = (dir / (name + ".glb")).string();
         std::ofstream out(path, std::ios::binary);
         auto u32 = [&](uint32_t v) { out.write(reinterpret_cast<const char*>(&v), 4); };

@@ -148,8 +148,7 @@ TEST(Scene, ALightsPowerIsItsIntensityIntegratedOverTheSphere) {
 TEST(GltfLoader, AlbedoIsTheBaseColorFactorTimesTheDecodedTexture) {
     // A 2x2 sRGB texture: top row red (255,0,0) and mid grey (128,128,128), bottom row black and white.
     test::GltfWriter w = test::lit_quad();
-    const std::string dir = (std::filesystem::temp_directory_path() / "mrcs_tests").string();
-    std::filesystem::create_directories(dir);
+    const std::string dir = test::GltfWriter::folder().string();  // where the scene is written
     write_png(dir + "/texture.png", 2, 2, {255, 0, 0, 128, 128, 128, 0, 0, 0, 255, 255, 255});
     w.doc["images"] = {{{"uri", "texture.png"}}};
     w.doc["samplers"] = {{{"wrapS", 33071}, {"wrapT", 33071}}};  // clamp to edge
@@ -446,7 +445,7 @@ TEST(GltfLoader, ABufferShorterThanItsByteLengthIsAShortErrorNamingTheBuffer) {
 
 // A URI naming a FIFO blocked tinygltf (its fopen waits for a writer); a device is no file either.
 TEST(GltfLoader, BuffersAreReadOnlyFromRegularFiles) {
-    const std::filesystem::path dir = std::filesystem::temp_directory_path() / "mrcs_tests";
+    const std::filesystem::path dir = test::GltfWriter::folder();
     const std::string fifo = (dir / "buffer_fifo.bin").string();
     std::filesystem::remove(fifo);
     ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
