@@ -34,6 +34,18 @@ inline std::string bytes(const std::string& path) {
     return s.str();
 }
 
+// Image bytes depend on the Embree kernels that traced them: which of the two the suite runs
+// under (scripts/test.sh) a byte pin was made with, "avx2" (the best of an AVX2 CPU without AVX-512)
+// or "sse4.2" (MRCS_EMBREE_CONFIG=isa=sse4.2); empty for any other, which no pin holds for.
+inline std::string pinned_kernels() {
+    const char* env = std::getenv("MRCS_EMBREE_CONFIG");
+    const std::string config = env ? env : "";
+    if (config == "isa=sse4.2") return "sse4.2";
+    const bool best_is_avx2 = __builtin_cpu_supports("avx2") && !__builtin_cpu_supports("avx512f");
+    if (config == "isa=avx2" || (config.empty() && best_is_avx2)) return "avx2";
+    return "";
+}
+
 // Runs `mrcs ARGS`, its stdout and stderr captured in files of dir.
 inline RunResult run_mrcs(const std::string& args, const std::string& dir) {
     const std::string out = dir + "/stdout.txt", err = dir + "/stderr.txt";

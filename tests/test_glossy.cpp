@@ -38,24 +38,29 @@ TEST(Glossy, LambertMaterialsRenderTodaysBytes) {
     const std::string lambert = " --materials lambert";
     struct Case {
         std::string args;
-        uint64_t hash;
+        uint64_t avx2, sse42;
     };
     const Case cases[] = {
-        {cornell + small + "--method full", 7933398383727117172uLL},
-        {cornell + small + "--method full --vpl-emission diffuse", 7933398383727117172uLL},
-        {cornell + small + "--method full --levels 2 --bias-compensation --clamp-distance 0.1", 4339739882968544267uLL},
-        {cornell + small + "--method mrcs --rows 12 --columns 30", 18221614489204730267uLL},
-        {cornell + small + "--method random --columns 30", 7317556944304091645uLL},
-        {cornell + small + "--method lightcuts", 6335849724462614305uLL},
-        {cornell + small + "--method lightslice --slices 8 --columns 30 --slice-columns 40", 4489267348860057828uLL},
-        {sunroom + small + "--method full --sun-grid 16", 1915458103090921371uLL},
-        {sunroom + small + "--method lightcuts --sun-grid 16 --vpl-sampling random", 13076063581330273282uLL},
+        {cornell + small + "--method full", 7933398383727117172uLL, 11988328337125074604uLL},
+        {cornell + small + "--method full --vpl-emission diffuse", 7933398383727117172uLL, 11988328337125074604uLL},
+        {cornell + small + "--method full --levels 2 --bias-compensation --clamp-distance 0.1", 4339739882968544267uLL,
+         17183671619197647089uLL},
+        {cornell + small + "--method mrcs --rows 12 --columns 30", 18221614489204730267uLL, 3467340928829946037uLL},
+        {cornell + small + "--method random --columns 30", 7317556944304091645uLL, 15931033393966162759uLL},
+        {cornell + small + "--method lightcuts", 6335849724462614305uLL, 1258082111771216178uLL},
+        {cornell + small + "--method lightslice --slices 8 --columns 30 --slice-columns 40", 4489267348860057828uLL,
+         1750482994898961535uLL},
+        {sunroom + small + "--method full --sun-grid 16", 1915458103090921371uLL, 3969378546312755854uLL},
+        {sunroom + small + "--method lightcuts --sun-grid 16 --vpl-sampling random", 13076063581330273282uLL,
+         2971052398804777304uLL},
     };
+    const std::string kernels = test::pinned_kernels();
+    if (kernels.empty()) GTEST_SKIP() << "the pins are of Embree's AVX2 and SSE4.2 kernels";
     int k = 0;
     for (const Case& c : cases) {
         const std::string exr = d + "/" + std::to_string(k++) + ".exr";
         ASSERT_EQ(test::run_mrcs("render " + c.args + lambert + " -o " + exr, d).status, 0) << c.args;
-        EXPECT_EQ(pixel_hash(exr), c.hash) << c.args;
+        EXPECT_EQ(pixel_hash(exr), kernels == "avx2" ? c.avx2 : c.sse42) << c.args;
     }
 }
 

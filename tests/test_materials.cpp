@@ -38,8 +38,12 @@ uint64_t render_hash(const std::string& args) {
 // hemicube's orientation drawn per source), with the same commands less --materials lambert (the
 // path tracer through its Lambertian code path, untouched).
 TEST(Materials, LambertRendersTheBytesItRenderedBefore) {
-    EXPECT_EQ(render_hash("--method full --area-samples 16 --hemicube 4"), 6987708509563921907ull);
-    EXPECT_EQ(render_hash("--method path --spp 4 --max-bounces 2"), 2222000928573190255ull);
+    const std::string kernels = test::pinned_kernels();
+    if (kernels.empty()) GTEST_SKIP() << "the pins are of Embree's AVX2 and SSE4.2 kernels";
+    const bool avx2 = kernels == "avx2";
+    EXPECT_EQ(render_hash("--method full --area-samples 16 --hemicube 4"),
+              avx2 ? 6987708509563921907ull : 4453913379230044431ull);
+    EXPECT_EQ(render_hash("--method path --spp 4 --max-bounces 2"), avx2 ? 2222000928573190255ull : 1649585689352642279ull);
 }
 
 // A sun on a glossy plane, seen through a pinhole: the path tracer's direct light alone (no emitter,
