@@ -8,6 +8,7 @@ import re
 import shutil
 import subprocess
 import sys
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -82,6 +83,40 @@ def test_the_analysis_writes_its_tables_from_the_librarys_errors(study):
     # Run again: every compare comes from the caches, and the same tables.
     assert equal_time.analyse(study, ["cornell_box"])[0]["reference"]["compares_run"] == 0
     assert open(os.path.join(study.docs, "summary.md")).read() == summary
+
+
+def test_every_target_has_its_time_down_to_1pct(study):
+    assert equal_time.TARGETS == (0.10, 0.05, 0.02, 0.01)
+    # A frontier that falls to 0.5%: 1% is reached between its last two points, log-log.
+    front = [SimpleNamespace(seconds=s, error=e, settings=lambda s=s: "%g s" % s)
+             for s, e in ((1.0, 0.2), (2.0, 0.04), (4.0, 0.015), (8.0, 0.005))]
+    times = equal_time.target_times(front, extrapolate=False)
+    f = math.log(0.015 / 0.01) / math.log(0.015 / 0.005)
+    assert times["t_1pct"] == pytest.approx(math.exp(math.log(4.0) + f * math.log(2.0)), rel=1e-12)
+    assert times["t_1pct_settings"] == "8 s" and times["t_1pct_how"] == ""
+    assert times["t_2pct"] < times["t_1pct"] and times["t_2pct_settings"] == "4 s"
+    # One that stops at 1.5%: the path tracer's 1% extrapolated at 1/sqrt(t).
+    times = equal_time.target_times(front[:3], extrapolate=True)
+    assert times["t_1pct"] is None and times["t_1pct_how"] == "not reached"
+    assert times["t_1pct_extrapolated"] == pytest.approx(4.0 * 1.5 ** 2, rel=1e-12)
+    assert "t_2pct_extrapolated" not in times
+    # The doc's verdict table has a column pair per target but 10%, 1% among them.
+    result = {"scene": "cornell_box", "reference": {"width": 4, "height": 4, "noise": 1e-4, "floor": 1e-3},
+              "methods": [dict(method="MRCS, point rows", **equal_time.target_times(front, extrapolate=False)),
+                          dict(method="path tracer", **times)]}
+    header, _, row = equal_time.verdict_table([result]).split("\n")
+    assert header.endswith("| 1%: first there | 1%: path tracer |") and "10%" not in header
+    assert row.endswith("| **MRCS, point rows**, %s s | ≈ 9 s (1/√t) |" % equal_time.tables.fmt_s(
+        equal_time.target_times(front, extrapolate=False)["t_1pct"]))
+    # The fixture's tables: summary.csv's and spp.csv's columns and summary.md's.
+    equal_time.analyse(study, ["cornell_box"])
+    with open(os.path.join(study.docs, "summary.csv"), newline="") as f:
+        summary = list(csv.DictReader(f))
+    assert {"t_1pct", "t_1pct_how", "t_1pct_settings", "t_1pct_extrapolated"} <= set(summary[0])
+    with open(os.path.join(study.docs, "spp.csv"), newline="") as f:
+        assert next(csv.reader(f))[-4:] == ["t_10pct", "t_5pct", "t_2pct", "t_1pct"]
+    assert ("| time to 10% | time to 5% | time to 2% | time to 1% | best error vs full render |"
+            in open(os.path.join(study.docs, "summary.md")).read())
 
 
 def test_runs_sharing_a_set_are_charged_the_seconds_of_the_run_that_made_it(study):

@@ -47,13 +47,15 @@ out/equal_time/stages.json for the doc.
 The modules: study (the scenes, Layout, batches, the runs' charged seconds), measure (the compares,
 edges, frontiers, figures, scaling and analyse()), tables (the CSVs, Markdown and the doc's blocks).
 """
-from .measure import analyse, analyse_scene, compare_with_full, compare_with_reference, edge_analysis, scaling
+from .measure import (analyse, analyse_scene, compare_with_full, compare_with_reference, edge_analysis, scaling,
+                      target_times)
 from .study import (METHODS, SCALING, SCALING_SCENE, SCENES, STUDIES, TARGETS, Layout, Stopwatch, charge_seconds,
-                    load_study, record_stage, run_batch)
-from .tables import (DOC_BLOCKS, markdown, path_time, points_csv, scaling_markdown, stage_table, verdict,
-                     verdict_table, write_summaries)
+                    load_study, record_stage, run_batch, target_key)
+from .tables import (DOC_BLOCKS, VERDICT_TARGETS, markdown, path_time, points_csv, scaling_markdown, stage_table,
+                     verdict, verdict_table, write_summaries)
 
-__all__ = ["DOC_BLOCKS", "METHODS", "SCALING", "SCALING_SCENE", "SCENES", "STUDIES", "TARGETS", "Layout", "Stopwatch",
-           "analyse", "analyse_scene", "charge_seconds", "compare_with_full", "compare_with_reference",
-           "edge_analysis", "load_study", "markdown", "path_time", "points_csv", "record_stage", "run_batch",
-           "scaling", "scaling_markdown", "stage_table", "verdict", "verdict_table", "write_summaries"]
+__all__ = ["DOC_BLOCKS", "METHODS", "SCALING", "SCALING_SCENE", "SCENES", "STUDIES", "TARGETS", "VERDICT_TARGETS",
+           "Layout", "Stopwatch", "analyse", "analyse_scene", "charge_seconds", "compare_with_full",
+           "compare_with_reference", "edge_analysis", "load_study", "markdown", "path_time", "points_csv",
+           "record_stage", "run_batch", "scaling", "scaling_markdown", "stage_table", "target_key", "target_times",
+           "verdict", "verdict_table", "write_summaries"]

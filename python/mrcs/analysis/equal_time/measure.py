@@ -17,7 +17,8 @@ from ..io import mean_exr, read_exr, read_json, write_csv, write_text
 from ..metrics import cached_compares
 from ..plots import crop_figure, equal_time_figure, scaling_figure
 from ..results import EDGE_SUFFIX, Registry, Run, label_of
-from .study import METHODS, SCALING, SCALING_SCENE, SCENES, TARGETS, Layout, Stopwatch, load_study, record_stage
+from .study import (METHODS, SCALING, SCALING_SCENE, SCENES, TARGETS, Layout, Stopwatch, load_study, record_stage,
+                    target_key)
 from .tables import Result, fmt_s, points_csv, write_summaries
 
 
@@ -96,6 +97,22 @@ def edge_analysis(runs: Sequence[Run], folder: str, reference: tuple[str, ...]) 
 
 
 
+def target_times(front: Sequence[Any], extrapolate: bool) -> dict[str, Any]:
+    """Where a frontier first reaches each of TARGETS: under target_key(target) its seconds (None
+    where never), + "_how" and "_settings" (the run there); with extrapolate (the path tracer, whose
+    error falls as 1/sqrt(seconds): it is unbiased) + "_extrapolated" where its runs stop short."""
+    out = {}
+    for target in TARGETS:
+        t, r, how = time_to(front, target)
+        key = target_key(target)
+        out[key] = t
+        out[key + "_how"] = "not reached" if t is None else ("at the fastest run" if how == "<=" else "")
+        out[key + "_settings"] = r.settings() if r else ""
+        if t is None and extrapolate and front:
+            out[key + "_extrapolated"] = front[-1].seconds * (front[-1].error / target) ** 2
+    return out
+
+
 def analyse_scene(layout: Layout, scene: str, methods: Registry, flip: bool) -> Result | None:
     """One scene's analysis: the compares, the noise floor, each method's frontier and times to the
     targets, spp against spp, crossings, the figures, the points CSV and the edges; None before
@@ -155,15 +172,7 @@ def analyse_scene(layout: Layout, scene: str, methods: Registry, flip: bool) -> 
                  "best_seconds": f[-1].seconds if f else None,
                  "best_settings": f[-1].settings() if f else "",
                  "fastest_seconds": f[0].seconds if f else None, "fastest_error": f[0].error if f else None}
-        for target in TARGETS:
-            t, r, how = time_to(f, target)
-            key = "t_%dpct" % round(100 * target)
-            entry[key] = t
-            entry[key + "_how"] = "not reached" if t is None else ("at the fastest run" if how == "<=" else "")
-            entry[key + "_settings"] = r.settings() if r else ""
-            if t is None and label == "path tracer" and f:
-                # Unbiased: its error falls as 1/sqrt(seconds).
-                entry[key + "_extrapolated"] = f[-1].seconds * (f[-1].error / target) ** 2
+        entry.update(target_times(f, extrapolate=label == "path tracer"))
         companion = [r.error_full for r in f if r.error_full is not None]
         entry["best_error_vs_full"] = min(companion) if companion else None
         if flip:
@@ -180,7 +189,7 @@ def analyse_scene(layout: Layout, scene: str, methods: Registry, flip: bool) -> 
             row = {"scene": scene, "method": label, "spp": spp, "best_error": f[-1].error if f else None,
                    "best_settings": f[-1].settings() if f else ""}
             for target in TARGETS:
-                row["t_%dpct" % round(100 * target)] = time_to(f, target)[0]
+                row[target_key(target)] = time_to(f, target)[0]
             spp_rows.append(row)
 
     # Crossings: where one method's frontier overtakes another's.

@@ -20,7 +20,7 @@ SCENES = {
     "atrium": {"title": "Atrium, camera 0, sun and sky", "crop": (0.35, 0.1, 0.65, 0.9)},
     "sunroom": {"title": "Sunroom: shade lit by a sunlit floor", "crop": (0.0, 0.0, 1.0, 1.0)},
 }
-TARGETS = (0.10, 0.05, 0.02)
+TARGETS = (0.10, 0.05, 0.02, 0.01)
 # The studies: the first, on thumbnails against whole converged references (issue 10), and the one at
 # the sizes people render against sparse references (issue 17, docs/DESIGN.md section 15).
 STUDIES = {"thumbnails": "equal_time", "large": "equal_time_large"}
@@ -29,6 +29,12 @@ METHODS = ["path tracer", "full VPL render", "MRCS, point rows", "MRCS, block ro
            "LightSlice, point rows", "LightSlice, block rows"]
 SCALING = "scaling"  # the large study's studies/equal_time_large_scaling.json: the Cornell box at 256 and 1024
 SCALING_SCENE = "cornell_box"  # whose study has the same runs at 512 (ids without the -wN suffix)
+
+
+def target_key(target: float) -> str:
+    """The key of a target's time in the tables and CSVs: t_10pct, t_5pct, ..."""
+    return "t_%dpct" % round(100 * target)
+
 
 
 class Stopwatch:

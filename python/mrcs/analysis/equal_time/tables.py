@@ -11,12 +11,13 @@ from typing import Any
 
 from ..io import replace_block, write_csv, write_text
 from ..results import Run
-from .study import SCALING, SCENES, TARGETS, Layout
+from .study import SCALING, SCENES, TARGETS, Layout, target_key
 
 Result = dict[str, Any]  # analyse_scene()'s result for one scene
 # The blocks of docs/EQUAL_TIME.md that write_summaries() writes, each under the study's prefix
 # (Layout.block); every other table is in the study's summary.md, which the doc links.
 DOC_BLOCKS = ("verdicts", SCALING)
+VERDICT_TARGETS = TARGETS[1:]  # the doc's verdict table leaves 10% to summary.md, for its width
 
 
 def fmt_s(seconds: float | None) -> str:
@@ -78,13 +79,14 @@ def markdown(result: Result, stages: Mapping[str, Any]) -> str:
                 ref["smallest_error_plotted"] / ref["noise"]))
     out.append("")
     flip = any("best_hdr_flip" in m for m in result["methods"])  # analyse(hdr_flip=True)
-    out.append("| method | runs | best error (settings, seconds) | time to 10% | time to 5% | time to 2% | "
-               "best error vs full render |" + (" HDR-FLIP of the best error's run |" if flip else ""))
-    out.append("| --- | ---: | --- | ---: | ---: | ---: | ---: |" + (" ---: |" if flip else ""))
+    times = " | ".join("time to %s" % pct(t, 0) for t in TARGETS)
+    out.append("| method | runs | best error (settings, seconds) | %s | best error vs full render |" % times +
+               (" HDR-FLIP of the best error's run |" if flip else ""))
+    out.append("| --- | ---: | --- |%s ---: |" % (" ---: |" * len(TARGETS)) + (" ---: |" if flip else ""))
     for m in result["methods"]:
         cells = []
         for target in TARGETS:
-            key = "t_%dpct" % round(100 * target)
+            key = target_key(target)
             if target < ref["floor"]:
                 cells.append("under 10× the reference's noise")
             elif m[key] is None:
@@ -93,10 +95,9 @@ def markdown(result: Result, stages: Mapping[str, Any]) -> str:
             else:
                 cells.append("%s%s s (%s)" % ("≤ " if m[key + "_how"] else "", fmt_s(m[key]), m[key + "_settings"]))
         se = " ± %.2f" % (100 * m["best_error_se"]) if m.get("best_error_se") is not None else ""
-        out.append("| %s | %d | %s%s%s (%s, %s s) | %s | %s | %s | %s |" %
+        out.append("| %s | %d | %s%s%s (%s, %s s) | %s | %s |" %
                    (m["method"], m["runs"], "≤ " if m["best_error"] <= ref["floor"] else "", pct(m["best_error"]), se,
-                    m["best_settings"], fmt_s(m["best_seconds"]),
-                    cells[0], cells[1], cells[2], pct(m["best_error_vs_full"])) +
+                    m["best_settings"], fmt_s(m["best_seconds"]), " | ".join(cells), pct(m["best_error_vs_full"])) +
                    (" %s |" % ("" if m["best_hdr_flip"] is None else "%.4f" % m["best_hdr_flip"]) if flip else ""))
     out.append("")
     shown = [c for c in result["crossings"] if "path tracer" in (c["faster_after"], c["slower_after"])]
@@ -116,14 +117,13 @@ def markdown(result: Result, stages: Mapping[str, Any]) -> str:
         out.append("Gather points a pixel: the pixel centre (spp 1) against 4 and 16 jittered ones (each method's "
                    "frontier over its runs of one spp; spp 16 on fewer VPL sets than 1 and 4):")
         out.append("")
-        out.append("| method | spp | best error (settings) | time to 10% | time to 5% | time to 2% |")
-        out.append("| --- | ---: | --- | ---: | ---: | ---: |")
+        out.append("| method | spp | best error (settings) | %s |" % times)
+        out.append("| --- | ---: | --- |%s" % (" ---: |" * len(TARGETS)))
     for r in result["spp"]:
-        cells = ["under 10× the noise" if t < ref["floor"] else fmt_s(r["t_%dpct" % round(100 * t)]) or "not reached"
+        cells = ["under 10× the noise" if t < ref["floor"] else fmt_s(r[target_key(t)]) or "not reached"
                  for t in TARGETS]
-        out.append("| %s | %d | %s%s (%s) | %s | %s | %s |" % (r["method"], r["spp"],
-                                                            "≤ " if r["best_error"] <= ref["floor"] else "",
-                                                            pct(r["best_error"]), r["best_settings"], *cells))
+        out.append("| %s | %d | %s%s (%s) | %s |" % (r["method"], r["spp"], "≤ " if r["best_error"] <= ref["floor"] else "",
+                                                   pct(r["best_error"]), r["best_settings"], " | ".join(cells)))
     if result["spp"]:
         out.append("")
     edges = result.get("edges")
@@ -171,7 +171,7 @@ def verdict(result: Result) -> str:
     words = []
     floor = result["reference"]["floor"]
     for target in TARGETS:
-        key = "t_%dpct" % round(100 * target)
+        key = target_key(target)
         if target < floor:
             words.append("%d%%: not decided, under 10× the reference's noise (%s)" % (round(100 * target), pct(floor)))
             continue
@@ -196,15 +196,17 @@ def verdict(result: Result) -> str:
 
 
 def verdict_table(results: Sequence[Result]) -> str:
-    """One row a scene: the reference's noise and floor, and for 5% and 2% the method there first (any
-    method, the path tracer's --edge-spp run too) beside the path tracer's time."""
-    out = ["| scene | size | reference noise (10×: the floor) | 5%: first there | 5%: path tracer | 2%: first there "
-           "| 2%: path tracer |", "| --- | --- | ---: | --- | ---: | --- | ---: |"]
+    """One row a scene: the reference's noise and floor, and for each of VERDICT_TARGETS the method
+    there first (any method, the path tracer's --edge-spp run and progressive runs too) beside the
+    path tracer's time."""
+    out = ["| scene | size | reference noise (10×: the floor) | %s |" %
+           " | ".join("%s: %s" % (pct(t, 0), what) for t in VERDICT_TARGETS for what in ("first there", "path tracer")),
+           "| --- | --- | ---: |%s" % (" --- | ---: |" * len(VERDICT_TARGETS))]
     for r in results:
         ref, cells = r["reference"], []
         m = {e["method"]: e for e in r["methods"]}
-        for target in (0.05, 0.02):
-            key = "t_%dpct" % round(100 * target)
+        for target in VERDICT_TARGETS:
+            key = target_key(target)
             if target < ref["floor"]:
                 cells += ["undecided: under the floor", ""]
                 continue
@@ -224,17 +226,18 @@ def write_summaries(layout: Layout, results: Sequence[Result], stages: Mapping[s
     and the doc's blocks (DOC_BLOCKS, where the doc has them): the verdicts, and scaling()'s table
     where its rows are given."""
     rows = [m for r in results for m in r["methods"]]
-    keys = ["scene", "method", "runs", "best_error", "best_seconds", "best_settings", "fastest_seconds",
-            "fastest_error", "t_10pct", "t_10pct_how", "t_10pct_settings", "t_10pct_extrapolated", "t_5pct", "t_5pct_how", "t_5pct_settings", "t_5pct_extrapolated", "t_2pct", "t_2pct_how",
-            "t_2pct_settings", "t_2pct_extrapolated", "best_error_vs_full"]
+    keys = (["scene", "method", "runs", "best_error", "best_seconds", "best_settings", "fastest_seconds",
+             "fastest_error"] +
+            [target_key(t) + suffix for t in TARGETS for suffix in ("", "_how", "_settings", "_extrapolated")] +
+            ["best_error_vs_full"])
     if any("best_hdr_flip" in m for m in rows):
         keys.append("best_hdr_flip")
     docs = layout.docs
     write_csv(os.path.join(docs, "summary.csv"), keys, rows)
     write_csv(os.path.join(docs, "crossings.csv"), ["scene", "seconds", "error", "faster_after", "slower_after"],
               [c for r in results for c in r["crossings"]])
-    write_csv(os.path.join(docs, "spp.csv"), ["scene", "method", "spp", "best_error", "best_settings", "t_10pct",
-                                              "t_5pct", "t_2pct"], [s for r in results for s in r["spp"]])
+    write_csv(os.path.join(docs, "spp.csv"), ["scene", "method", "spp", "best_error", "best_settings"] +
+              [target_key(t) for t in TARGETS], [s for r in results for s in r["spp"]])
     for r in results:
         r["verdict"] = verdict(r)
     write_text(os.path.join(docs, "summary.json"), json.dumps({"scenes": results, "stages": stages}, indent=1) + "\n")
