@@ -183,6 +183,15 @@ SPARSE = {
          "area-samples": 4, "edge-spp": 4, "columns": 10},
         {"id": "lightslice-point-as4-spp1-c10", "method": "lightslice", "reference": "ref", "row-estimator": "point",
          "area-samples": 4, "columns": 10, "slices": 8},
+        # A progressive run (docs/DESIGN.md section 17), a single render whose VPL set has the key of the
+        # progressive run's first pass (and is made anew: a pass's set is not kept), and the full render of
+        # the same passes.
+        {"id": "mrcs-point-as4-jitter-p3", "method": "mrcs", "reference": "ref", "row-estimator": "point",
+         "area-samples": 4, "columns": 10, "jitter": True, "passes": 3, "seed": 101},
+        {"id": "mrcs-point-as4-jitter-c10", "method": "mrcs", "reference": "ref", "row-estimator": "point",
+         "area-samples": 4, "columns": 10, "jitter": True, "seed": 101},
+        {"id": "full-as4-jitter-p3", "method": "full", "reference": "ref", "area-samples": 4, "jitter": True,
+         "passes": 3, "seed": 101},
     ],
 }
 SCALES = {
@@ -233,6 +242,78 @@ def test_the_large_study_measures_whole_images_on_the_sparse_references_pixels(l
     assert "\nold\n<!-- end:verdicts -->" in doc  # the thumbnails' block is the other study's
     verdicts = doc.split("<!-- generated:large:verdicts -->")[1].split("<!-- end:large:verdicts -->")[0]
     assert "| Cornell box | 32x24 | %.3f%%" % (100 * result["reference"]["noise"]) in verdicts
+
+
+def test_a_progressive_run_is_a_curve_of_its_own_a_point_after_each_pass(large):
+    result = equal_time.analyse(large, ["cornell_box"])[0]
+    rows = points(large)
+    folder = large.output("cornell_box")
+    run = "mrcs-point-as4-jitter-p3"
+    report = json.load(open(os.path.join(folder, run + ".json")))
+    per_pass = report["passes"]["per_pass"]
+    batch = {r["id"]: r for r in json.load(open(os.path.join(folder, "results.json")))}
+    # The data it builds on: the report's last pass is the batch's error, against ref.
+    assert per_pass[-1]["error"]["relative_rmse"] == batch[run]["relative_rmse"]
+    with open(os.path.join(large.docs, "cornell_box_passes.csv"), newline="") as f:
+        passes = [r for r in csv.DictReader(f) if r["id"] == run]
+    assert [r["pass"] for r in passes] == ["1", "2", "3"]
+    # Seconds: its charged seconds (its own timings: no other run's VPL set, although the single render
+    # has its first pass's key, nor is it charged to that render) in proportion to its passes' own.
+    t = report["timings"]
+    single = json.load(open(os.path.join(folder, "mrcs-point-as4-jitter-c10.json")))
+    assert single["cache_keys"]["vpls"] == report["cache_keys"]["vpls"] and "vpls" not in single["reused"]
+    charged = {r.id: r for r in equal_time.load_study(large, "cornell_box", Registry())[0]}
+    assert t["vpls"] != single["timings"]["vpls"]  # three passes' sets against one
+    assert charged[run].charged_vpls == t["vpls"] and charged[run].charged_gather == t["gather"]
+    assert charged["mrcs-point-as4-jitter-c10"].charged_vpls == single["timings"]["vpls"]
+    seconds = t["vpls"] + t["gather"] + t["rows"] + t["clustering"] + t["columns"]
+    assert float(rows[run]["seconds"]) == pytest.approx(seconds, abs=1e-4)
+    so_far = np.cumsum([p["seconds"] for p in per_pass])
+    assert [float(r["seconds"]) for r in passes] == pytest.approx(list(seconds * so_far / so_far[-1]), abs=1e-4)
+    assert passes[-1]["seconds"] == rows[run]["seconds"]
+    # Errors: the last pass's is its compare against the merged reference; the others the report's
+    # against ref less that half's noise.
+    assert passes[-1]["relative_rmse"] == rows[run]["relative_rmse"]
+    twin = batch["ref-twin"]["relative_rmse"]
+    for r, stats in zip(passes, per_pass):
+        e_half = stats["error"]["relative_rmse"]
+        assert float(r["relative_rmse_vs_ref_half"]) == pytest.approx(e_half, abs=1e-6)
+        se = stats["relative_standard_error"]
+        assert r["relative_standard_error"] == ("" if se is None else "%.6f" % se)
+    for r, stats in zip(passes[:2], per_pass):
+        expected = math.sqrt(max(stats["error"]["relative_rmse"] ** 2 - twin ** 2 / 4, 0.0))
+        assert float(r["relative_rmse"]) == pytest.approx(expected, abs=1e-6)
+    assert per_pass[0]["relative_standard_error"] is None and per_pass[1]["relative_standard_error"] > 0
+    # Its own label, a method of the tables whose frontier starts at its first pass; a single render's
+    # label as before.
+    label = "MRCS, point rows, --passes"
+    assert rows[run]["method"] == label and rows["mrcs-point-as4-jitter-c10"]["method"] == "MRCS, point rows"
+    assert rows["full-as4-jitter-p3"]["method"] == "full VPL render, --passes"
+    with open(os.path.join(large.docs, "summary.csv"), newline="") as f:
+        summary = {r["method"]: r for r in csv.DictReader(f)}
+    assert summary[label]["runs"] == "1" and "t_1pct" in summary[label]
+    assert float(summary[label]["fastest_seconds"]) == pytest.approx(float(passes[0]["seconds"]), abs=1e-4)
+    assert summary[label]["best_settings"].endswith(" of 3 passes")
+    # Against the full render of the very same passes only.
+    assert rows[run]["full_render"] == "full-as4-jitter-p3" and rows["mrcs-point-as4-jitter-c10"]["full_render"] == ""
+    (progressive,) = [p for p in result["progressive"] if p["run"] == run]
+    assert progressive["passes"] == 3
+    assert progressive["relative_standard_error"] == per_pass[-1]["relative_standard_error"]
+    assert "%s `%s`, 3 passes of " % (label, run) in open(os.path.join(large.docs, "summary.md")).read()
+
+
+def test_a_progressive_run_against_another_reference_is_an_error_naming_it(large, tmp_path):
+    root = tmp_path / "root"
+    shutil.copytree(large.root, root)
+    layout = equal_time.Layout(str(root), "large")
+    results = os.path.join(layout.output("cornell_box"), "results.json")
+    rows = json.load(open(results))
+    next(r for r in rows if r["id"] == "mrcs-point-as4-jitter-p3")["reference"] = "path-16spp"
+    open(results, "w").write(json.dumps(rows))
+    report = os.path.join(layout.output("cornell_box"), "mrcs-point-as4-jitter-p3.json")
+    with pytest.raises(mrcs.analysis.ReportError, match="^%s: a progressive run's passes are measured against one "
+                       "half of the reference; its reference is 'path-16spp', not ref$" % re.escape(report)):
+        equal_time.analyse(layout, ["cornell_box"])
 
 
 def test_the_scaling_table_fits_seconds_against_pixels(large):

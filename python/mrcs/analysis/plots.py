@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .io import read_exr
-from .results import EDGE_SUFFIX, sort_key
+from .results import EDGE_SUFFIX, PASSES_SUFFIX, sort_key
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -154,17 +154,27 @@ def side_by_side(rows: Sequence[Sequence[tuple[str, str]]], folder: str | os.Pat
 
 
 def colour(label: str) -> str:
-    """A method label's colour; its --edge-spp variant's is the method's own."""
-    base = label[:-len(EDGE_SUFFIX)] if label.endswith(EDGE_SUFFIX) else label
+    """A method label's colour; its --edge-spp and progressive variants' are the method's own."""
+    base = label
+    for suffix in (PASSES_SUFFIX, EDGE_SUFFIX):  # in the reverse of the order label() appends them
+        base = base[:-len(suffix)] if base.endswith(suffix) else base
     return COLOURS.get(base) or VARIANT_COLOURS.get(base, "grey")
+
+
+def frontier_style(label: str) -> tuple[str, float]:
+    """(matplotlib format, marker size) of a label's frontier: a progressive run's dotted with small
+    squares, an --edge-spp run's dash-dotted, the sweep's solid."""
+    if label.endswith(PASSES_SUFFIX):
+        return ":s", 2.5
+    return ("-.o" if label.endswith(EDGE_SUFFIX) else "-o"), 3.5
 
 
 def equal_time_figure(title: str, labels: Sequence[str], fronts: Mapping[str, Sequence[Any]],
                       by_label: Mapping[str, Sequence[Any]], ref: Mapping[str, Any], targets: Sequence[float],
                       path_png: str) -> None:
-    """One scene's error against seconds (equal_time.analyse_scene()): every run, each method's
-    frontier, MRCS's and random's error against the full render dashed, the targets and the
-    reference's noise floor; written to path_png."""
+    """One scene's error against seconds (equal_time.analyse_scene()): every run (a progressive run's
+    every pass), each method's frontier (frontier_style()), MRCS's and random's error against the full
+    render dashed, the targets and the reference's noise floor; written to path_png."""
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(10.0, 5.2))
     # The dashed errors against the full render below a third of the smallest error against the reference
@@ -177,8 +187,8 @@ def equal_time_figure(title: str, labels: Sequence[str], fronts: Mapping[str, Se
             ax.scatter([r.seconds for r in runs], [100 * r.error for r in runs], s=9 if marker == "o" else 16,
                        marker=marker, color=c, alpha=0.3, lw=0)
         f = fronts[label]
-        ax.plot([r.seconds for r in f], [100 * r.error for r in f], "-.o" if label.endswith(EDGE_SUFFIX) else "-o",
-                ms=3.5, lw=1.6, color=c, label=label)
+        style, size = frontier_style(label)
+        ax.plot([r.seconds for r in f], [100 * r.error for r in f], style, ms=size, lw=1.6, color=c, label=label)
         companion = [r for r in f if r.error_full is not None]
         if companion:
             ax.plot([r.seconds for r in companion], [100 * max(r.error_full, axis_floor) for r in companion], "--", lw=1.1,

@@ -1,8 +1,9 @@
 """A study's results: the cells of a batch's results.csv (numbers, filters, groups), and its runs as
-their JSON reports tell them (method, parameters, timings, and the cache keys of the VPL set and
-gather points they rendered from)."""
+their JSON reports tell them (method, parameters, timings, the cache keys of the VPL set and
+gather points they rendered from, and a progressive run's passes)."""
 from __future__ import annotations
 
+import copy
 import json
 import os
 import re
@@ -81,6 +82,9 @@ def render_seconds(report: Mapping[str, Any]) -> float:
 LABELS = {"path": "path tracer", "full": "full VPL render", "mrcs": "MRCS", "random": "random VPLs",
           "lightcuts": "Lightcuts", "lightslice": "LightSlice"}
 EDGE_SUFFIX = ", --edge-spp"  # a method's label with --edge-spp: drawn dash-dotted in the method's colour
+# A progressive run's label (--passes K, docs/DESIGN.md section 17), after EDGE_SUFFIX where both apply:
+# a curve of its own, a point after each pass, drawn dotted in the method's colour.
+PASSES_SUFFIX = ", --passes"
 # The report's cache keys (`cache_keys`): the VPL set's and the gather points'.
 CACHE_KEYS = ("vpls", "gather_points")
 
@@ -123,6 +127,16 @@ class Run:
         if self.vpl_method and not (isinstance(self.cache_keys, dict) and
                                     all(isinstance(self.cache_keys.get(k), str) for k in CACHE_KEYS)):
             raise ReportError("%s: made before cache_keys; rerun with this build" % report_path)
+        # A progressive run (its report's passes, two or more): its image is the mean of `passes`
+        # renders; pass_number is the passes a point of its curve stands for (after_pass()).
+        self.per_pass = (report.get("passes") or {}).get("per_pass") or []
+        self.passes = max(len(self.per_pass), 1)
+        self.progressive = self.passes > 1
+        self.pass_number = self.passes
+        self.reference = row.get("reference")
+        self.report_path = report_path
+        if self.progressive and not all(p.get("error") for p in self.per_pass):
+            raise ReportError("%s: a progressive run without its passes' errors; give it a reference" % report_path)
         self.spp = self.params.get("spp", 1)
         self.columns = self.params.get("columns")
         self.rows = self.params.get("rows")
@@ -147,6 +161,17 @@ class Run:
         the set exactly where their keys are equal."""
         return self.cache_keys[what]
 
+    def after_pass(self, k: int, seconds: float, error: float) -> Run:
+        """A progressive run as it stood after its pass k (1-based, before its last: the run itself is
+        that point): a copy with the seconds and error the analysis gives it, and no image, standard
+        error or error against the full render of its own."""
+        point = copy.copy(self)
+        point.id = "%s@pass%d" % (self.id, k)
+        point.pass_number = k
+        point.seconds, point.error = seconds, error
+        point.error_se = point.error_full = point.full_id = point.hdr_flip = point.exr = point.png = None
+        return point
+
     def full_key(self) -> str:
         """Its flags without the method's own: those of the full render of its VPLs and gather points."""
         return json.dumps({k: v for k, v in sorted(self.params.items()) if k not in self.method_flags and k != "method"})
@@ -162,6 +187,8 @@ class Run:
             base += ", unclamped"
         if self.edge_spp:
             base += EDGE_SUFFIX
+        if self.progressive:
+            base += PASSES_SUFFIX
         return base
 
     def settings(self) -> str:
@@ -174,6 +201,8 @@ class Run:
             parts.append("ε %g" % self.params["lightcuts-error"])
         if self.columns is not None:
             parts.append("%d columns" % self.columns)
+        if self.progressive:
+            parts.append("%d of %d passes" % (self.pass_number, self.passes))
         return ", ".join(parts)
 
 

@@ -5,8 +5,8 @@ Two studies (STUDIES, Layout(root, study)): "thumbnails", the first, described b
 studies/equal_time_large_SCENE.json into docs/equal_time_large/ and the doc's `large:` blocks: the
 same runs and analysis over whole images of 512 to 640 pixels wide against a sparse reference
 (`--pixels`: each error on its sampled pixels, with its standard error; no edge split and no
-HDR-FLIP, which need the whole reference), with --edge-spp runs as curves of their own, a verdict
-table, and studies/equal_time_large_scaling.json's seconds against pixels (scaling()).
+HDR-FLIP, which need the whole reference), with --edge-spp and progressive runs as curves of
+their own, a verdict table, and studies/equal_time_large_scaling.json's seconds against pixels (scaling()).
 
 Every study studies/equal_time_SCENE.json (docs/DESIGN.md section 9) renders, at one bounce (`levels 1`
 against `max-bounces 1`):
@@ -19,6 +19,13 @@ against `max-bounces 1`):
   mrcs-point-*, mrcs-block-*, random-*
                     MRCS's two row estimators and the random baseline on the same VPL sets and
                     gather points, a sweep of --columns (rows at the default 300).
+  *-pK              progressive runs (`passes: K`, docs/DESIGN.md section 17, e.g. with --jitter and
+                    --bias-compensation; `reference: ref` needed): K independent VPL sets averaged,
+                    each a curve of its own (label + results.PASSES_SUFFIX, dotted): a point after
+                    each pass. The last pass is the run, measured as any run; before it, the report's
+                    error after that pass against ref, less that half's noise: e² = e_half² − twin²/4
+                    (the twin's error against ref holds two halves' noise, the merged reference's is
+                    a quarter of it), the noise floor applied as to any run.
 Every run has `reference: ref` (the batch's error, against one half); analyse() measures each against
 the merged reference instead, and for MRCS and random adds a second error, against the full render
 of the same VPLs and gather points (mrcs.compare on the EXRs read by mrcs.analysis.read_exr, cached
@@ -31,16 +38,19 @@ with --bias-compensation): shooting the VPLs and tracing the gather points are c
 every run that uses them, although the batch makes each VPL set and gather-point set once and reuses
 it (the reused runs report 0 for it: the analysis takes the seconds from the run that made it, and
 which runs share a set from their reports' `cache_keys`; a VPL run's report without them is an error
-naming it, made by a build before them). Left
-out: `load` and `bvh` (the same for every method of a scene) and writing the outputs and comparing
-(not rendering).
+naming it, made by a build before them). A progressive run is charged its own timings (its
+passes' sums: each pass makes its own VPL set and gather points, shared with no run), and the
+point after pass k that times the share of its passes' seconds up to k. Left out: `load` and
+`bvh` (the same for every method of a scene) and writing the outputs and comparing (not rendering).
 
-Writes docs/equal_time/: SCENE_error_vs_time.png, SCENE_crops.png, SCENE_points.csv (every run),
-summary.csv (per scene and method: best error, time to each target), crossings.csv, spp.csv,
-summary.json, summary.md (every scene's tables and verdict, and the stages' seconds), and the
-generated blocks of docs/EQUAL_TIME.md (tables.DOC_BLOCKS, between `<!-- generated:NAME -->` and
-`<!-- end:NAME -->`): the verdict table, and the large study's scaling table. With hdr_flip=True every run's HDR-FLIP against
-the merged reference is measured too: a column of the points CSVs and of the tables, and
+Writes docs/equal_time/: SCENE_error_vs_time.png, SCENE_crops.png, SCENE_points.csv (every run; a
+progressive one as its last pass), SCENE_passes.csv (where the scene has progressive runs: each
+pass's seconds so far, its error against the merged reference and against ref, and the report's
+relative standard error), summary.csv (per scene and method, a progressive run's label its own:
+best error, time to each of TARGETS), crossings.csv, spp.csv, summary.json, summary.md (every
+scene's tables and verdict, and the stages' seconds), and the generated blocks of docs/EQUAL_TIME.md
+(tables.DOC_BLOCKS, between `<!-- generated:NAME -->` and `<!-- end:NAME -->`): the verdict table,
+and the large study's scaling table. With hdr_flip=True every run's HDR-FLIP against the merged reference is measured too: a column of the points CSVs and of the tables, and
 best_hdr_flip in summary.csv. Each stage's wall-clock and CPU seconds are kept in
 out/equal_time/stages.json for the doc.
 

@@ -3,9 +3,11 @@ full render of its VPLs, where the error lies (edges), the methods' frontiers, t
 and crossings, the figures, and how the seconds grow with the image (scaling)."""
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import os
+from collections import Counter
 from collections.abc import Collection, Sequence
 from typing import Any
 
@@ -16,10 +18,10 @@ from ..curves import crossings, frontier, time_to
 from ..io import mean_exr, read_exr, read_json, write_csv, write_text
 from ..metrics import cached_compares
 from ..plots import crop_figure, equal_time_figure, scaling_figure
-from ..results import EDGE_SUFFIX, Registry, Run, label_of
+from ..results import EDGE_SUFFIX, PASSES_SUFFIX, Registry, ReportError, Run, label_of
 from .study import (METHODS, SCALING, SCALING_SCENE, SCENES, TARGETS, Layout, Stopwatch, load_study, record_stage,
                     target_key)
-from .tables import Result, fmt_s, points_csv, write_summaries
+from .tables import Result, fmt_s, passes_csv, points_csv, progressive_rows, write_summaries
 
 
 def compare_with_reference(runs: Sequence[Run], folder: str, reference: tuple[str, ...], flip: bool) -> int:
@@ -45,6 +47,28 @@ def compare_with_full(runs: Sequence[Run], folder: str) -> int:
         if r.id in pairs:
             r.full_id, r.error_full = pairs[r.id].id, entries[r.id]["relative_rmse"]
     return done
+
+
+def pass_points(run: Run, twin_error: float) -> list[Run]:
+    """A progressive run's curve: a point after each of its passes (Run.after_pass()), the run itself
+    the last. Its seconds after pass k are its charged seconds in proportion to its passes' own
+    seconds up to k; its error compare_with_reference()'s after the last pass, and before it the
+    report's per-pass error against `ref` less the noise of that half (twin_error:
+    relative_rmse(twin, ref))."""
+    if run.reference not in ("ref", "ref-twin"):
+        raise ReportError("%s: a progressive run's passes are measured against one half of the reference; "
+                          "its reference is %r, not ref" % (run.report_path, run.reference))
+    total = sum(p["seconds"] for p in run.per_pass)
+    up_to = itertools.accumulate(p["seconds"] for p in run.per_pass)
+    points = []
+    for k, (stats, seconds_so_far) in enumerate(zip(run.per_pass[:-1], up_to), start=1):
+        # Against one half, whose noise n_half adds to the error e against the merged reference's
+        # expectation: e_half² = e² + n_half², n_half² = twin²/2 (twin − ref holds two halves' noise).
+        # The merged reference's noise, twin/2, adds twin²/4 instead: e_merged² = e_half² − twin²/4.
+        e_half = stats["error"]["relative_rmse"]
+        points.append(run.after_pass(k, run.seconds * seconds_so_far / total,
+                                     math.sqrt(max(e_half ** 2 - twin_error ** 2 / 4, 0.0))))
+    return points + [run]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -142,21 +166,26 @@ def analyse_scene(layout: Layout, scene: str, methods: Registry, flip: bool) -> 
            "height": ref_run.report["height"], "seconds": ref_run.timings["total"],
            "twin_seconds": twin.timings["total"], "noise": noise, "floor": floor, "pixels_compared": twin.pixels,
            "compares_run": compared, "sparse": sparse, "pixels_sampled": ref_run.params.get("pixels")}
-    # An error under ten times the reference's noise cannot be told apart from that noise: such a run
+    # Each progressive run is a curve of its own: a point after each pass (the run itself the last).
+    curves = [pass_points(r, twin.error) for r in swept if r.progressive]
+    points = [r for r in swept if not r.progressive] + [p for c in curves for p in c]
+    # An error under ten times the reference's noise cannot be told apart from that noise: such a point
     # counts as reaching the floor, no lower (its measured error is kept as measured_error).
     below = {}
-    for r in swept:
+    for r in points:
         r.measured_error = r.error
         r.at_floor = r.error is not None and r.error < floor
         if r.at_floor:
             below[r.label()] = below.get(r.label(), 0) + 1
             r.error = floor
     ref["runs_at_floor"] = below
-    ref["smallest_error_plotted"] = min(r.error for r in swept if r.error is not None)
+    ref["smallest_error_plotted"] = min(r.error for r in points if r.error is not None)
     by_label = {}
-    for r in swept:
+    for r in points:
         by_label.setdefault(r.label(), []).append(r)
-    ordered = [l for m in METHODS for l in (m, m + EDGE_SUFFIX)]  # each method beside its --edge-spp runs
+    runs_by_label = Counter(r.label() for r in swept)
+    # Each method beside its --edge-spp and progressive runs.
+    ordered = [m + edge + passes for m in METHODS for edge in ("", EDGE_SUFFIX) for passes in ("", PASSES_SUFFIX)]
     labels = [l for l in ordered if l in by_label] + sorted(l for l in by_label if l not in ordered)
     fronts = {l: frontier(by_label[l]) for l in labels}
     for f in fronts.values():
@@ -167,7 +196,7 @@ def analyse_scene(layout: Layout, scene: str, methods: Registry, flip: bool) -> 
     methods = []
     for label in labels:
         f = fronts[label]
-        entry = {"scene": scene, "method": label, "runs": len(by_label[label]),
+        entry = {"scene": scene, "method": label, "runs": runs_by_label[label],
                  "best_error": f[-1].error if f else None, "best_error_se": f[-1].error_se if f else None,
                  "best_seconds": f[-1].seconds if f else None,
                  "best_settings": f[-1].settings() if f else "",
@@ -223,6 +252,8 @@ def analyse_scene(layout: Layout, scene: str, methods: Registry, flip: bool) -> 
         first = ("converged reference", "its first half: %s spp path" % f"{ref_run.spp:,}", ref_run)
     crop_figure(SCENES[scene]["crop"], picks, first, os.path.join(layout.docs, "%s_crops.png" % scene))
     points_csv(swept, os.path.join(layout.docs, "%s_points.csv" % scene), flip, sparse)
+    if curves:
+        passes_csv(curves, os.path.join(layout.docs, "%s_passes.csv" % scene))
 
     # Which pixels are edges needs the whole reference.
     edges = None if sparse else edge_analysis(runs, folder, reference)
@@ -231,7 +262,8 @@ def analyse_scene(layout: Layout, scene: str, methods: Registry, flip: bool) -> 
     for r in swept:
         group = "sweep: " + label_of(r.method)
         timing[group] = timing.get(group, 0.0) + r.timings["total"]
-    return {"scene": scene, "reference": ref, "methods": methods, "spp": spp_rows, "crossings": cross, "edges": edges,
+    return {"scene": scene, "reference": ref, "methods": methods, "spp": spp_rows, "crossings": cross,
+            "progressive": progressive_rows(curves), "edges": edges,
             "crop_time": crop_time, "crops": [{"method": l, "run": r.id, "seconds": r.seconds, "error": r.error}
                                               for l, r in picks], "render_seconds_by_group": timing}
 

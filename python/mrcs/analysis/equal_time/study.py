@@ -110,21 +110,26 @@ def charge_seconds(runs: Sequence[Run]) -> None:
     """Sets each run's seconds: the path tracer's columns; a VPL method's VPLs + gather points + rows
     + clustering + columns (+ compensation), the VPL set's and gather points' making charged to every
     run that shares them (the report's cache keys say which do; the runs that reused one report 0
-    for it)."""
+    for it). A progressive run is charged its own timings, the sums over its passes."""
     made = {}
     for r in runs:
         for what, timing in (("vpls", "vpls"), ("gather_points", "gather")):
-            if r.vpl_method and what not in r.reused:
+            if r.vpl_method and not r.progressive and what not in r.reused:
                 made.setdefault((what, r.cache_key(what)), r.timings.get(timing, 0.0))
     for r in runs:
         t = r.timings
         if not r.vpl_method:
             r.seconds = t["columns"]
+            continue
+        if r.progressive:
+            # Each pass shoots its own VPL set and gather points and shares them with no run: its cache
+            # keys are its first pass's alone.
+            r.charged_vpls, r.charged_gather = t["vpls"], t.get("gather", 0.0)
         else:
             r.charged_vpls = made.get(("vpls", r.cache_key("vpls")), t["vpls"])
             r.charged_gather = made.get(("gather_points", r.cache_key("gather_points")), t.get("gather", 0.0))
-            r.seconds = (r.charged_vpls + r.charged_gather + t["rows"] + t["clustering"] + t["columns"] +
-                         t.get("compensation", 0.0))
+        r.seconds = (r.charged_vpls + r.charged_gather + t["rows"] + t["clustering"] + t["columns"] +
+                     t.get("compensation", 0.0))
 
 
 def load_study(layout: Layout, scene: str, methods: Registry) -> tuple[list[Run] | None, str | None]:

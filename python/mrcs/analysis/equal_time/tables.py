@@ -50,6 +50,39 @@ def points_csv(runs: Sequence[Run], path: str, flip: bool, sparse: bool) -> None
 
 
 
+def passes_csv(curves: Sequence[Sequence[Run]], path: str) -> None:
+    """Every progressive run's curve (measure.pass_points()), a row a pass: its seconds so far
+    (charged), its error against the merged reference (before the noise floor) and as its report has
+    it, against `ref`, and the report's relative standard error after that pass (none after one)."""
+    rows = []
+    for curve in curves:
+        for p in curve:
+            stats = p.per_pass[p.pass_number - 1]
+            se = stats["relative_standard_error"]
+            rows.append({"id": curve[-1].id, "method": p.label(), "pass": p.pass_number, "seconds": "%.4f" % p.seconds,
+                         "relative_rmse": "%.6f" % p.measured_error,
+                         "relative_rmse_vs_ref_half": "%.6f" % stats["error"]["relative_rmse"],
+                         "relative_standard_error": "" if se is None else "%.6f" % se,
+                         "under_10x_reference_noise": int(p.at_floor)})
+    write_csv(path, ["id", "method", "pass", "seconds", "relative_rmse", "relative_rmse_vs_ref_half",
+                     "relative_standard_error", "under_10x_reference_noise"], rows)
+
+
+def progressive_rows(curves: Sequence[Sequence[Run]]) -> list[dict[str, Any]]:
+    """What markdown() says of each progressive run: its passes, their charged seconds, its error after
+    the first and the last (the floor's where at it) and its last relative standard error."""
+    out = []
+    for curve in curves:
+        first, run = curve[0], curve[-1]
+        cumulative = [p.seconds for p in curve]
+        seconds = [b - a for a, b in zip([0.0] + cumulative, cumulative)]
+        out.append({"run": run.id, "method": run.label(), "passes": run.passes, "seconds_per_pass_min": min(seconds),
+                    "seconds_per_pass_max": max(seconds), "first_error": first.error,
+                    "first_at_floor": first.at_floor, "last_error": run.error, "last_at_floor": run.at_floor,
+                    "relative_standard_error": run.per_pass[-1]["relative_standard_error"]})
+    return out
+
+
 def pct(x: float | None, digits: int = 2) -> str:
     """A fraction as a percentage ("" for None)."""
     return "" if x is None else ("%.*f%%" % (digits, 100 * x))
@@ -57,7 +90,8 @@ def pct(x: float | None, digits: int = 2) -> str:
 
 def markdown(result: Result, stages: Mapping[str, Any]) -> str:
     """One scene's Markdown: its reference and noise floor, the methods' table, the path tracer's
-    crossings, spp against spp, where the error lies (edges), the crops and the seconds."""
+    crossings, the progressive runs, spp against spp, where the error lies (edges), the crops and
+    the seconds."""
     s, ref = result["scene"], result["reference"]
     out = []
     below = ref["runs_at_floor"]
@@ -113,6 +147,16 @@ def markdown(result: Result, stages: Mapping[str, Any]) -> str:
     else:
         out.append("The path tracer's curve crosses no other (crossings.csv has every pair's).")
     out.append("")
+    if result["progressive"]:
+        runs = ["%s `%s`, %d passes of %s to %s s, %s%s after the first and %s%s after the last (its relative "
+                "standard error %s)" % (p["method"], p["run"], p["passes"], fmt_s(p["seconds_per_pass_min"]),
+                                        fmt_s(p["seconds_per_pass_max"]), "≤ " if p["first_at_floor"] else "",
+                                        pct(p["first_error"]), "≤ " if p["last_at_floor"] else "", pct(p["last_error"]),
+                                        pct(p["relative_standard_error"])) for p in result["progressive"]]
+        out.append("Progressive runs (`--passes K`: K independent VPL sets averaged, a point after each pass, "
+                   "dotted; each pass's error before the last is the report's against one half of the reference "
+                   "less that half's noise; every pass in %s_passes.csv): %s." % (s, "; ".join(runs)))
+        out.append("")
     if result["spp"]:
         out.append("Gather points a pixel: the pixel centre (spp 1) against 4 and 16 jittered ones (each method's "
                    "frontier over its runs of one spp; spp 16 on fewer VPL sets than 1 and 4):")
