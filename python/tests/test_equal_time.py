@@ -302,17 +302,35 @@ def test_a_progressive_run_is_a_curve_of_its_own_a_point_after_each_pass(large):
     assert "%s `%s`, 3 passes of " % (label, run) in open(os.path.join(large.docs, "summary.md")).read()
 
 
-def test_a_progressive_run_against_another_reference_is_an_error_naming_it(large, tmp_path):
-    root = tmp_path / "root"
-    shutil.copytree(large.root, root)
-    layout = equal_time.Layout(str(root), "large")
-    results = os.path.join(layout.output("cornell_box"), "results.json")
-    rows = json.load(open(results))
-    next(r for r in rows if r["id"] == "mrcs-point-as4-jitter-p3")["reference"] = "path-16spp"
-    open(results, "w").write(json.dumps(rows))
-    report = os.path.join(layout.output("cornell_box"), "mrcs-point-as4-jitter-p3.json")
+def test_a_progressive_run_the_analysis_cannot_measure_is_an_error_naming_it(large, tmp_path):
+    def broken(name, path, edit):
+        root = tmp_path / name
+        shutil.copytree(large.root, root)
+        layout = equal_time.Layout(str(root), "large")
+        path = os.path.join(layout.output("cornell_box"), path)
+        data = json.load(open(path))
+        edit(data)
+        open(path, "w").write(json.dumps(data))
+        return layout, os.path.join(layout.output("cornell_box"), "mrcs-point-as4-jitter-p3.json")
+
+    def against_a_path_run(rows):
+        next(r for r in rows if r["id"] == "mrcs-point-as4-jitter-p3")["reference"] = "path-16spp"
+
+    layout, report = broken("reference", "results.json", against_a_path_run)
     with pytest.raises(mrcs.analysis.ReportError, match="^%s: a progressive run's passes are measured against one "
                        "half of the reference; its reference is 'path-16spp', not ref$" % re.escape(report)):
+        equal_time.analyse(layout, ["cornell_box"])
+    # Without a reference, its passes have no errors.
+    layout, report = broken("no_errors", "mrcs-point-as4-jitter-p3.json",
+                            lambda r: r["passes"]["per_pass"][1].pop("error"))
+    with pytest.raises(mrcs.analysis.ReportError, match="^%s: a progressive run without its passes' errors; give it "
+                       "a reference$" % re.escape(report)):
+        equal_time.analyse(layout, ["cornell_box"])
+    # Resumed (docs/DESIGN.md section 17): its timings are those of its last passes alone.
+    layout, report = broken("resumed", "mrcs-point-as4-jitter-p3.json",
+                            lambda r: r["passes"].update(resumed_from="old.exr"))
+    with pytest.raises(mrcs.analysis.ReportError, match="^%s: resumed from old.exr, whose passes' seconds it has "
+                       "not; render it anew$" % re.escape(report)):
         equal_time.analyse(layout, ["cornell_box"])
 
 

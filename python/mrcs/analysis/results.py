@@ -137,6 +137,10 @@ class Run:
         self.report_path = report_path
         if self.progressive and not all(p.get("error") for p in self.per_pass):
             raise ReportError("%s: a progressive run without its passes' errors; give it a reference" % report_path)
+        if self.progressive and report["passes"].get("resumed_from"):
+            # Its timings are the resumed passes' alone; the earlier passes' seconds are not kept.
+            raise ReportError("%s: resumed from %s, whose passes' seconds it has not; render it anew" %
+                              (report_path, report["passes"]["resumed_from"]))
         self.spp = self.params.get("spp", 1)
         self.columns = self.params.get("columns")
         self.rows = self.params.get("rows")
