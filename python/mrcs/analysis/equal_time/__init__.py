@@ -20,12 +20,12 @@ against `max-bounces 1`):
                     MRCS's two row estimators and the random baseline on the same VPL sets and
                     gather points, a sweep of --columns (rows at the default 300).
   *-pK              progressive runs (`passes: K`, docs/DESIGN.md section 17, e.g. with --jitter and
-                    --bias-compensation; `reference: ref` needed): K independent VPL sets averaged,
-                    each a curve of its own (label + results.PASSES_SUFFIX, dotted): a point after
-                    each pass. The last pass is the run, measured as any run; before it, the report's
-                    error after that pass against ref, less that half's noise: e² = e_half² − twin²/4
-                    (the twin's error against ref holds two halves' noise, the merged reference's is
-                    a quarter of it), the noise floor applied as to any run.
+                    --bias-compensation; `reference: ref` needed, and not resumed): K independent VPL
+                    sets averaged, each a curve of its own (label + results.PASSES_SUFFIX, dotted): a
+                    point after each pass. The last pass is the run, measured as any run; before it,
+                    the report's error after that pass against ref, less that half's noise:
+                    e² = e_half² − twin²/4 (the twin's error against ref holds two halves' noise, the
+                    merged reference's is a quarter of it), the noise floor applied as to any run.
 Every run has `reference: ref` (the batch's error, against one half); analyse() measures each against
 the merged reference instead, and for MRCS and random adds a second error, against the full render
 of the same VPLs and gather points (mrcs.compare on the EXRs read by mrcs.analysis.read_exr, cached
