@@ -8,6 +8,7 @@ import re
 import shutil
 import subprocess
 import sys
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -84,6 +85,40 @@ def test_the_analysis_writes_its_tables_from_the_librarys_errors(study):
     assert open(os.path.join(study.docs, "summary.md")).read() == summary
 
 
+def test_every_target_has_its_time_down_to_1pct(study):
+    assert equal_time.TARGETS == (0.10, 0.05, 0.02, 0.01)
+    # A frontier that falls to 0.5%: 1% is reached between its last two points, log-log.
+    front = [SimpleNamespace(seconds=s, error=e, settings=lambda s=s: "%g s" % s)
+             for s, e in ((1.0, 0.2), (2.0, 0.04), (4.0, 0.015), (8.0, 0.005))]
+    times = equal_time.target_times(front, extrapolate=False)
+    f = math.log(0.015 / 0.01) / math.log(0.015 / 0.005)
+    assert times["t_1pct"] == pytest.approx(math.exp(math.log(4.0) + f * math.log(2.0)), rel=1e-12)
+    assert times["t_1pct_settings"] == "8 s" and times["t_1pct_how"] == ""
+    assert times["t_2pct"] < times["t_1pct"] and times["t_2pct_settings"] == "4 s"
+    # One that stops at 1.5%: the path tracer's 1% extrapolated at 1/sqrt(t).
+    times = equal_time.target_times(front[:3], extrapolate=True)
+    assert times["t_1pct"] is None and times["t_1pct_how"] == "not reached"
+    assert times["t_1pct_extrapolated"] == pytest.approx(4.0 * 1.5 ** 2, rel=1e-12)
+    assert "t_2pct_extrapolated" not in times
+    # The doc's verdict table has a column pair per target but 10%, 1% among them.
+    result = {"scene": "cornell_box", "reference": {"width": 4, "height": 4, "noise": 1e-4, "floor": 1e-3},
+              "methods": [dict(method="MRCS, point rows", **equal_time.target_times(front, extrapolate=False)),
+                          dict(method="path tracer", **times)]}
+    header, _, row = equal_time.verdict_table([result]).split("\n")
+    assert header.endswith("| 1%: first there | 1%: path tracer |") and "10%" not in header
+    assert row.endswith("| **MRCS, point rows**, %s s | ≈ 9 s (1/√t) |" % equal_time.tables.fmt_s(
+        equal_time.target_times(front, extrapolate=False)["t_1pct"]))
+    # The fixture's tables: summary.csv's and spp.csv's columns and summary.md's.
+    equal_time.analyse(study, ["cornell_box"])
+    with open(os.path.join(study.docs, "summary.csv"), newline="") as f:
+        summary = list(csv.DictReader(f))
+    assert {"t_1pct", "t_1pct_how", "t_1pct_settings", "t_1pct_extrapolated"} <= set(summary[0])
+    with open(os.path.join(study.docs, "spp.csv"), newline="") as f:
+        assert next(csv.reader(f))[-4:] == ["t_10pct", "t_5pct", "t_2pct", "t_1pct"]
+    assert ("| time to 10% | time to 5% | time to 2% | time to 1% | best error vs full render |"
+            in open(os.path.join(study.docs, "summary.md")).read())
+
+
 def test_runs_sharing_a_set_are_charged_the_seconds_of_the_run_that_made_it(study):
     runs, _ = equal_time.load_study(study, "cornell_box", Registry())
     vpl_runs = [r for r in runs if r.vpl_method]
@@ -148,6 +183,15 @@ SPARSE = {
          "area-samples": 4, "edge-spp": 4, "columns": 10},
         {"id": "lightslice-point-as4-spp1-c10", "method": "lightslice", "reference": "ref", "row-estimator": "point",
          "area-samples": 4, "columns": 10, "slices": 8},
+        # A progressive run (docs/DESIGN.md section 17), a single render whose VPL set has the key of the
+        # progressive run's first pass (and is made anew: a pass's set is not kept), and the full render of
+        # the same passes.
+        {"id": "mrcs-point-as4-jitter-p3", "method": "mrcs", "reference": "ref", "row-estimator": "point",
+         "area-samples": 4, "columns": 10, "jitter": True, "passes": 3, "seed": 101},
+        {"id": "mrcs-point-as4-jitter-c10", "method": "mrcs", "reference": "ref", "row-estimator": "point",
+         "area-samples": 4, "columns": 10, "jitter": True, "seed": 101},
+        {"id": "full-as4-jitter-p3", "method": "full", "reference": "ref", "area-samples": 4, "jitter": True,
+         "passes": 3, "seed": 101},
     ],
 }
 SCALES = {
@@ -198,6 +242,96 @@ def test_the_large_study_measures_whole_images_on_the_sparse_references_pixels(l
     assert "\nold\n<!-- end:verdicts -->" in doc  # the thumbnails' block is the other study's
     verdicts = doc.split("<!-- generated:large:verdicts -->")[1].split("<!-- end:large:verdicts -->")[0]
     assert "| Cornell box | 32x24 | %.3f%%" % (100 * result["reference"]["noise"]) in verdicts
+
+
+def test_a_progressive_run_is_a_curve_of_its_own_a_point_after_each_pass(large):
+    result = equal_time.analyse(large, ["cornell_box"])[0]
+    rows = points(large)
+    folder = large.output("cornell_box")
+    run = "mrcs-point-as4-jitter-p3"
+    report = json.load(open(os.path.join(folder, run + ".json")))
+    per_pass = report["passes"]["per_pass"]
+    batch = {r["id"]: r for r in json.load(open(os.path.join(folder, "results.json")))}
+    # The data it builds on: the report's last pass is the batch's error, against ref.
+    assert per_pass[-1]["error"]["relative_rmse"] == batch[run]["relative_rmse"]
+    with open(os.path.join(large.docs, "cornell_box_passes.csv"), newline="") as f:
+        passes = [r for r in csv.DictReader(f) if r["id"] == run]
+    assert [r["pass"] for r in passes] == ["1", "2", "3"]
+    # Seconds: its charged seconds (its own timings: no other run's VPL set, although the single render
+    # has its first pass's key, nor is it charged to that render) in proportion to its passes' own.
+    t = report["timings"]
+    single = json.load(open(os.path.join(folder, "mrcs-point-as4-jitter-c10.json")))
+    assert single["cache_keys"]["vpls"] == report["cache_keys"]["vpls"] and "vpls" not in single["reused"]
+    charged = {r.id: r for r in equal_time.load_study(large, "cornell_box", Registry())[0]}
+    assert t["vpls"] != single["timings"]["vpls"]  # three passes' sets against one
+    assert charged[run].charged_vpls == t["vpls"] and charged[run].charged_gather == t["gather"]
+    assert charged["mrcs-point-as4-jitter-c10"].charged_vpls == single["timings"]["vpls"]
+    seconds = t["vpls"] + t["gather"] + t["rows"] + t["clustering"] + t["columns"]
+    assert float(rows[run]["seconds"]) == pytest.approx(seconds, abs=1e-4)
+    so_far = np.cumsum([p["seconds"] for p in per_pass])
+    assert [float(r["seconds"]) for r in passes] == pytest.approx(list(seconds * so_far / so_far[-1]), abs=1e-4)
+    assert passes[-1]["seconds"] == rows[run]["seconds"]
+    # Errors: the last pass's is its compare against the merged reference; the others the report's
+    # against ref less that half's noise.
+    assert passes[-1]["relative_rmse"] == rows[run]["relative_rmse"]
+    twin = batch["ref-twin"]["relative_rmse"]
+    for r, stats in zip(passes, per_pass):
+        e_half = stats["error"]["relative_rmse"]
+        assert float(r["relative_rmse_vs_ref_half"]) == pytest.approx(e_half, abs=1e-6)
+        se = stats["relative_standard_error"]
+        assert r["relative_standard_error"] == ("" if se is None else "%.6f" % se)
+    for r, stats in zip(passes[:2], per_pass):
+        expected = math.sqrt(max(stats["error"]["relative_rmse"] ** 2 - twin ** 2 / 4, 0.0))
+        assert float(r["relative_rmse"]) == pytest.approx(expected, abs=1e-6)
+    assert per_pass[0]["relative_standard_error"] is None and per_pass[1]["relative_standard_error"] > 0
+    # Its own label, a method of the tables whose frontier starts at its first pass; a single render's
+    # label as before.
+    label = "MRCS, point rows, --passes"
+    assert rows[run]["method"] == label and rows["mrcs-point-as4-jitter-c10"]["method"] == "MRCS, point rows"
+    assert rows["full-as4-jitter-p3"]["method"] == "full VPL render, --passes"
+    with open(os.path.join(large.docs, "summary.csv"), newline="") as f:
+        summary = {r["method"]: r for r in csv.DictReader(f)}
+    assert summary[label]["runs"] == "1" and "t_1pct" in summary[label]
+    assert float(summary[label]["fastest_seconds"]) == pytest.approx(float(passes[0]["seconds"]), abs=1e-4)
+    assert summary[label]["best_settings"].endswith(" of 3 passes")
+    # Against the full render of the very same passes only.
+    assert rows[run]["full_render"] == "full-as4-jitter-p3" and rows["mrcs-point-as4-jitter-c10"]["full_render"] == ""
+    (progressive,) = [p for p in result["progressive"] if p["run"] == run]
+    assert progressive["passes"] == 3
+    assert progressive["relative_standard_error"] == per_pass[-1]["relative_standard_error"]
+    assert "%s `%s`, 3 passes of " % (label, run) in open(os.path.join(large.docs, "summary.md")).read()
+
+
+def test_a_progressive_run_the_analysis_cannot_measure_is_an_error_naming_it(large, tmp_path):
+    def broken(name, path, edit):
+        root = tmp_path / name
+        shutil.copytree(large.root, root)
+        layout = equal_time.Layout(str(root), "large")
+        path = os.path.join(layout.output("cornell_box"), path)
+        data = json.load(open(path))
+        edit(data)
+        open(path, "w").write(json.dumps(data))
+        return layout, os.path.join(layout.output("cornell_box"), "mrcs-point-as4-jitter-p3.json")
+
+    def against_a_path_run(rows):
+        next(r for r in rows if r["id"] == "mrcs-point-as4-jitter-p3")["reference"] = "path-16spp"
+
+    layout, report = broken("reference", "results.json", against_a_path_run)
+    with pytest.raises(mrcs.analysis.ReportError, match="^%s: a progressive run's passes are measured against one "
+                       "half of the reference; its reference is 'path-16spp', not ref$" % re.escape(report)):
+        equal_time.analyse(layout, ["cornell_box"])
+    # Without a reference, its passes have no errors.
+    layout, report = broken("no_errors", "mrcs-point-as4-jitter-p3.json",
+                            lambda r: r["passes"]["per_pass"][1].pop("error"))
+    with pytest.raises(mrcs.analysis.ReportError, match="^%s: a progressive run without its passes' errors; give it "
+                       "a reference$" % re.escape(report)):
+        equal_time.analyse(layout, ["cornell_box"])
+    # Resumed (docs/DESIGN.md section 17): its timings are those of its last passes alone.
+    layout, report = broken("resumed", "mrcs-point-as4-jitter-p3.json",
+                            lambda r: r["passes"].update(resumed_from="old.exr"))
+    with pytest.raises(mrcs.analysis.ReportError, match="^%s: resumed from old.exr, whose passes' seconds it has "
+                       "not; render it anew$" % re.escape(report)):
+        equal_time.analyse(layout, ["cornell_box"])
 
 
 def test_the_scaling_table_fits_seconds_against_pixels(large):

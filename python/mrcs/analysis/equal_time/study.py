@@ -20,7 +20,7 @@ SCENES = {
     "atrium": {"title": "Atrium, camera 0, sun and sky", "crop": (0.35, 0.1, 0.65, 0.9)},
     "sunroom": {"title": "Sunroom: shade lit by a sunlit floor", "crop": (0.0, 0.0, 1.0, 1.0)},
 }
-TARGETS = (0.10, 0.05, 0.02)
+TARGETS = (0.10, 0.05, 0.02, 0.01)
 # The studies: the first, on thumbnails against whole converged references (issue 10), and the one at
 # the sizes people render against sparse references (issue 17, docs/DESIGN.md section 15).
 STUDIES = {"thumbnails": "equal_time", "large": "equal_time_large"}
@@ -29,6 +29,12 @@ METHODS = ["path tracer", "full VPL render", "MRCS, point rows", "MRCS, block ro
            "LightSlice, point rows", "LightSlice, block rows"]
 SCALING = "scaling"  # the large study's studies/equal_time_large_scaling.json: the Cornell box at 256 and 1024
 SCALING_SCENE = "cornell_box"  # whose study has the same runs at 512 (ids without the -wN suffix)
+
+
+def target_key(target: float) -> str:
+    """The key of a target's time in the tables and CSVs: t_10pct, t_5pct, ..."""
+    return "t_%dpct" % round(100 * target)
+
 
 
 class Stopwatch:
@@ -104,21 +110,26 @@ def charge_seconds(runs: Sequence[Run]) -> None:
     """Sets each run's seconds: the path tracer's columns; a VPL method's VPLs + gather points + rows
     + clustering + columns (+ compensation), the VPL set's and gather points' making charged to every
     run that shares them (the report's cache keys say which do; the runs that reused one report 0
-    for it)."""
+    for it). A progressive run is charged its own timings, the sums over its passes."""
     made = {}
     for r in runs:
         for what, timing in (("vpls", "vpls"), ("gather_points", "gather")):
-            if r.vpl_method and what not in r.reused:
+            if r.vpl_method and not r.progressive and what not in r.reused:
                 made.setdefault((what, r.cache_key(what)), r.timings.get(timing, 0.0))
     for r in runs:
         t = r.timings
         if not r.vpl_method:
             r.seconds = t["columns"]
+            continue
+        if r.progressive:
+            # Each pass shoots its own VPL set and gather points and shares them with no run: its cache
+            # keys are its first pass's alone.
+            r.charged_vpls, r.charged_gather = t["vpls"], t.get("gather", 0.0)
         else:
             r.charged_vpls = made.get(("vpls", r.cache_key("vpls")), t["vpls"])
             r.charged_gather = made.get(("gather_points", r.cache_key("gather_points")), t.get("gather", 0.0))
-            r.seconds = (r.charged_vpls + r.charged_gather + t["rows"] + t["clustering"] + t["columns"] +
-                         t.get("compensation", 0.0))
+        r.seconds = (r.charged_vpls + r.charged_gather + t["rows"] + t["clustering"] + t["columns"] +
+                     t.get("compensation", 0.0))
 
 
 def load_study(layout: Layout, scene: str, methods: Registry) -> tuple[list[Run] | None, str | None]:
