@@ -10,10 +10,11 @@
 at 512 to 640 pixels wide against a sparse reference, and `scaling` (the Cornell box at 256 and 1024
 pixels square, beside its study's 512), into docs/equal_time_large/. --study thumbnails: the first
 study, studies/equal_time_SCENE.json, on thumbnails against whole references, into docs/equal_time/.
-SCENE is one of cornell_box holed_wall office atrium sunroom, and for the large study scaling (default:
-all of them). Options: --mrcs PATH (default build/mrcs), --force (passed to mrcs batch: render
-everything again), --hdr-flip (every run's HDR-FLIP beside its relative RMSE, against whole references
-only: a column of the points CSVs and tables). --root FOLDER reads studies/ and writes docs/ and
+SCENE is one of cornell_box holed_wall office atrium sunroom, for the large study also glossy_cornell_box
+spheres glossy_office (glTF materials) and scaling (default: every scene the study has a file for).
+Options: --mrcs PATH (default build/mrcs), --force (passed to mrcs batch: render everything again),
+--hdr-flip (every run's HDR-FLIP beside its relative RMSE, against whole references only: a column of
+the points CSVs and tables). --root FOLDER reads studies/ and writes docs/ and
 out/STUDY/stages.json under FOLDER instead of the repository. Runs in the venv of scripts/setup.sh:
 mrcs.analysis.equal_time does the work, and its docstring says what is measured and written. A VPL
 run's report without cache_keys (made by an older build) is an error naming it: render it again.
@@ -41,12 +42,13 @@ def main():
     p.add_argument("--hdr-flip", action="store_true", help="measure every run's HDR-FLIP too, as an extra column")
     p.add_argument("--root", default=ROOT, help="the folder holding studies/, docs/ and out/ (default: the repository)")
     args = p.parse_args()
-    known = list(equal_time.SCENES) + ([equal_time.SCALING] if args.study == "large" else [])
+    layout = equal_time.Layout(args.root, args.study)
+    # The scenes this study has a file for (the glossy ones are in the large study alone).
+    known = [s for s in list(equal_time.SCENES) + [equal_time.SCALING] if os.path.exists(layout.study(s))]
     scenes = args.scenes or known
     for s in scenes:
         if s not in known:
             p.error("unknown scene %s (one of %s)" % (s, " ".join(known)))
-    layout = equal_time.Layout(args.root, args.study)
     if args.command in ("batch", "all"):
         for s in scenes:
             equal_time.run_batch(layout, s, args.mrcs, args.force)

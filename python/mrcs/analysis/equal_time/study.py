@@ -19,6 +19,11 @@ SCENES = {
     "office": {"title": "Office, 208 panels and 4 spots", "crop": (0.0, 0.3, 0.6, 0.7)},
     "atrium": {"title": "Atrium, camera 0, sun and sky", "crop": (0.35, 0.1, 0.65, 0.9)},
     "sunroom": {"title": "Sunroom: shade lit by a sunlit floor", "crop": (0.0, 0.0, 1.0, 1.0)},
+    # The glossy scenes (docs/DESIGN.md section 18, glTF materials): the large study only.
+    "glossy_cornell_box": {"title": "Glossy Cornell box (glTF materials)", "crop": (0.15, 0.45, 0.7, 0.5)},
+    "spheres": {"title": "Spheres: metallic x roughness, sun and sky (glTF materials)", "crop": (0.1, 0.2, 0.8, 0.6)},
+    "glossy_office": {"title": "Glossy office: polished floor, lacquered desks (glTF materials)",
+                      "crop": (0.0, 0.3, 0.6, 0.7)},
 }
 TARGETS = (0.10, 0.05, 0.02, 0.01)
 # The studies: the first, on thumbnails against whole converged references (issue 10), and the one at
