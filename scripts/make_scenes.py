@@ -15,6 +15,8 @@ atrium       a Sponza-like courtyard: two storeys of arcades (tessellated column
 office       an open-plan office lit only by 208 small emissive ceiling panels and four spots, with desks,
              partitions and cabinets: the many-light problem with real lights
 glossy_cornell_box  the Cornell room with a glossy dielectric floor, a rough gold block and a copper sphere
+roughness/glossy_cornell_rR  the same with every glossy surface (floor, block, sphere) at roughness R, for R in
+             0.05 0.1 0.25 0.5 1: the roughness study's scenes (studies/glossy.json)
 spheres      a MetalRoughSpheres-like grid (metallic 0..1 x roughness 0.05..1) under a sun (and --env scenes/sky.hdr)
 glossy_office  the office with a polished floor and lacquered desks, at 160 x 100
 sunroom      a closed room lit only by a low sun through one large window in its left wall; the camera
@@ -323,12 +325,17 @@ def cornell_box(folder):
     g.write(folder, "cornell_box", (512, 512))
 
 
-def glossy_cornell_box(folder):
-    """The Cornell box with a glossy dielectric floor, a rough gold block and a smooth copper sphere."""
+def glossy_cornell_box(folder, roughness=None):
+    """The Cornell box with a glossy dielectric floor, a rough gold block and a smooth copper sphere;
+    with roughness r, every one of those three takes roughnessFactor r, written as
+    roughness/glossy_cornell_r{r:g} (the roughness study's scenes, docs/DESIGN.md section 18)."""
+    def glossy(own):
+        return own if roughness is None else roughness
+
     g = Gltf()
-    cornell_room(g, floor=g.material("glossy floor", (0.7, 0.7, 0.7), roughness=0.25))
-    gold = g.material("rough gold", (1.0, 0.78, 0.34), metallic=1.0, roughness=0.45)
-    copper = g.material("copper", (0.95, 0.64, 0.54), metallic=1.0, roughness=0.15)
+    cornell_room(g, floor=g.material("glossy floor", (0.7, 0.7, 0.7), roughness=glossy(0.25)))
+    gold = g.material("rough gold", (1.0, 0.78, 0.34), metallic=1.0, roughness=glossy(0.45))
+    copper = g.material("copper", (0.95, 0.64, 0.54), metallic=1.0, roughness=glossy(0.15))
     b = Mesh()
     b.box([0.1, 0.0, -0.5], [0.7, 0.9, 0.1])
     g.mesh("gold block", b, gold, smooth=False)
@@ -336,7 +343,11 @@ def glossy_cornell_box(folder):
     s.sphere([0, 0, 0], 0.33, 32, 16)
     g.mesh("copper sphere", s, copper, translation=[-0.45, 0.33, 0.2])
     g.camera("front", [0.01, 1, 3.4], [0.01, 1, 0], 0.78)
-    g.write(folder, "glossy_cornell_box", (128, 128))
+    if roughness is None:
+        g.write(folder, "glossy_cornell_box", (128, 128))
+    else:
+        os.makedirs(os.path.join(folder, "roughness"), exist_ok=True)
+        g.write(os.path.join(folder, "roughness"), "glossy_cornell_r%g" % roughness, (128, 128))
 
 
 def spheres(folder):
@@ -630,6 +641,10 @@ def sunroom(folder):
     g.write(folder, "sunroom", (320, 240))
 
 
+# The roughness study's values (studies/glossy.json): every glossy surface of glossy_cornell_box at each.
+ROUGHNESS_STUDY = (0.05, 0.1, 0.25, 0.5, 1.0)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", default=os.path.join(os.path.dirname(__file__), "..", "scenes"))
@@ -643,6 +658,8 @@ def main():
     office(args.out)
     sunroom(args.out)
     glossy_cornell_box(args.out)
+    for roughness in ROUGHNESS_STUDY:
+        glossy_cornell_box(args.out, roughness)
     spheres(args.out)
     office(args.out, glossy=True)
 
