@@ -128,8 +128,9 @@ class Run:
         self.rows = self.params.get("rows")
         self.estimator = self.params.get("row-estimator")
         self.edge_spp = self.params.get("edge-spp", 0)
+        self.reference = row.get("reference") or None  # the id of the run the batch measured it against
         self.error = row.get("relative_rmse")
-        self.error_se = None  # over the pixel sample of a sparse reference
+        self.error_se = row.get("relative_rmse_se")  # over the pixel sample of a sparse reference
         self.pixels = row.get("pixels_compared")
         self.exr = os.path.join(folder, self.id + ".exr")
         self.png = os.path.join(folder, self.id + ".png")
@@ -156,6 +157,8 @@ class Run:
         base = label_of(self.method)
         if self.method in ("mrcs", "lightslice"):
             base += ", %s rows" % self.estimator
+        if self.vpl_method and self.params.get("vpl-emission") == "diffuse":
+            base += ", diffuse VPLs"
         if self.params.get("bias-compensation"):
             base += " + bias comp."
         if self.vpl_method and self.params.get("clamp-distance") == 0:

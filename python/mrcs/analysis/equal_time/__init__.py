@@ -49,11 +49,11 @@ edges, frontiers, figures, scaling and analyse()), tables (the CSVs, Markdown an
 """
 from .measure import analyse, analyse_scene, compare_with_full, compare_with_reference, edge_analysis, scaling
 from .study import (METHODS, SCALING, SCALING_SCENE, SCENES, STUDIES, TARGETS, Layout, Stopwatch, charge_seconds,
-                    load_study, record_stage, run_batch)
+                    load_study, mrcs_batch, record_stage, run_batch)
 from .tables import (DOC_BLOCKS, markdown, path_time, points_csv, scaling_markdown, stage_table, verdict,
                      verdict_table, write_summaries)
 
 __all__ = ["DOC_BLOCKS", "METHODS", "SCALING", "SCALING_SCENE", "SCENES", "STUDIES", "TARGETS", "Layout", "Stopwatch",
            "analyse", "analyse_scene", "charge_seconds", "compare_with_full", "compare_with_reference",
-           "edge_analysis", "load_study", "markdown", "path_time", "points_csv", "record_stage", "run_batch",
+           "edge_analysis", "load_study", "markdown", "mrcs_batch", "path_time", "points_csv", "record_stage", "run_batch",
            "scaling", "scaling_markdown", "stage_table", "verdict", "verdict_table", "write_summaries"]

@@ -89,13 +89,17 @@ def record_stage(layout: Layout, scene: str, stage: str, wall: float, cpu: float
           % (scene, stage, wall, cpu, cpu / wall if wall > 0 else 0.0), flush=True)
 
 
-def run_batch(layout: Layout, scene: str, mrcs: str, force: bool = False) -> None:
-    """`mrcs batch` (the command line mrcs, which prints each run and the study's ETA) of the scene's
-    study, its seconds kept as the scene's batch stage."""
-    watch = Stopwatch()
-    cmd = [mrcs, "batch", layout.study(scene)] + (["--force"] if force else [])
+def mrcs_batch(study: str, mrcs: str, force: bool = False) -> None:
+    """`mrcs batch` of a study file by the command line mrcs (which prints each run and the study's ETA)."""
+    cmd = [mrcs, "batch", study] + (["--force"] if force else [])
     print("+ " + " ".join(cmd), flush=True)
     subprocess.run(cmd, check=True)
+
+
+def run_batch(layout: Layout, scene: str, mrcs: str, force: bool = False) -> None:
+    """mrcs_batch() of the scene's study, its seconds kept as the scene's batch stage."""
+    watch = Stopwatch()
+    mrcs_batch(layout.study(scene), mrcs, force)
     wall, cpu = watch.seconds()
     record_stage(layout, scene, "batch", wall, cpu)
 
