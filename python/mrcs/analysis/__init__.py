@@ -16,6 +16,7 @@ tabulates and plots. By concept:
     study_report the study's web page (`mrcs report`, report()), its viewer in report_page/
     equal_time   the equal-time studies (scripts/equal_time.py; a package of its own)
     floor        the floor taken apart per scene (scripts/floor_table.py; `from mrcs.analysis import floor`)
+    glossy       the roughness study (scripts/glossy_study.py; `from mrcs.analysis import glossy`)
 
 What scripts/ and python/tests call (all but the figures' and equal_time's helpers) is importable
 from mrcs.analysis itself."""

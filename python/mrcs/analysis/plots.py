@@ -21,7 +21,8 @@ COLOURS = {"path tracer": "black", "full VPL render": "tab:green", "MRCS, point 
            "LightSlice, block rows": "tab:pink"}
 VARIANT_COLOURS = {"full VPL render, unclamped": "olive", "full VPL render + bias comp.": "lime",
                    "MRCS, point rows + bias comp.": "deepskyblue", "MRCS, block rows + bias comp.": "orchid",
-                   "random VPLs + bias comp.": "gold"}
+                   "random VPLs + bias comp.": "gold", "full VPL render, diffuse VPLs": "teal",
+                   "full VPL render, diffuse VPLs + bias comp.": "turquoise"}
 
 
 def pyplot() -> Any:
@@ -121,21 +122,24 @@ def report_error_figure(points: Mapping[str, Sequence[tuple[float, float, float]
 
 
 def side_by_side(rows: Sequence[Sequence[tuple[str, str]]], folder: str | os.PathLike,
-                 reference: str | None = None, spread: float = 0.5) -> Figure:
+                 reference: str | Sequence[str] | None = None, spread: float = 0.5) -> Figure:
     """Runs' images side by side: rows = [[(run id, title), ...], ...], each run's PNG from `folder`
-    (a study's output). With `reference` (a run id) every image has beneath it its difference from
-    the reference's EXR, sum over RGB of (test - reference) / the reference's mean, in blue (too
-    dark) to red (too bright) over +-spread: a picture of where the error lies, not a metric."""
+    (a study's output). With `reference` (a run id, or one per row) every image has beneath it its
+    difference from its row's reference's EXR, sum over RGB of (test - reference) / the reference's
+    mean, in blue (too dark) to red (too bright) over +-spread: a picture of where the error lies,
+    not a metric."""
     plt = pyplot()
     columns = max(len(r) for r in rows)
-    ref = read_exr(os.path.join(folder, reference + ".exr"))["RGB"] if reference else None
-    lines = [(kind, r) for r in rows for kind in (("image", "difference") if reference else ("image",))]
+    references = [reference] * len(rows) if reference is None or isinstance(reference, str) else reference
+    lines = [(kind, r, ref) for r, ref in zip(rows, references) for kind in (("image", "difference") if ref else ("image",))]
     height, width = plt.imread(os.path.join(folder, rows[0][0][0] + ".png")).shape[:2]
     fig, axes = plt.subplots(len(lines), columns, squeeze=False, layout="constrained",
                              figsize=(3.2 * columns + 1.0, len(lines) * (3.2 * height / width + 0.4)))
     for ax in axes.flat:
         ax.axis("off")
-    for line, (kind, panels) in zip(axes, lines):
+    for line, (kind, panels, reference_id) in zip(axes, lines):
+        if kind == "difference":
+            ref = read_exr(os.path.join(folder, reference_id + ".exr"))["RGB"]
         for ax, (run, title) in zip(line, panels):
             if kind == "image":
                 ax.imshow(plt.imread(os.path.join(folder, run + ".png")), interpolation="nearest")
@@ -247,6 +251,37 @@ def scaling_figure(rows: Sequence[Mapping[str, Any]], path_png: str) -> None:
     ax.set_title("How the time grows with the image: seconds ~ pixels^k", fontsize=9)
     ax.grid(True, which="both", lw=0.3, alpha=0.5)
     ax.legend(fontsize=6.5)
+    fig.tight_layout()
+    fig.savefig(path_png, dpi=110)
+    plt.close(fig)
+
+
+# ---------------------------------------------------------------------------------------------
+# The roughness study's figure (mrcs.analysis.glossy)
+
+
+def roughness_figure(panels: Sequence[tuple[str, Mapping[str, Sequence[tuple[float, float, float]]],
+                                        Sequence[tuple[float, float]]]], path_png: str) -> None:
+    """Errors against roughness, log-log, side by side: a panel per (title, {label: [(roughness, error,
+    its standard error or 0), ...]}, the reference's noise [(roughness, noise), ...], dotted, or []);
+    a method's colour is the equal-time study's; written to path_png."""
+    plt = pyplot()
+    fig, axes = plt.subplots(1, len(panels), figsize=(6.0 * len(panels), 4.6), squeeze=False)
+    for ax, (title, series, noise) in zip(axes[0], panels):
+        for label, points in series.items():
+            points = sorted(p for p in points if p[1] > 0)  # an exact 0 has no place on a log axis
+            ax.errorbar([p[0] for p in points], [100 * p[1] for p in points], yerr=[100 * p[2] for p in points],
+                        marker="o", ms=3.5, lw=1.2, capsize=2, color=colour(label), label=label)
+        if noise:
+            ax.plot([n[0] for n in noise], [100 * n[1] for n in noise], ":", color="red", lw=1.0,
+                    label="the reference's noise")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("roughness of every glossy surface")
+        ax.set_ylabel("relative RMSE (%)")
+        ax.set_title(title, fontsize=9)
+        ax.grid(True, which="both", lw=0.3, alpha=0.5)
+        ax.legend(fontsize=6.5)
     fig.tight_layout()
     fig.savefig(path_png, dpi=110)
     plt.close(fig)
