@@ -146,6 +146,8 @@ def markdown(results: Sequence[Result]) -> str:
     """summary.md: the full render against the converged path tracer, each method against the full
     render, and the seconds, a row per roughness."""
     first = results[0]
+    settings = ["%s (%s)" % (r.label(), r.settings())
+                for r in (first["runs"].get(k) for k in AGAINST_REFERENCE + AGAINST_FULL) if r is not None]
     out = ["# The roughness study (studies/glossy.json)", "",
            "The glossy Cornell box at %dx%d, one bounce, glTF materials: the floor, the gold block and the copper "
            "sphere all at the row's roughness. The reference is the mean of two sparse `--method path --pixels %s "
@@ -153,6 +155,7 @@ def markdown(results: Sequence[Result]) -> str:
            "their standard error over that sample. Its noise is relative RMSE(twin, ref)/2." %
            (first["width"], first["height"], first["pixels_sampled"], first["pixel_seed"], f"{first['half_spp']:,}",
             *first["seeds"]), "",
+           "The runs at roughness %g: %s." % (first["roughness"], "; ".join(settings)), "",
            "(a) The full VPL render's distance from the converged path tracer (relative RMSE against the "
            "merged reference):", ""]
     out += table(results, AGAINST_REFERENCE, error_cell, ("reference noise", lambda res: pct(res["noise"], 3)))

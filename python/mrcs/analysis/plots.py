@@ -264,13 +264,16 @@ def roughness_figure(panels: Sequence[tuple[str, Mapping[str, Sequence[tuple[flo
                                         Sequence[tuple[float, float]]]], path_png: str) -> None:
     """Errors against roughness, log-log, side by side: a panel per (title, {label: [(roughness, error,
     its standard error or 0), ...]}, the reference's noise [(roughness, noise), ...], dotted, or []);
-    a method's colour is the equal-time study's; written to path_png."""
+    a method's colour is the equal-time study's. Each series is drawn a little to the side of the
+    roughness (by a factor within ±6%), so that error bars of near-equal errors do not hide each other;
+    written to path_png."""
     plt = pyplot()
     fig, axes = plt.subplots(1, len(panels), figsize=(6.0 * len(panels), 4.6), squeeze=False)
     for ax, (title, series, noise) in zip(axes[0], panels):
-        for label, points in series.items():
+        for i, (label, points) in enumerate(series.items()):
             points = sorted(p for p in points if p[1] > 0)  # an exact 0 has no place on a log axis
-            ax.errorbar([p[0] for p in points], [100 * p[1] for p in points], yerr=[100 * p[2] for p in points],
+            side = 1.06 ** ((2 * i - (len(series) - 1)) / max(len(series) - 1, 1))
+            ax.errorbar([p[0] * side for p in points], [100 * p[1] for p in points], yerr=[100 * p[2] for p in points],
                         marker="o", ms=3.5, lw=1.2, capsize=2, color=colour(label), label=label)
         if noise:
             ax.plot([n[0] for n in noise], [100 * n[1] for n in noise], ":", color="red", lw=1.0,
