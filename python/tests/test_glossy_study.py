@@ -140,6 +140,9 @@ def test_the_summary_has_every_run_of_every_roughness(study):
 
 
 def test_the_figures_are_written_and_not_blank(study):
+    for figure in study.figures:
+        if os.path.exists(figure):
+            os.remove(figure)
     glossy.analyse(study)
     for figure in study.figures:
         assert pyplot().imread(figure).std() > 0
