@@ -1,8 +1,8 @@
 """The roughness study of issue 26 (studies/glossy.json; scripts/glossy_study.py is its command line):
 how the VPL methods hold up on glossy surfaces as they get sharper. The glossy Cornell box
 (scenes/roughness/glossy_cornell_rR.gltf: the floor, the gold block and the copper sphere all at
-roughness R) with glTF materials, one bounce (`levels 1` against `max-bounces 1`), at each R in
-ROUGHNESS; every run id ends in -rR:
+roughness R) with glTF materials, one bounce (`levels 1` against `max-bounces 1`), at R = 0.05, 0.1,
+0.25, 0.5 and 1; every run id ends in -rR:
 
   ref, ref-twin   a sparse converged path reference in two halves (--pixels, seeds 11 and 12): the
                   reference is their mean, its noise relative_rmse(twin, ref) / 2 over the sampled pixels
@@ -18,12 +18,12 @@ ROUGHNESS; every run id ends in -rR:
 
 Seconds are the equal-time study's (charge_seconds: a VPL method is charged its VPL set and gather
 points). Writes docs/glossy/ (Layout): summary.csv (every run), summary.md (the tables against
-roughness), error_vs_roughness.png and pictures.png (PNG_ROUGHNESS's images of PICTURES, each with
+roughness), error_vs_roughness.png and pictures.png (PICTURE_ROUGHNESS's images of PICTURES, each with
 its difference from the path tracer's image beneath it)."""
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from typing import Any
 
 from .equal_time.measure import compare_with_reference
@@ -33,19 +33,18 @@ from .io import write_csv, write_text
 from .plots import pyplot, roughness_figure, side_by_side
 from .results import Registry, ReportError, Run, load_runs
 
-ROUGHNESS = (0.05, 0.1, 0.25, 0.5, 1.0)
 REFERENCE, TWIN, PATH, FULL = "ref", "ref-twin", "path", "full"
 # The runs against the merged reference (table (a)) and against the full render (table (b)), in order.
 AGAINST_REFERENCE = (PATH, FULL, "full-diffuse", "full-bc", "full-diffuse-bc")
 AGAINST_FULL = ("mrcs-point", "mrcs-block", "random", "lightcuts", "lightslice-point", "lightslice-block")
 KINDS = (REFERENCE, TWIN) + AGAINST_REFERENCE + AGAINST_FULL
 # pictures.png: a row per roughness, these runs across.
-PNG_ROUGHNESS = (0.05, 0.25, 1.0)
+PICTURE_ROUGHNESS = (0.05, 0.25, 1.0)
 PICTURES = (PATH, FULL, "full-diffuse", "mrcs-block", "mrcs-point", "lightcuts")
 CSV_KEYS = ["roughness", "id", "method", "vpl-emission", "bias-compensation", "row-estimator", "against",
             "relative_rmse", "relative_rmse_se", "seconds", "shadow_rays"]
 
-Result = dict[str, Any]  # one roughness: its runs by kind, the reference's noise
+Result = dict[str, Any]  # one roughness (measure()): its runs by kind, what each is against, the reference's noise
 
 
 class Layout:
@@ -170,7 +169,7 @@ def markdown(results: Sequence[Result]) -> str:
 
 
 def figures(results: Sequence[Result], folder: str, layout: Layout) -> None:
-    """error_vs_roughness.png and, where the batch has PNG_ROUGHNESS's runs, pictures.png."""
+    """error_vs_roughness.png and, where the batch has PICTURE_ROUGHNESS's runs, pictures.png."""
     def series(kinds: Sequence[str]) -> dict[str, list[tuple[float, float, float]]]:
         return {label: [(res["roughness"], res["runs"][k].error, res["runs"][k].error_se or 0.0) for res in results
                         if k in res["runs"] and res["runs"][k].error is not None]
@@ -182,7 +181,7 @@ def figures(results: Sequence[Result], folder: str, layout: Layout) -> None:
                      layout.figures[0])
     rows, paths = [], []
     for res in results:
-        if res["roughness"] in PNG_ROUGHNESS and all(k in res["runs"] for k in PICTURES):
+        if res["roughness"] in PICTURE_ROUGHNESS and all(k in res["runs"] for k in PICTURES):
             paths.append(res["runs"][PATH].id)
             rows.append([(res["runs"][k].id, "roughness %g: %s\n%s against %s" % (
                 res["roughness"], res["runs"][k].label(), error_cell(res["runs"][k]),
