@@ -72,7 +72,7 @@ def test_the_study_file_has_every_run_at_every_roughness():
             return runs["%s-r%g" % (kind, roughness)]
 
         ref, twin = run("ref"), run("ref-twin")
-        assert ref["pixels"] == twin["pixels"] == 1024 and ref["spp"] == twin["spp"] == 100000
+        assert ref["pixels"] == twin["pixels"] == 1024 and ref["spp"] == twin["spp"] == 50000
         assert (ref["seed"], twin["seed"], twin["reference"]) == (11, 12, ref["id"]) and "reference" not in ref
         for kind in REFERENCE_RUNS:
             assert run(kind)["reference"] == ref["id"]
@@ -80,6 +80,8 @@ def test_the_study_file_has_every_run_at_every_roughness():
         assert run("full-bc")["bias-compensation"] and run("full-diffuse-bc")["bias-compensation"]
         for kind in METHOD_RUNS:
             assert run(kind)["reference"] == run("full")["id"]
+        # Every VPL run samples edges as the box-filtered reference does: no edge aliasing in its error.
+        assert all(run(kind)["edge-spp"] == 8 for kind in REFERENCE_RUNS + METHOD_RUNS if kind != "path")
         scenes = {run(kind)["scene"] for kind in ("ref", "ref-twin") + REFERENCE_RUNS + METHOD_RUNS}
         assert scenes == {"../scenes/roughness/glossy_cornell_r%g.gltf" % roughness}
         assert os.path.exists(os.path.join(ROOT, "studies", scenes.pop()))
