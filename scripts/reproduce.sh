@@ -54,7 +54,7 @@ figures() {  # Figures 2-5: every image, and Figure 2's convergence.
   batch figures results.json
   cp "$out"/figures/*.png "$docs/figures/"
   $py scripts/plot_study.py "$out/figures/results.csv" --x vpls --y relative_rmse --filter method=full --log \
-    --title "Figure 2: full render against 41,753 VPLs" -o "$docs/figures/fig2_convergence.png"
+    --title "Figure 2: full render against the largest VPL set (--area-samples 280 --hemicube 8)" -o "$docs/figures/fig2_convergence.png"
   ./build/mrcs compare "$out/figures/fig4-sampled-150.exr" "$out/figures/fig4-all-1327.exr" \
     --error-map "$docs/figures/fig4-sampled-150_error.png" > /dev/null
   report figures "$docs"/figures/fig2_convergence.png
