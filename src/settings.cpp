@@ -121,7 +121,8 @@ const std::vector<Setting>& settings() {
         setting("spp",
                 "samples per pixel: 1 = the pixel centre; more = stratified jittered samples, averaged "
                 "(a box-filtered pixel); for --method path, paths per pixel",
-                whole_range(1, 1 << 20), {G::Scene, kEveryMethod, kGatherKey},
+                // 2^24: a sparse reference's half needs 6M paths a pixel for 0.1% noise in the office
+                whole_range(1, 1 << 24), {G::Scene, kEveryMethod, kGatherKey},
                 [](auto& a) -> auto& { return a.settings.spp; }),
         setting("edge-spp",
                 "samples of each pixel that straddles an edge (a neighbour's centre hit is on another mesh or "
