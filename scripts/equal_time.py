@@ -10,8 +10,10 @@
 at 512 to 640 pixels wide against a sparse reference, and `scaling` (the Cornell box at 256 and 1024
 pixels square, beside its study's 512), into docs/equal_time_large/. --study thumbnails: the first
 study, studies/equal_time_SCENE.json, on thumbnails against whole references, into docs/equal_time/.
-SCENE is one of cornell_box holed_wall office atrium sunroom, for the large study also glossy_cornell_box
-spheres glossy_office (glTF materials) and scaling (default: every scene the study has a file for).
+--study glossy: studies/equal_time_glossy_SCENE.json as the large study, on the glossy scenes with their
+glTF materials, into docs/equal_time_glossy/. SCENE is one of cornell_box holed_wall office atrium
+sunroom (and scaling) for the large study, glossy_cornell_box spheres glossy_office for the glossy one
+(default: every scene the study has a file for).
 Options: --mrcs PATH (default build/mrcs), --force (passed to mrcs batch: render everything again),
 --hdr-flip (every run's HDR-FLIP beside its relative RMSE, against whole references only: a column of
 the points CSVs and tables). --root FOLDER reads studies/ and writes docs/ and
@@ -36,14 +38,14 @@ def main():
     p.add_argument("scenes", nargs="*", metavar="SCENE")
     p.add_argument("--study", choices=list(equal_time.STUDIES), default="large",
                    help="large: whole images at 512+ pixels wide against sparse references (default); "
-                        "thumbnails: the first study")
+                        "glossy: the same on the glossy scenes (glTF materials); thumbnails: the first study")
     p.add_argument("--mrcs", default=os.path.join(ROOT, "build", "mrcs"))
     p.add_argument("--force", action="store_true", help="mrcs batch --force: render everything again")
     p.add_argument("--hdr-flip", action="store_true", help="measure every run's HDR-FLIP too, as an extra column")
     p.add_argument("--root", default=ROOT, help="the folder holding studies/, docs/ and out/ (default: the repository)")
     args = p.parse_args()
     layout = equal_time.Layout(args.root, args.study)
-    # The scenes this study has a file for (the glossy ones are in the large study alone).
+    # The scenes this study has a file for.
     known = [s for s in list(equal_time.SCENES) + [equal_time.SCALING] if os.path.exists(layout.study(s))]
     scenes = args.scenes or known
     for s in scenes:

@@ -116,7 +116,7 @@ def test_every_error_is_mrcs_compare_on_the_batchs_images(study):
             expected = mrcs.compare(exr(study, run_id)["RGB"], full["RGB"], full["emission"])["relative_rmse"]
             assert float(rows[run_id]["relative_rmse"]) == pytest.approx(expected, rel=1e-5)
             assert rows[run_id]["against"] == "full-r%g" % r and rows[run_id]["relative_rmse_se"] == ""
-    assert rows["full-diffuse-bc-r1"]["method"] == "full VPL render, diffuse VPLs + bias comp."
+    assert rows["full-diffuse-bc-r1"]["method"] == "full VPL render, diffuse VPLs + bias comp., --edge-spp"
     assert rows["full-diffuse-bc-r1"]["vpl-emission"] == "diffuse" and rows["full-bc-r1"]["vpl-emission"] == "brdf"
     text = open(os.path.join(study.docs, "summary.md")).read()
     for res in result["roughness"]:

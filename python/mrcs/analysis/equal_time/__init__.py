@@ -1,12 +1,15 @@
 """The equal-time analysis of docs/EQUAL_TIME.md (scripts/equal_time.py is its command line): how close
 to the converged image each method gets in a given time.
 
-Two studies (STUDIES, Layout(root, study)): "thumbnails", the first, described below, and "large",
+Three studies (STUDIES, Layout(root, study)): "thumbnails", the first, described below, and "large",
 studies/equal_time_large_SCENE.json into docs/equal_time_large/ and the doc's `large:` blocks: the
 same runs and analysis over whole images of 512 to 640 pixels wide against a sparse reference
 (`--pixels`: each error on its sampled pixels, with its standard error; no edge split and no
 HDR-FLIP, which need the whole reference), with --edge-spp and progressive runs as curves of
 their own, a verdict table, and studies/equal_time_large_scaling.json's seconds against pixels (scaling()).
+The third, "glossy", is the large one's analysis of studies/equal_time_glossy_SCENE.json, the glossy
+scenes with their glTF materials (docs/DESIGN.md section 18), into docs/equal_time_glossy/ and the doc's
+`glossy:` blocks.
 
 Every study studies/equal_time_SCENE.json (docs/DESIGN.md section 9) renders, at one bounce (`levels 1`
 against `max-bounces 1`):

@@ -19,16 +19,18 @@ SCENES = {
     "office": {"title": "Office, 208 panels and 4 spots", "crop": (0.0, 0.3, 0.6, 0.7)},
     "atrium": {"title": "Atrium, camera 0, sun and sky", "crop": (0.35, 0.1, 0.65, 0.9)},
     "sunroom": {"title": "Sunroom: shade lit by a sunlit floor", "crop": (0.0, 0.0, 1.0, 1.0)},
-    # The glossy scenes (docs/DESIGN.md section 18, glTF materials): the large study only.
+    # The glossy scenes (docs/DESIGN.md section 18, glTF materials): the glossy study's.
     "glossy_cornell_box": {"title": "Glossy Cornell box (glTF materials)", "crop": (0.15, 0.45, 0.7, 0.5)},
     "spheres": {"title": "Spheres: metallic x roughness, sun and sky (glTF materials)", "crop": (0.1, 0.2, 0.8, 0.6)},
     "glossy_office": {"title": "Glossy office: polished floor, lacquered desks (glTF materials)",
                       "crop": (0.0, 0.3, 0.6, 0.7)},
 }
 TARGETS = (0.10, 0.05, 0.02, 0.01)
-# The studies: the first, on thumbnails against whole converged references (issue 10), and the one at
-# the sizes people render against sparse references (issue 17, docs/DESIGN.md section 15).
-STUDIES = {"thumbnails": "equal_time", "large": "equal_time_large"}
+# The studies: the first, on thumbnails against whole converged references (issue 10), the one at the
+# sizes people render against sparse references (issue 17, docs/DESIGN.md section 15), and the same on
+# the glossy scenes with their glTF materials (issue 26), whose files and blocks are apart so that
+# analysing one never rewrites the other's.
+STUDIES = {"thumbnails": "equal_time", "large": "equal_time_large", "glossy": "equal_time_glossy"}
 # The methods' labels in the order of the plots and tables.
 METHODS = ["path tracer", "full VPL render", "MRCS, point rows", "MRCS, block rows", "random VPLs", "Lightcuts",
            "LightSlice, point rows", "LightSlice, block rows"]
