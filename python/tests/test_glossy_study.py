@@ -19,7 +19,10 @@ from conftest import ROOT
 STUDY = os.path.join(ROOT, "studies", "glossy.json")
 TESTED = (0.05, 1.0)  # the first and last roughness: both rows of pictures.png that the copy has
 REFERENCE_RUNS = ("path", "full", "full-diffuse", "full-bc", "full-diffuse-bc")
-METHOD_RUNS = ("mrcs-point", "mrcs-block", "random", "lightcuts", "lightslice-point", "lightslice-block")
+# Each method's run -> the full render it is measured against (that of its VPLs).
+METHOD_RUNS = dict([(k, "full") for k in ("mrcs-point", "mrcs-block", "random", "lightcuts", "lightslice-point",
+                                          "lightslice-block")] +
+                   [(k + "-diffuse", "full-diffuse") for k in ("mrcs-point", "mrcs-block", "lightcuts", "lightslice-block")])
 
 
 def tiny(study):
@@ -66,7 +69,7 @@ def test_the_study_file_has_every_run_at_every_roughness():
         study = json.load(f)
     assert study["defaults"]["materials"] == "gltf"  # every other study pins lambert
     runs = {r["id"]: r for r in study["runs"]}
-    assert len(runs) == len(study["runs"]) == 13 * 5
+    assert len(runs) == len(study["runs"]) == 17 * 5
     for roughness in (0.05, 0.1, 0.25, 0.5, 1.0):
         def run(kind):
             return runs["%s-r%g" % (kind, roughness)]
@@ -78,11 +81,12 @@ def test_the_study_file_has_every_run_at_every_roughness():
             assert run(kind)["reference"] == ref["id"]
         assert run("full-diffuse")["vpl-emission"] == run("full-diffuse-bc")["vpl-emission"] == "diffuse"
         assert run("full-bc")["bias-compensation"] and run("full-diffuse-bc")["bias-compensation"]
-        for kind in METHOD_RUNS:
-            assert run(kind)["reference"] == run("full")["id"]
+        for kind, full in METHOD_RUNS.items():
+            assert run(kind)["reference"] == run(full)["id"]
+            assert run(kind).get("vpl-emission", "brdf") == run(full).get("vpl-emission", "brdf")  # its VPLs
         # Every VPL run samples edges as the box-filtered reference does: no edge aliasing in its error.
-        assert all(run(kind)["edge-spp"] == 8 for kind in REFERENCE_RUNS + METHOD_RUNS if kind != "path")
-        scenes = {run(kind)["scene"] for kind in ("ref", "ref-twin") + REFERENCE_RUNS + METHOD_RUNS}
+        assert all(run(kind)["edge-spp"] == 8 for kind in REFERENCE_RUNS + tuple(METHOD_RUNS) if kind != "path")
+        scenes = {run(kind)["scene"] for kind in ("ref", "ref-twin") + REFERENCE_RUNS + tuple(METHOD_RUNS)}
         assert scenes == {"../scenes/roughness/glossy_cornell_r%g.gltf" % roughness}
         assert os.path.exists(os.path.join(ROOT, "studies", scenes.pop()))
     # The analysis reads every kind of run the study has, and no other.
@@ -110,12 +114,12 @@ def test_every_error_is_mrcs_compare_on_the_batchs_images(study):
             assert float(rows[run_id]["relative_rmse_se"]) == pytest.approx(expected["relative_rmse_se"], rel=1e-5)
             assert rows[run_id]["against"] == "mean of ref-r%g and ref-twin-r%g" % (r, r)
         # Each method against the full render of its VPLs, over the whole image.
-        full = exr(study, "full-r%g" % r)
-        for kind in METHOD_RUNS:
-            run_id = "%s-r%g" % (kind, r)
+        for kind, full_kind in METHOD_RUNS.items():
+            run_id, full_id = "%s-r%g" % (kind, r), "%s-r%g" % (full_kind, r)
+            full = exr(study, full_id)
             expected = mrcs.compare(exr(study, run_id)["RGB"], full["RGB"], full["emission"])["relative_rmse"]
             assert float(rows[run_id]["relative_rmse"]) == pytest.approx(expected, rel=1e-5)
-            assert rows[run_id]["against"] == "full-r%g" % r and rows[run_id]["relative_rmse_se"] == ""
+            assert rows[run_id]["against"] == full_id and rows[run_id]["relative_rmse_se"] == ""
     assert rows["full-diffuse-bc-r1"]["method"] == "full VPL render, diffuse VPLs + bias comp., --edge-spp"
     assert rows["full-diffuse-bc-r1"]["vpl-emission"] == "diffuse" and rows["full-bc-r1"]["vpl-emission"] == "brdf"
     text = open(os.path.join(study.docs, "summary.md")).read()

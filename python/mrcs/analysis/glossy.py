@@ -15,6 +15,8 @@ roughness R) with glTF materials, one bounce (`levels 1` against `max-bounces 1`
   mrcs-point, mrcs-block, random, lightcuts, lightslice-point, lightslice-block
                   each method on the VPLs and gather points of `full`, against it (the batch's
                   relative RMSE: the study's `reference` is full-rR): the method's own error
+  mrcs-point-diffuse, mrcs-block-diffuse, lightcuts-diffuse, lightslice-block-diffuse
+                  the same on the diffuse VPLs of `full-diffuse`, against it
 
 Seconds are the equal-time study's (charge_seconds: a VPL method is charged its VPL set and gather
 points). Writes docs/glossy/ (Layout): summary.csv (every run), summary.md (the tables against
@@ -36,8 +38,12 @@ from .results import Registry, ReportError, Run, load_runs
 REFERENCE, TWIN, PATH, FULL = "ref", "ref-twin", "path", "full"
 # The runs against the merged reference (table (a)) and against the full render (table (b)), in order.
 AGAINST_REFERENCE = (PATH, FULL, "full-diffuse", "full-bc", "full-diffuse-bc")
-AGAINST_FULL = ("mrcs-point", "mrcs-block", "random", "lightcuts", "lightslice-point", "lightslice-block")
-KINDS = (REFERENCE, TWIN) + AGAINST_REFERENCE + AGAINST_FULL
+# Each method against the full render of its VPLs: those of `full` (BRDF VPLs), and some on the diffuse
+# VPLs of `full-diffuse` (Hašan 2007's choice), kind -> the full render's kind.
+AGAINST_FULL = {**{k: FULL for k in ("mrcs-point", "mrcs-block", "random", "lightcuts", "lightslice-point",
+                                     "lightslice-block")},
+                **{k + "-diffuse": "full-diffuse" for k in ("mrcs-point", "mrcs-block", "lightcuts", "lightslice-block")}}
+KINDS = (REFERENCE, TWIN) + AGAINST_REFERENCE + tuple(AGAINST_FULL)
 # pictures.png: a row per roughness, these runs across.
 PICTURE_ROUGHNESS = (0.05, 0.25, 1.0)
 PICTURES = (PATH, FULL, "full-diffuse", "mrcs-block", "mrcs-point", "lightcuts")
@@ -84,12 +90,12 @@ def measure(runs: Sequence[Run], folder: str, study: str) -> tuple[list[Result],
         measured = [k for k in AGAINST_REFERENCE if k in kinds]
         compares += compare_with_reference([kinds[k] for k in measured], folder, (ref.exr, twin.exr), False)
         against.update({k: "mean of %s and %s" % (ref.id, twin.id) for k in measured})
-        for kind in AGAINST_FULL:
+        for kind, full in AGAINST_FULL.items():
             if kind in kinds:
                 r = kinds[kind]
-                if r.reference != run_id(FULL, roughness):  # its error would not be the method's own
+                if r.reference != run_id(full, roughness):  # its error would not be the method's own
                     raise ReportError("%s: run %s is measured against %s, not %s" %
-                                      (study, r.id, r.reference, run_id(FULL, roughness)))
+                                      (study, r.id, r.reference, run_id(full, roughness)))
                 against[kind] = r.reference
         results.append({"roughness": roughness, "runs": kinds, "against": against, "noise": twin.error / 2,
                         "pixels_sampled": ref.params.get("pixels"), "pixel_seed": ref.params.get("pixel-seed"),
@@ -146,7 +152,7 @@ def markdown(results: Sequence[Result]) -> str:
     render, and the seconds, a row per roughness."""
     first = results[0]
     settings = ["%s (%s)" % (r.label(), r.settings())
-                for r in (first["runs"].get(k) for k in AGAINST_REFERENCE + AGAINST_FULL) if r is not None]
+                for r in (first["runs"].get(k) for k in KINDS[2:]) if r is not None]
     out = ["# The roughness study (studies/glossy.json)", "",
            "The glossy Cornell box at %dx%d, one bounce, glTF materials: the floor, the gold block and the copper "
            "sphere all at the row's roughness. The reference is the mean of two sparse `--method path --pixels %s "
@@ -159,11 +165,11 @@ def markdown(results: Sequence[Result]) -> str:
            "merged reference):", ""]
     out += table(results, AGAINST_REFERENCE, error_cell, ("reference noise", lambda res: pct(res["noise"], 3)))
     out += ["", "(b) Each method's own error: relative RMSE against the full render of the same VPLs and gather "
-            "points (the full render with BRDF VPLs):", ""]
-    out += table(results, AGAINST_FULL, error_cell)
+            "points (the full render with BRDF VPLs, or with diffuse VPLs for the methods so labelled):", ""]
+    out += table(results, tuple(AGAINST_FULL), error_cell)
     out += ["", "Seconds (VPL methods: their VPL set, gather points, rows, clustering, columns and compensation; "
             "the path tracer its paths):", ""]
-    out += table(results, AGAINST_REFERENCE + AGAINST_FULL, lambda r: "" if r is None else fmt_s(r.seconds),
+    out += table(results, KINDS[2:], lambda r: "" if r is None else fmt_s(r.seconds),
                  ("reference, each half", lambda res: fmt_s(res["runs"][REFERENCE].seconds)))
     return "\n".join(out) + "\n"
 
@@ -177,7 +183,7 @@ def figures(results: Sequence[Result], folder: str, layout: Layout) -> None:
 
     roughness_figure([("(a) the full VPL render against the converged path tracer", series(AGAINST_REFERENCE),
                        [(res["roughness"], res["noise"]) for res in results]),
-                      ("(b) each method against the full render of its VPLs", series(AGAINST_FULL), [])],
+                      ("(b) each method against the full render of its VPLs", series(tuple(AGAINST_FULL)), [])],
                      layout.figures[0])
     rows, paths = [], []
     for res in results:
