@@ -135,7 +135,7 @@ def test_the_summary_has_every_run_of_every_roughness(study):
     glossy.analyse(study)
     rows = summary(study)
     expected = {run["id"] for run in json.load(open(study.study))["runs"]}
-    assert set(rows) == expected and len(expected) == 2 * 13
+    assert set(rows) == expected and len(expected) == 2 * 17
     assert all(float(row["roughness"]) == glossy.kind_and_roughness(i)[1] for i, row in rows.items())
     reports = {i: json.load(open(os.path.join(study_output(study.study), i + ".json"))) for i in rows}
     assert all(int(rows[i]["shadow_rays"]) == reports[i]["shadow_rays"]["total"] for i in rows)
