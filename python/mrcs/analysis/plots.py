@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .io import read_exr
-from .results import EDGE_SUFFIX, PASSES_SUFFIX, sort_key
+from .results import DIFFUSE_SUFFIX, EDGE_SUFFIX, PASSES_SUFFIX, sort_key
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -158,11 +158,13 @@ def side_by_side(rows: Sequence[Sequence[tuple[str, str]]], folder: str | os.Pat
 
 
 def colour(label: str) -> str:
-    """A method label's colour; its --edge-spp and progressive variants' are the method's own."""
+    """A method label's colour; its --edge-spp and progressive variants' are the method's own, and
+    so is its diffuse-VPL variant's where that has none of its own."""
     base = label
     for suffix in (PASSES_SUFFIX, EDGE_SUFFIX):  # in the reverse of the order label() appends them
         base = base[:-len(suffix)] if base.endswith(suffix) else base
-    return COLOURS.get(base) or VARIANT_COLOURS.get(base, "grey")
+    plain = base[:-len(DIFFUSE_SUFFIX)] if base.endswith(DIFFUSE_SUFFIX) else base
+    return COLOURS.get(base) or VARIANT_COLOURS.get(base) or COLOURS.get(plain, "grey")
 
 
 def frontier_style(label: str) -> tuple[str, float]:
@@ -283,8 +285,11 @@ def roughness_figure(panels: Sequence[tuple[str, Mapping[str, Sequence[tuple[flo
         for i, (label, points) in enumerate(series.items()):
             points = sorted(p for p in points if p[1] > 0)  # an exact 0 has no place on a log axis
             side = 1.06 ** ((2 * i - (len(series) - 1)) / max(len(series) - 1, 1))
+            # A method on diffuse VPLs in its own colour, dashed with squares.
+            diffuse = DIFFUSE_SUFFIX in label and label.split(DIFFUSE_SUFFIX)[0] in COLOURS
             ax.errorbar([p[0] * side for p in points], [100 * p[1] for p in points], yerr=[100 * p[2] for p in points],
-                        marker="o", ms=3.5, lw=1.2, capsize=2, color=colour(label), label=label)
+                        marker="s" if diffuse else "o", ls="--" if diffuse else "-", ms=3.5, lw=1.2, capsize=2,
+                        color=colour(label), label=label)
         if noise:
             ax.plot([n[0] for n in noise], [100 * n[1] for n in noise], ":", color="red", lw=1.0,
                     label="the reference's noise")
