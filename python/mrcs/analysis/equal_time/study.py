@@ -43,7 +43,6 @@ def target_key(target: float) -> str:
     return "t_%dpct" % round(100 * target)
 
 
-
 class Stopwatch:
     """Wall-clock and CPU seconds (this process and its children) since construction."""
 
