@@ -136,8 +136,6 @@ class Run:
         self.pass_number = self.passes
         self.reference = row.get("reference")
         self.report_path = report_path
-        if self.progressive and not all(p.get("error") for p in self.per_pass):
-            raise ReportError("%s: a progressive run without its passes' errors; give it a reference" % report_path)
         if self.progressive and report["passes"].get("resumed_from"):
             # Its timings are the resumed passes' alone; the earlier passes' seconds are not kept.
             raise ReportError("%s: resumed from %s, whose passes' seconds it has not; render it anew" %

@@ -58,6 +58,8 @@ def pass_points(run: Run, twin_error: float) -> list[Run]:
     if run.reference not in ("ref", "ref-twin"):
         raise ReportError("%s: a progressive run's passes are measured against one half of the reference; "
                           "its reference is %r, not ref" % (run.report_path, run.reference))
+    if not all(p.get("error") for p in run.per_pass):
+        raise ReportError("%s: a progressive run without its passes' errors; give it a reference" % run.report_path)
     total = sum(p["seconds"] for p in run.per_pass)
     up_to = itertools.accumulate(p["seconds"] for p in run.per_pass)
     points = []
