@@ -3,6 +3,8 @@
 
     scripts/equal_time.py batch [SCENE ...]     run studies/STUDY_SCENE.json (mrcs batch), timed
     scripts/equal_time.py analyse [SCENE ...]   the extra compares, the plots, the tables, the doc
+                                                (a scene whose outputs are not here keeps its row of
+                                                the committed summary.json: run a study scene by scene)
     scripts/equal_time.py report [SCENE ...]    each scene's page (mrcs report) in docs/STUDY/report/SCENE/
     scripts/equal_time.py all [SCENE ...]       all three (what scripts/equal_time.sh runs)
 

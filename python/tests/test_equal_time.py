@@ -85,6 +85,33 @@ def test_the_analysis_writes_its_tables_from_the_librarys_errors(study):
     assert open(os.path.join(study.docs, "summary.md")).read() == summary
 
 
+def test_a_scene_whose_outputs_are_gone_keeps_its_committed_results(study, capsys):
+    # A study run scene by scene, each on a fresh machine: the scenes analysed before keep their rows.
+    equal_time.analyse(study, ["cornell_box"])
+    files = {name: open(os.path.join(study.docs, name)).read() for name in ("summary.md", "summary.csv")}
+    doc = open(study.doc).read()
+    made = json.load(open(os.path.join(study.docs, "summary.json")))["scenes"][0]["made"]
+    assert made["cpu"] and made["embree"] and re.fullmatch(r"\d{4}-\d\d-\d\d", made["date"])
+    assert "Its batch ran on %s on %s" % (made["date"], made["cpu"]) in files["summary.md"]
+    moved = study.output("cornell_box") + ".away"
+    os.rename(study.output("cornell_box"), moved)
+    try:
+        assert equal_time.analyse(study, ["cornell_box"]) == []
+        assert "cornell_box: kept from summary.json" in capsys.readouterr().out
+        for name, text in files.items():
+            assert open(os.path.join(study.docs, name)).read() == text
+        assert open(study.doc).read() == doc
+        # A summary written before made_on() holds runs of another study: it is not kept.
+        summary = json.load(open(os.path.join(study.docs, "summary.json")))
+        del summary["scenes"][0]["made"]
+        open(os.path.join(study.docs, "summary.json"), "w").write(json.dumps(summary))
+        equal_time.analyse(study, ["cornell_box"])
+        assert json.load(open(os.path.join(study.docs, "summary.json")))["scenes"] == []
+    finally:
+        os.rename(moved, study.output("cornell_box"))
+    equal_time.analyse(study, ["cornell_box"])
+
+
 def test_every_target_has_its_time_down_to_1pct(study):
     assert equal_time.TARGETS == (0.10, 0.05, 0.02, 0.01)
     # A frontier that falls to 0.5%: 1% is reached between its last two points, log-log.

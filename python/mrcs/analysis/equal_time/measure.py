@@ -7,6 +7,7 @@ import itertools
 import json
 import math
 import os
+import time
 from collections import Counter
 from collections.abc import Collection, Sequence
 from typing import Any
@@ -264,10 +265,38 @@ def analyse_scene(layout: Layout, scene: str, methods: Registry, flip: bool) -> 
     for r in swept:
         group = "sweep: " + label_of(r.method)
         timing[group] = timing.get(group, 0.0) + r.timings["total"]
-    return {"scene": scene, "reference": ref, "methods": methods, "spp": spp_rows, "crossings": cross,
+    return {"scene": scene, "made": made_on(ref_run), "reference": ref, "methods": methods, "spp": spp_rows,
+            "crossings": cross,
             "progressive": progressive_rows(curves), "edges": edges,
             "crop_time": crop_time, "crops": [{"method": l, "run": r.id, "seconds": r.seconds, "error": r.error}
                                               for l, r in picks], "render_seconds_by_group": timing}
+
+
+def made_on(ref_run: Run) -> dict[str, Any]:
+    """Where and when a scene's batch ran: the day its reference was written, the CPU and Embree
+    kernels its report names. A scene kept from an earlier analysis (kept_results()) shows it."""
+    embree = ref_run.report.get("embree", {})
+    kernels = embree.get("config") or "%s-wide, as Embree chose" % embree.get("native_width", "?")
+    return {"date": time.strftime("%Y-%m-%d", time.gmtime(os.path.getmtime(ref_run.report_path))),
+            "cpu": ref_run.report.get("cpu", "unknown"), "embree": kernels}
+
+
+def kept_results(layout: Layout, fresh: Collection[str]) -> tuple[list[Result], dict[str, Any]]:
+    """The results and stage seconds, in the committed summary.json, of the scenes not analysed now
+    (none of their outputs on this machine): a study too long for one sitting is run scene by
+    scene, each scene's batch whole on one machine. Results of an analysis older than made_on()
+    are not kept: their runs are not the study's present ones."""
+    path = os.path.join(layout.docs, "summary.json")
+    if not os.path.exists(path):
+        return [], {}
+    summary = read_json(path)
+    kept = [r for r in summary["scenes"] if r["scene"] not in fresh and "made" in r]
+    for r in kept:
+        made = r["made"]
+        print("%s: kept from summary.json (its batch ran on %s, %s; its outputs are not here)"
+              % (r["scene"], made["date"], made["cpu"]))
+    names = {r["scene"] for r in kept}
+    return kept, {s: v for s, v in summary.get("stages", {}).items() if s in names}
 
 
 def scaling(layout: Layout, methods: Registry) -> list[dict[str, Any]] | None:
@@ -304,8 +333,8 @@ def scaling(layout: Layout, methods: Registry) -> list[dict[str, Any]] | None:
 
 
 def analyse(layout: Layout, scenes: Collection[str] = SCENES, hdr_flip: bool = False) -> list[Result]:
-    """The extra compares, the plots, the tables and the doc of the scenes' studies (those with results);
-    returns analyse_scene()'s results."""
+    """The extra compares, the plots, the tables and the doc of the scenes' studies (those with results),
+    the tables with the kept_results() of the others; returns analyse_scene()'s results."""
     methods = Registry()
     os.makedirs(layout.docs, exist_ok=True)
     watch = Stopwatch()
@@ -313,5 +342,7 @@ def analyse(layout: Layout, scenes: Collection[str] = SCENES, hdr_flip: bool = F
     wall, cpu = watch.seconds()
     if any(r["reference"]["compares_run"] for r in results):
         record_stage(layout, "all", "analysis", wall, cpu)  # the compares, plots and edges; not the summaries' writing
-    write_summaries(layout, results, layout.read_stages(), scaling(layout, methods))
+    kept, kept_stages = kept_results(layout, {r["scene"] for r in results})
+    everything = sorted(results + kept, key=lambda r: list(SCENES).index(r["scene"]))
+    write_summaries(layout, everything, dict(kept_stages, **layout.read_stages()), scaling(layout, methods))
     return results

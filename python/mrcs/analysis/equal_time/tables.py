@@ -93,7 +93,8 @@ def markdown(result: Result, stages: Mapping[str, Any]) -> str:
     crossings, the progressive runs, spp against spp, where the error lies (edges), the crops and
     the seconds."""
     s, ref = result["scene"], result["reference"]
-    out = []
+    made = result["made"]
+    out = ["Its batch ran on %s on %s (Embree kernels: %s)." % (made["date"], made["cpu"], made["embree"])]
     below = ref["runs_at_floor"]
     if ref["sparse"]:
         out.append("Every method renders the whole %dx%d image; the reference is sparse (docs/DESIGN.md section 15): "
