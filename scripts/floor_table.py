@@ -5,6 +5,8 @@ the full render's squared error against the converged path tracer.
     scripts/floor_table.py batch [SCENE ...]    run studies/floor_SCENE.json (mrcs batch)
     scripts/floor_table.py table [SCENE ...]    the table: docs/floor/floor.md|.csv|.json and
                                                 the generated block `floor` of docs/RESULTS.md
+                                                (a scene whose outputs are not here keeps its
+                                                rows of the committed floor.json)
     scripts/floor_table.py all [SCENE ...]      both
 
 SCENE is one of cornell_box holed_wall atrium office sunroom (default: all). The studies render at
@@ -76,6 +78,23 @@ def small_study(scene, width, ref_spp, ref_pixels, vpl_divisor):
     return small
 
 
+def scene_tables(scenes, studies, kept):
+    """{scene: floor.floor_table()} in SCENES' order: of each of `scenes` whose study's results are
+    here (studies: {scene: study file}), and of every other scene its table in `kept` (the committed
+    floor.json). A scene's batch takes hours, so the table is made scene by scene, one sitting each."""
+    tables = {}
+    for s in SCENES:
+        output = analysis.study_output(studies[s]) if s in scenes else None
+        if output and os.path.exists(os.path.join(output, "results.json")):
+            tables[s] = floor.floor_table(analysis.read_json(os.path.join(output, "results.json")), output)
+        elif s in kept:
+            print("%s: kept from the committed floor.json (its outputs are not here)" % s)
+            tables[s] = kept[s]
+        elif s in scenes:
+            print("%s: no results yet (run its batch first)" % s)
+    return tables
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("command", choices=["batch", "table", "all"])
@@ -100,14 +119,14 @@ def main():
         for s in scenes:
             subprocess.run([args.mrcs, "batch", studies[s]] + (["--force"] if args.force else []), check=True)
     if args.command in ("table", "all"):
-        lines, rows, tables = [], [], {}
-        for s in scenes:
-            output = analysis.study_output(studies[s])
-            table = floor.floor_table(analysis.read_json(os.path.join(output, "results.json")), output)
-            tables[s] = table
+        out = os.path.join(ROOT, "out", "floor_w%d" % args.width) if args.width else os.path.join(ROOT, "docs", "floor")
+        committed = os.path.join(out, "floor.json")
+        kept = analysis.read_json(committed) if not args.width and os.path.exists(committed) else {}
+        tables = scene_tables(scenes, studies, kept)
+        lines, rows = [], []
+        for s, table in tables.items():
             lines += floor.floor_markdown(s, table)
             rows += floor.floor_rows(s, table)
-        out = os.path.join(ROOT, "out", "floor_w%d" % args.width) if args.width else os.path.join(ROOT, "docs", "floor")
         os.makedirs(out, exist_ok=True)
         analysis.write_text(os.path.join(out, "floor.md"), "\n".join(lines) + "\n")
         analysis.write_csv(os.path.join(out, "floor.csv"), ["scene", "reference", "part", "setting", "value", "se"], rows)

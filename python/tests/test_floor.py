@@ -98,10 +98,33 @@ def test_a_setting_with_other_seeds_than_the_baseline_is_refused(tiny):
         floor.floor_table(fewer, output)
 
 
-def test_the_small_copy_of_a_study_keeps_its_variants_and_is_valid():
+def floor_script():
     spec = importlib.util.spec_from_file_location("floor_table", os.path.join(ROOT, "scripts", "floor_table.py"))
     script = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(script)
+    return script
+
+
+def test_a_scene_whose_outputs_are_gone_keeps_its_committed_table(tiny, capsys):
+    # The table is made scene by scene, each scene's batch on a fresh machine of its own.
+    rows, output = tiny
+    script = floor_script()
+    study = os.path.join(os.path.dirname(output), "floor.json")
+    kept = {"sunroom": {"references": {"kept": True}}, "cornell_box": {"references": {"stale": True}}}
+    tables = script.scene_tables(["cornell_box"], {"cornell_box": study}, kept)
+    assert list(tables) == ["cornell_box", "sunroom"] and tables["sunroom"] is kept["sunroom"]
+    assert tables["cornell_box"] == floor.floor_table(rows, output)  # rendered here: measured, not kept
+    assert "sunroom: kept from the committed floor.json" in capsys.readouterr().out
+    unrendered = os.path.join(os.path.dirname(output), "unrendered.json")
+    with open(unrendered, "w") as f:
+        json.dump(dict(STUDY, output="unrendered"), f)
+    tables = script.scene_tables(["atrium"], {"atrium": unrendered}, kept)
+    assert list(tables) == ["cornell_box", "sunroom"] and tables["cornell_box"] is kept["cornell_box"]
+    assert "atrium: no results yet" in capsys.readouterr().out
+
+
+def test_the_small_copy_of_a_study_keeps_its_variants_and_is_valid():
+    script = floor_script()
     path = script.small_study("atrium", 16, 64, 32, 16)
     study = json.loads(open(path).read())
     assert study["defaults"]["width"] == 16 and study["defaults"]["height"] == 9
