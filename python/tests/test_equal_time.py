@@ -396,3 +396,11 @@ def test_the_report_command_writes_each_scenes_page_with_its_plots(study):
     (scene,) = page["scenes"]
     assert scene["base"]["id"] == "ref" and len(scene["runs"]) == len(mrcs.batch(study.study("cornell_box"))) - 1
     assert sum(r["image"] for r in scene["runs"]) == 6  # max_runs
+
+
+def test_a_progressive_curve_has_its_methods_colour_bias_compensated_or_not():
+    from mrcs.analysis.plots import colour
+    for method in equal_time.METHODS[1:]:
+        assert colour(method + " + bias comp., --passes") == colour(method) == colour(method + ", --edge-spp")
+    # Beside a sweep of its own, a bias-compensated run keeps its variant's colour.
+    assert colour("MRCS, block rows + bias comp.") != colour("MRCS, block rows")

@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .io import read_exr
-from .results import DIFFUSE_SUFFIX, EDGE_SUFFIX, PASSES_SUFFIX, sort_key
+from .results import BIAS_SUFFIX, DIFFUSE_SUFFIX, EDGE_SUFFIX, PASSES_SUFFIX, sort_key
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -158,12 +158,16 @@ def side_by_side(rows: Sequence[Sequence[tuple[str, str]]], folder: str | os.Pat
 
 
 def colour(label: str) -> str:
-    """A method label's colour; its --edge-spp and progressive variants' are the method's own, and
-    so is its diffuse-VPL variant's where that has none of its own."""
-    base = label
-    for suffix in (PASSES_SUFFIX, EDGE_SUFFIX):  # in the reverse of the order label() appends them
-        base = base[:-len(suffix)] if base.endswith(suffix) else base
-    plain = base[:-len(DIFFUSE_SUFFIX)] if base.endswith(DIFFUSE_SUFFIX) else base
+    """A method label's colour; its --edge-spp and progressive variants' are the method's own (a
+    progressive run's with bias compensation too: its dotted curve tells it apart), and so is its
+    diffuse-VPL variant's where that has none of its own."""
+    def strip(text: str, suffix: str) -> str:
+        return text[:-len(suffix)] if text.endswith(suffix) else text
+
+    base = strip(strip(label, PASSES_SUFFIX), EDGE_SUFFIX)  # in the reverse of the order label() appends them
+    if label.endswith(PASSES_SUFFIX):
+        base = strip(base, BIAS_SUFFIX)
+    plain = strip(base, DIFFUSE_SUFFIX)
     return COLOURS.get(base) or VARIANT_COLOURS.get(base) or COLOURS.get(plain, "grey")
 
 

@@ -85,6 +85,7 @@ EDGE_SUFFIX = ", --edge-spp"  # a method's label with --edge-spp: drawn dash-dot
 # A progressive run's label (--passes K, docs/DESIGN.md section 17), after EDGE_SUFFIX where both apply:
 # a curve of its own, a point after each pass, drawn dotted in the method's colour.
 PASSES_SUFFIX = ", --passes"
+BIAS_SUFFIX = " + bias comp."  # a VPL method's label with --bias-compensation, after DIFFUSE_SUFFIX
 DIFFUSE_SUFFIX = ", diffuse VPLs"  # a VPL method's label with --vpl-emission diffuse (docs/DESIGN.md section 18)
 # The report's cache keys (`cache_keys`): the VPL set's and the gather points'.
 CACHE_KEYS = ("vpls", "gather_points")
@@ -188,7 +189,7 @@ class Run:
         if self.vpl_method and self.params.get("vpl-emission") == "diffuse":
             base += DIFFUSE_SUFFIX
         if self.params.get("bias-compensation"):
-            base += " + bias comp."
+            base += BIAS_SUFFIX
         if self.vpl_method and self.params.get("clamp-distance") == 0:
             base += ", unclamped"
         if self.edge_spp:
