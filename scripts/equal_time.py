@@ -22,14 +22,16 @@ the points CSVs and tables). --root FOLDER reads studies/ and writes docs/ and
 out/STUDY/stages.json under FOLDER instead of the repository. Runs in the venv of scripts/setup.sh:
 mrcs.analysis.equal_time does the work, and its docstring says what is measured and written. A VPL
 run's report without cache_keys (made by an older build) is an error naming it: render it again.
-The pages (mrcs.analysis.report, what `mrcs report` runs) hold the images of 6 runs a scene (each
-method's lowest error first) beside the scene's reference run, with the scene's plots; their errors
-are the batch's, against the study's `ref` (one half of the merged reference the analysis uses).
+The pages (mrcs.analysis.report, what `mrcs report` runs) hold the images of each method's run at
+about equal time (the crops' runs), the path tracer's slowest run and the progressive run of the
+lowest error beside the scene's reference run, with the scene's plots (analyse writes the choice in
+summary.json); their errors are the batch's, against the study's `ref` (one half of the merged
+reference the analysis uses).
 """
 import argparse
 import os
 
-from mrcs.analysis import ReportError, equal_time, report
+from mrcs.analysis import ReportError, equal_time, read_json, report
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -64,12 +66,16 @@ def main():
         print("wrote %s (plots, crops, CSV, summary.md)%s" %
               (layout.docs, ", and %s" % layout.doc if os.path.exists(layout.doc) else ""))
     if args.command in ("report", "all"):
+        summary = os.path.join(layout.docs, "summary.json")
+        pages = {r["scene"]: r["page"] for r in read_json(summary)["scenes"]} if os.path.exists(summary) else {}
         for s in scenes:
             if not os.path.exists(os.path.join(layout.output(s), "results.json")):
                 continue
+            if s not in pages:
+                p.exit(1, "equal_time.py: error: %s has no analysis in %s: analyse it first\n" % (s, summary))
             plots = [os.path.join(layout.docs, "%s_%s.png" % (s, kind)) for kind in ("error_vs_time", "crops")]
-            print(report(layout.study(s), os.path.join(layout.docs, "report", s), max_runs=6,
-                         plots=[f for f in plots if os.path.exists(f)]))
+            print(report(layout.study(s), os.path.join(layout.docs, "report", s), plots=[f for f in plots if os.path.exists(f)],
+                         shown=(pages[s]["runs"], pages[s]["why"])))
 
 
 if __name__ == "__main__":

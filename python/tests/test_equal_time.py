@@ -15,7 +15,7 @@ import pytest
 
 import mrcs
 from mrcs.analysis import equal_time
-from mrcs.analysis import read_exr
+from mrcs.analysis import read_exr, report
 from mrcs.analysis.results import Registry
 from conftest import ROOT
 
@@ -395,7 +395,14 @@ def test_the_report_command_writes_each_scenes_page_with_its_plots(study):
     assert page["plots"] == ["plots/extra-0-cornell_box_error_vs_time.png", "plots/extra-1-cornell_box_crops.png"]
     (scene,) = page["scenes"]
     assert scene["base"]["id"] == "ref" and len(scene["runs"]) == len(mrcs.batch(study.study("cornell_box"))) - 1
-    assert sum(r["image"] for r in scene["runs"]) == 6  # max_runs
+    # The images: each method's crop run, the path tracer's slowest; not the reference's twin.
+    chosen = json.load(open(os.path.join(study.docs, "summary.json")))["scenes"][0]["page"]
+    crops = [c["run"] for c in json.load(open(os.path.join(study.docs, "summary.json")))["scenes"][0]["crops"]]
+    assert chosen["runs"] == list(dict.fromkeys(crops + ["path-64spp"]))
+    assert {r["id"] for r in scene["runs"] if r["image"]} == set(chosen["runs"])
+    assert chosen["why"] in scene["cap_note"]
+    with pytest.raises(ValueError, match="no run nope to show"):
+        report(study.study("cornell_box"), os.path.join(study.docs, "nope"), shown=(["nope"], "why"))
 
 
 def test_a_progressive_curve_has_its_methods_colour_bias_compensated_or_not():

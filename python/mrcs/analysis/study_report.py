@@ -18,7 +18,7 @@ import shutil
 import sys
 import tempfile
 import zlib
-from collections.abc import Iterable, Sequence
+from collections.abc import Collection, Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -261,18 +261,24 @@ def _write_data(folder: str, key: str, blobs: dict[str, Any]) -> int:
 
 
 def report(inputs: str | os.PathLike | Sequence[str | os.PathLike], output: str | os.PathLike, max_runs: int = 12,
-           precision: str = "half", hdr_flip: bool = True, plots: Sequence[str | os.PathLike] = ()) -> str:
+           precision: str = "half", hdr_flip: bool = True, plots: Sequence[str | os.PathLike] = (),
+           shown: tuple[Collection[str], str] | None = None) -> str:
     """Writes the study report of `inputs` (a study file, its output folder, or renders' JSON
     reports) into the folder `output` and returns the path of its index.html. The pixels of at most
-    max_runs runs per scene are in it (imaged_runs()), as half or float (precision); HDR-FLIP maps
-    for runs against a whole-image reference with hdr_flip; `plots` (image files) are copied and
-    shown after the scenes."""
+    max_runs runs per scene are in it (imaged_runs()), or with shown = (ids, why) those of the runs
+    of these ids (why: the choice in words, for the page's note), as half or float (precision);
+    HDR-FLIP maps for runs against a whole-image reference with hdr_flip; `plots` (image files)
+    are copied and shown after the scenes."""
     if precision not in PRECISIONS:
         raise ReportInputError("precision: half or float, not %r" % precision)
     if max_runs < 1:
         raise ReportInputError("max_runs: at least 1, not %d" % max_runs)
     inputs = [os.fspath(inputs)] if isinstance(inputs, (str, os.PathLike)) else [os.fspath(p) for p in inputs]
     runs, title = runs_of(inputs)
+    if shown:
+        unknown = sorted(set(shown[0]) - {r.id for r in runs})
+        if unknown:
+            raise ReportInputError("%s: no run %s to show" % (", ".join(inputs), ", ".join(unknown)))
     scenes = scenes_of(runs)
     if not scenes:
         raise ReportInputError("%s: no run to report" % ", ".join(inputs))
@@ -287,7 +293,7 @@ def report(inputs: str | os.PathLike | Sequence[str | os.PathLike], output: str 
         kind = PRECISIONS[precision]
         total_bytes = 0
         for s, scene in enumerate(scenes):
-            spec, size = _scene_page(s, scene, staging, kind, max_runs, hdr_flip)
+            spec, size = _scene_page(s, scene, staging, kind, max_runs, hdr_flip, shown)
             page["scenes"].append(spec)
             total_bytes += size
         for run in runs:
@@ -312,7 +318,8 @@ def report(inputs: str | os.PathLike | Sequence[str | os.PathLike], output: str 
     return index
 
 
-def _scene_page(s: int, scene: Scene, staging: str, kind: str, max_runs: int, with_flip: bool) -> tuple[dict, int]:
+def _scene_page(s: int, scene: Scene, staging: str, kind: str, max_runs: int, with_flip: bool,
+                shown: tuple[Collection[str], str] | None) -> tuple[dict, int]:
     """A scene's part of the page, its data files written to staging; and their bytes."""
     base = read_exr(scene.base.exr)
     rgb = base["RGB"]
@@ -323,7 +330,7 @@ def _scene_page(s: int, scene: Scene, staging: str, kind: str, max_runs: int, wi
     if sparse:
         base_blobs["sampled"] = blob((base["sampled"].max(axis=-1) > 0).astype(np.uint8), "u1")
     size = _write_data(staging, scene.base.key, base_blobs)
-    imaged = {r.id for r in imaged_runs(scene.runs, max_runs)}
+    imaged = set(shown[0]) if shown else {r.id for r in imaged_runs(scene.runs, max_runs)}
     tops = []
     for k, run in enumerate(scene.runs):
         run.key = "%d-%d" % (s, k)
@@ -362,11 +369,12 @@ def _scene_page(s: int, scene: Scene, staging: str, kind: str, max_runs: int, wi
                               ": against %s%s" % (scene.base.id, " (sparse: %s sampled pixels)" %
                                                   f"{base_row['pixels_sampled']:,}" if sparse else "")
                               if scene.has_reference else "")
-    shown = sum(run.image for run in scene.runs)
+    imaged_count = sum(run.image for run in scene.runs)
     spec = {"title": title, "width": width, "height": height, "error_top": _nice(float(np.median(tops))) if tops else 1.0,
             "base": base_row, "runs": [_row(run, varying) for run in scene.runs],
-            "cap_note": "The images of %d of the %d runs are here (--max-runs %d: each method's lowest error first); "
-                        "the table has every run." % (shown, len(scene.runs), max_runs),
+            "cap_note": "The images of %d of the %d runs are here (%s); the table has every run." %
+                        (imaged_count, len(scene.runs), shown[1] if shown else
+                         "--max-runs %d: each method's lowest error first" % max_runs),
             "plot": None}
     plot = _error_plot(scene, title, os.path.join(staging, "plots", "scene-%d.png" % s))
     if plot:

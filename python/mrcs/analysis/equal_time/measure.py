@@ -261,6 +261,14 @@ def analyse_scene(layout: Layout, scene: str, methods: Registry, flip: bool) -> 
     # Which pixels are edges needs the whole reference.
     edges = None if sparse else edge_analysis(runs, folder, reference)
 
+    # The scene's page (scripts/equal_time.py report) shows the crops' runs, the path tracer's slowest
+    # and the progressive run of the lowest error: every method at about equal time, and the closest each gets.
+    slowest_path = max(by_label["path tracer"], key=lambda r: r.seconds)
+    closest = min(curves, key=lambda c: c[-1].error)[-1:] if curves else []
+    shown = list(dict.fromkeys([r.id for _, r in picks] + [slowest_path.id] + [r.id for r in closest]))
+    page = {"runs": shown, "why": "each method's run nearest %s s (the crops'), the path tracer's slowest%s" %
+            (fmt_s(crop_time), " and the progressive run of the lowest error" if closest else "")}
+
     timing = {"references": sum(r.timings["total"] for r in runs if r.id in ("ref", "ref-twin"))}
     for r in swept:
         group = "sweep: " + label_of(r.method)
@@ -268,7 +276,7 @@ def analyse_scene(layout: Layout, scene: str, methods: Registry, flip: bool) -> 
     return {"scene": scene, "made": made_on(ref_run), "reference": ref, "methods": methods, "spp": spp_rows,
             "crossings": cross,
             "progressive": progressive_rows(curves), "edges": edges,
-            "crop_time": crop_time, "crops": [{"method": l, "run": r.id, "seconds": r.seconds, "error": r.error}
+            "crop_time": crop_time, "page": page, "crops": [{"method": l, "run": r.id, "seconds": r.seconds, "error": r.error}
                                               for l, r in picks], "render_seconds_by_group": timing}
 
 
