@@ -311,6 +311,9 @@ def test_a_progressive_run_is_a_curve_of_its_own_a_point_after_each_pass(large):
         expected = math.sqrt(max(stats["error"]["relative_rmse"] ** 2 - twin ** 2 / 4, 0.0))
         assert float(r["relative_rmse"]) == pytest.approx(expected, abs=1e-6)
     assert per_pass[0]["relative_standard_error"] is None and per_pass[1]["relative_standard_error"] > 0
+    raw = [float(r["relative_rmse"]) for r in passes]
+    assert [float(r["relative_rmse_settled"]) for r in passes] == pytest.approx([max(raw[k:]) for k in range(3)],
+                                                                               abs=1e-6)
     # Its own label, a method of the tables whose frontier starts at its first pass; a single render's
     # label as before.
     label = "MRCS, point rows, --passes"
@@ -327,6 +330,24 @@ def test_a_progressive_run_is_a_curve_of_its_own_a_point_after_each_pass(large):
     assert progressive["passes"] == 3
     assert progressive["relative_standard_error"] == per_pass[-1]["relative_standard_error"]
     assert "%s `%s`, 3 passes of " % (label, run) in open(os.path.join(large.docs, "summary.md")).read()
+
+
+def test_a_progressive_curve_reaches_a_target_once_it_stays_under_it():
+    # A lucky pass dips under 1%, and the curve climbs back: it is read at the worst of what follows.
+    class Progressive:
+        reference, report_path, seconds = "ref", "run.json", 5.0
+
+        def __init__(self, errors):
+            self.per_pass = [{"seconds": 1.0, "error": {"relative_rmse": e}} for e in errors]
+            self.error = errors[-1]
+
+        def after_pass(self, k, seconds, error):
+            return SimpleNamespace(pass_number=k, seconds=seconds, error=error)
+
+    curve = equal_time.pass_points(Progressive([0.05, 0.03, 0.008, 0.02, 0.015]), twin_error=0.0)
+    assert [p.pass_error for p in curve] == pytest.approx([0.05, 0.03, 0.008, 0.02, 0.015])
+    assert [p.error for p in curve] == pytest.approx([0.05, 0.03, 0.02, 0.02, 0.015])
+    assert [p.seconds for p in curve[:-1]] == pytest.approx([1.0, 2.0, 3.0, 4.0])
 
 
 def test_a_progressive_run_the_analysis_cannot_measure_is_an_error_naming_it(large, tmp_path):

@@ -194,7 +194,9 @@ def equal_time_figure(title: str, labels: Sequence[str], fronts: Mapping[str, Se
         c = colour(label)
         for at_floor, marker in ((False, "o"), (True, "v")):
             runs = [r for r in by_label[label] if r.error is not None and r.at_floor == at_floor]
-            ax.scatter([r.seconds for r in runs], [100 * r.error for r in runs], s=9 if marker == "o" else 16,
+            # A progressive run's passes where they measured; its frontier is settled (measure.pass_points()).
+            ax.scatter([r.seconds for r in runs], [100 * getattr(r, "pass_error", r.error) for r in runs],
+                       s=9 if marker == "o" else 16,
                        marker=marker, color=c, alpha=0.3, lw=0)
         f = fronts[label]
         style, size = frontier_style(label)

@@ -29,6 +29,9 @@ against `max-bounces 1`):
                     the report's error after that pass against ref, less that half's noise:
                     e² = e_half² − twin²/4 (the twin's error against ref holds two halves' noise, the
                     merged reference's is a quarter of it), the noise floor applied as to any run.
+                    The curve is read settled: a pass's error is the largest of its own and every
+                    later pass's (a lucky pass can dip and the run climb back: a target counts as
+                    reached once the run stays under it; the passes CSV has both).
 Every run has `reference: ref` (the batch's error, against one half); analyse() measures each against
 the merged reference instead, and for MRCS and random adds a second error, against the full render
 of the same VPLs and gather points (mrcs.compare on the EXRs read by mrcs.analysis.read_exr, cached
@@ -48,7 +51,7 @@ point after pass k that times the share of its passes' seconds up to k. Left out
 
 Writes docs/equal_time/: SCENE_error_vs_time.png, SCENE_crops.png, SCENE_points.csv (every run; a
 progressive one as its last pass), SCENE_passes.csv (where the scene has progressive runs: each
-pass's seconds so far, its error against the merged reference and against ref, and the report's
+pass's seconds so far, its error against the merged reference, settled, and against ref, and the report's
 relative standard error), summary.csv (per scene and method, a progressive run's label its own:
 best error, time to each of TARGETS), crossings.csv, spp.csv, summary.json, summary.md (every
 scene's tables and verdict, and the stages' seconds), and the generated blocks of docs/EQUAL_TIME.md
@@ -60,8 +63,8 @@ out/equal_time/stages.json for the doc.
 The modules: study (the scenes, Layout, batches, the runs' charged seconds), measure (the compares,
 edges, frontiers, figures, scaling and analyse()), tables (the CSVs, Markdown and the doc's blocks).
 """
-from .measure import (analyse, analyse_scene, compare_with_full, compare_with_reference, edge_analysis, scaling,
-                      target_times)
+from .measure import (analyse, analyse_scene, compare_with_full, compare_with_reference, edge_analysis, pass_points,
+                      scaling, target_times)
 from .study import (METHODS, SCALING, SCALING_SCENE, SCENES, STUDIES, TARGETS, Layout, Stopwatch, charge_seconds,
                     load_study, mrcs_batch, record_stage, run_batch, target_key)
 from .tables import (DOC_BLOCKS, VERDICT_TARGETS, markdown, path_time, points_csv, scaling_markdown, stage_table,
@@ -69,6 +72,6 @@ from .tables import (DOC_BLOCKS, VERDICT_TARGETS, markdown, path_time, points_cs
 
 __all__ = ["DOC_BLOCKS", "METHODS", "SCALING", "SCALING_SCENE", "SCENES", "STUDIES", "TARGETS", "VERDICT_TARGETS",
            "Layout", "Stopwatch", "analyse", "analyse_scene", "charge_seconds", "compare_with_full",
-           "compare_with_reference", "edge_analysis", "load_study", "markdown", "mrcs_batch", "path_time", "points_csv",
+           "compare_with_reference", "edge_analysis", "load_study", "markdown", "mrcs_batch", "pass_points", "path_time", "points_csv",
            "record_stage", "run_batch", "scaling", "scaling_markdown", "stage_table", "target_key", "target_times",
            "verdict", "verdict_table", "write_summaries"]

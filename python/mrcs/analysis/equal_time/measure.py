@@ -55,7 +55,7 @@ def pass_points(run: Run, twin_error: float) -> list[Run]:
     the last. Its seconds after pass k are its charged seconds in proportion to its passes' own
     seconds up to k; its error compare_with_reference()'s after the last pass, and before it the
     report's per-pass error against `ref` less the noise of that half (twin_error:
-    relative_rmse(twin, ref))."""
+    relative_rmse(twin, ref)), settled (below)."""
     if run.reference not in ("ref", "ref-twin"):
         raise ReportError("%s: a progressive run's passes are measured against one half of the reference; "
                           "its reference is %r, not ref" % (run.report_path, run.reference))
@@ -71,7 +71,16 @@ def pass_points(run: Run, twin_error: float) -> list[Run]:
         e_half = stats["error"]["relative_rmse"]
         points.append(run.after_pass(k, run.seconds * seconds_so_far / total,
                                      math.sqrt(max(e_half ** 2 - twin_error ** 2 / 4, 0.0))))
-    return points + [run]
+    curve = points + [run]
+    # A pass can bring, at a few pixels, the energy the passes before it missed (the per-pass estimate
+    # is heavy-tailed): the error dips, then climbs back as later passes dilute it. The curve is read
+    # settled: a point's error is the largest of its pass's and every later pass's (its own kept as
+    # pass_error), so that a target counts as reached once the run stays under it.
+    worst = 0.0
+    for p in reversed(curve):
+        p.pass_error = p.error
+        worst = p.error = max(worst, p.error)
+    return curve
 
 
 # ---------------------------------------------------------------------------------------------

@@ -52,19 +52,20 @@ def points_csv(runs: Sequence[Run], path: str, flip: bool, sparse: bool) -> None
 
 def passes_csv(curves: Sequence[Sequence[Run]], path: str) -> None:
     """Every progressive run's curve (measure.pass_points()), a row a pass: its seconds so far
-    (charged), its error against the merged reference (before the noise floor) and as its report has
-    it, against `ref`, and the report's relative standard error after that pass (none after one)."""
+    (charged), its error against the merged reference and settled (both before the noise floor), as
+    its report has it, against `ref`, and the report's relative standard error after that pass (none
+    after one)."""
     rows = []
     for curve in curves:
         for p in curve:
             stats = p.per_pass[p.pass_number - 1]
             se = stats["relative_standard_error"]
             rows.append({"id": curve[-1].id, "method": p.label(), "pass": p.pass_number, "seconds": "%.4f" % p.seconds,
-                         "relative_rmse": "%.6f" % p.measured_error,
+                         "relative_rmse": "%.6f" % p.pass_error, "relative_rmse_settled": "%.6f" % p.measured_error,
                          "relative_rmse_vs_ref_half": "%.6f" % stats["error"]["relative_rmse"],
                          "relative_standard_error": "" if se is None else "%.6f" % se,
                          "under_10x_reference_noise": int(p.at_floor)})
-    write_csv(path, ["id", "method", "pass", "seconds", "relative_rmse", "relative_rmse_vs_ref_half",
+    write_csv(path, ["id", "method", "pass", "seconds", "relative_rmse", "relative_rmse_settled", "relative_rmse_vs_ref_half",
                      "relative_standard_error", "under_10x_reference_noise"], rows)
 
 
@@ -77,7 +78,7 @@ def progressive_rows(curves: Sequence[Sequence[Run]]) -> list[dict[str, Any]]:
         cumulative = [p.seconds for p in curve]
         seconds = [b - a for a, b in zip([0.0] + cumulative, cumulative)]
         out.append({"run": run.id, "method": run.label(), "passes": run.passes, "seconds_per_pass_min": min(seconds),
-                    "seconds_per_pass_max": max(seconds), "first_error": first.error,
+                    "seconds_per_pass_max": max(seconds), "first_error": first.pass_error,
                     "first_at_floor": first.at_floor, "last_error": run.error, "last_at_floor": run.at_floor,
                     "relative_standard_error": run.per_pass[-1]["relative_standard_error"]})
     return out
