@@ -190,14 +190,17 @@ def equal_time_figure(title: str, labels: Sequence[str], fronts: Mapping[str, Se
     # The dashed errors against the full render below a third of the smallest error against the reference
     # (down to 0 where MRCS keeps every VPL that lights anything) are drawn on the axis' floor.
     axis_floor = min(r.error for l in labels for r in by_label[l] if r.error) / 3
+    def at_floor(r: Any) -> bool:
+        # A progressive run's pass as it measured (its frontier is settled: measure.pass_points()).
+        return r.pass_error < ref["floor"] if hasattr(r, "pass_error") else r.at_floor
+
     for label in labels:
         c = colour(label)
-        for at_floor, marker in ((False, "o"), (True, "v")):
-            runs = [r for r in by_label[label] if r.error is not None and r.at_floor == at_floor]
-            # A progressive run's passes where they measured; its frontier is settled (measure.pass_points()).
-            ax.scatter([r.seconds for r in runs], [100 * getattr(r, "pass_error", r.error) for r in runs],
-                       s=9 if marker == "o" else 16,
-                       marker=marker, color=c, alpha=0.3, lw=0)
+        for under, marker in ((False, "o"), (True, "v")):
+            runs = [r for r in by_label[label] if r.error is not None and at_floor(r) == under]
+            ax.scatter([r.seconds for r in runs], [100 * max(getattr(r, "pass_error", r.error), ref["floor"])
+                                                   for r in runs],
+                       s=9 if marker == "o" else 16, marker=marker, color=c, alpha=0.3, lw=0)
         f = fronts[label]
         style, size = frontier_style(label)
         ax.plot([r.seconds for r in f], [100 * r.error for r in f], style, ms=size, lw=1.6, color=c, label=label)
