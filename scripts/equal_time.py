@@ -74,8 +74,8 @@ def main():
             if s not in pages:
                 p.exit(1, "equal_time.py: error: %s has no analysis in %s: analyse it first\n" % (s, summary))
             plots = [os.path.join(layout.docs, "%s_%s.png" % (s, kind)) for kind in ("error_vs_time", "crops")]
-            print(report(layout.study(s), os.path.join(layout.docs, "report", s), plots=[f for f in plots if os.path.exists(f)],
-                         shown=(pages[s]["runs"], pages[s]["why"])))
+            print(report(layout.study(s), os.path.join(layout.docs, "report", s),
+                         plots=[f for f in plots if os.path.exists(f)], shown=(pages[s]["runs"], pages[s]["why"])))
 
 
 if __name__ == "__main__":

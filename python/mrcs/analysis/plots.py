@@ -190,6 +190,7 @@ def equal_time_figure(title: str, labels: Sequence[str], fronts: Mapping[str, Se
     # The dashed errors against the full render below a third of the smallest error against the reference
     # (down to 0 where MRCS keeps every VPL that lights anything) are drawn on the axis' floor.
     axis_floor = min(r.error for l in labels for r in by_label[l] if r.error) / 3
+
     def at_floor(r: Any) -> bool:
         # A progressive run's pass as it measured (its frontier is settled: measure.pass_points()).
         return r.pass_error < ref["floor"] if hasattr(r, "pass_error") else r.at_floor

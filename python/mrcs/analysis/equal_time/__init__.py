@@ -51,8 +51,8 @@ point after pass k that times the share of its passes' seconds up to k. Left out
 
 Writes docs/equal_time/: SCENE_error_vs_time.png, SCENE_crops.png, SCENE_points.csv (every run; a
 progressive one as its last pass), SCENE_passes.csv (where the scene has progressive runs: each
-pass's seconds so far, its error against the merged reference, settled, and against ref, and the report's
-relative standard error), summary.csv (per scene and method, a progressive run's label its own:
+pass's seconds so far, its error against the merged reference, settled, and against ref, and the
+report's relative standard error), summary.csv (per scene and method, a progressive run's label its own:
 best error, time to each of TARGETS), crossings.csv, spp.csv, summary.json, summary.md (every
 scene's tables and verdict, and the stages' seconds), and the generated blocks of docs/EQUAL_TIME.md
 (tables.DOC_BLOCKS, between `<!-- generated:NAME -->` and `<!-- end:NAME -->`): the verdict table,
@@ -72,6 +72,6 @@ from .tables import (DOC_BLOCKS, VERDICT_TARGETS, markdown, path_time, points_cs
 
 __all__ = ["DOC_BLOCKS", "METHODS", "SCALING", "SCALING_SCENE", "SCENES", "STUDIES", "TARGETS", "VERDICT_TARGETS",
            "Layout", "Stopwatch", "analyse", "analyse_scene", "charge_seconds", "compare_with_full",
-           "compare_with_reference", "edge_analysis", "load_study", "markdown", "mrcs_batch", "pass_points", "path_time", "points_csv",
-           "record_stage", "run_batch", "scaling", "scaling_markdown", "stage_table", "target_key", "target_times",
-           "verdict", "verdict_table", "write_summaries"]
+           "compare_with_reference", "edge_analysis", "load_study", "markdown", "mrcs_batch", "pass_points",
+           "path_time", "points_csv", "record_stage", "run_batch", "scaling", "scaling_markdown", "stage_table",
+           "target_key", "target_times", "verdict", "verdict_table", "write_summaries"]

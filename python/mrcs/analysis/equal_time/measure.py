@@ -283,10 +283,10 @@ def analyse_scene(layout: Layout, scene: str, methods: Registry, flip: bool) -> 
         group = "sweep: " + label_of(r.method)
         timing[group] = timing.get(group, 0.0) + r.timings["total"]
     return {"scene": scene, "made": made_on(ref_run), "reference": ref, "methods": methods, "spp": spp_rows,
-            "crossings": cross,
-            "progressive": progressive_rows(curves), "edges": edges,
-            "crop_time": crop_time, "page": page, "crops": [{"method": l, "run": r.id, "seconds": r.seconds, "error": r.error}
-                                              for l, r in picks], "render_seconds_by_group": timing}
+            "crossings": cross, "progressive": progressive_rows(curves), "edges": edges,
+            "crop_time": crop_time, "page": page,
+            "crops": [{"method": l, "run": r.id, "seconds": r.seconds, "error": r.error} for l, r in picks],
+            "render_seconds_by_group": timing}
 
 
 def made_on(ref_run: Run) -> dict[str, Any]:

@@ -65,8 +65,8 @@ def passes_csv(curves: Sequence[Sequence[Run]], path: str) -> None:
                          "relative_rmse_vs_ref_half": "%.6f" % stats["error"]["relative_rmse"],
                          "relative_standard_error": "" if se is None else "%.6f" % se,
                          "under_10x_reference_noise": int(p.at_floor)})
-    write_csv(path, ["id", "method", "pass", "seconds", "relative_rmse", "relative_rmse_settled", "relative_rmse_vs_ref_half",
-                     "relative_standard_error", "under_10x_reference_noise"], rows)
+    write_csv(path, ["id", "method", "pass", "seconds", "relative_rmse", "relative_rmse_settled",
+                     "relative_rmse_vs_ref_half", "relative_standard_error", "under_10x_reference_noise"], rows)
 
 
 def progressive_rows(curves: Sequence[Sequence[Run]]) -> list[dict[str, Any]]:
