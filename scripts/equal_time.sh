@@ -7,8 +7,8 @@
 # 1024 sampled pixels), and the Cornell box at three sizes. It compares every run with the reference
 # and every VPL method's run with the full render of the same VPLs, and writes the plots, crops and
 # tables to docs/equal_time_large/ (summary.md), each scene's page to docs/equal_time_large/report/,
-# and the verdict and scaling tables of docs/EQUAL_TIME.md. Each stage prints its wall-clock and CPU seconds
-# (out/equal_time_large/stages.json). It takes about 100 minutes on two idle cores (the
+# and the verdict and scaling tables of docs/EQUAL_TIME.md. Each stage prints its wall-clock and CPU
+# seconds (out/equal_time_large/stages.json). It takes about 100 minutes on two idle cores (the
 # thumbnails study, 91), half of it the references.
 #
 #   bash scripts/equal_time.sh [--force] [SCENE ...]    SCENE: cornell_box holed_wall office atrium sunroom scaling

@@ -257,8 +257,10 @@ def analyse_scene(layout: Layout, scene: str, methods: Registry, flip: bool) -> 
     os.makedirs(layout.docs, exist_ok=True)
     equal_time_figure(SCENES[scene]["title"], labels, fronts, by_label, ref, TARGETS,
                       os.path.join(layout.docs, "%s_error_vs_time.png" % scene))
+    # The path tracer's run of the most samples: the crops' first panel where the reference is sparse,
+    # and on the scene's page.
+    slowest = max(by_label["path tracer"], key=lambda r: (r.spp, r.edge_spp))
     if sparse:
-        slowest = max(by_label["path tracer"], key=lambda r: (r.spp, r.edge_spp))
         first = ("path tracer (the reference is sparse)", "%s, %s s" % (slowest.settings(), fmt_s(slowest.seconds)), slowest)
     else:
         first = ("converged reference", "its first half: %s spp path" % f"{ref_run.spp:,}", ref_run)
@@ -272,9 +274,8 @@ def analyse_scene(layout: Layout, scene: str, methods: Registry, flip: bool) -> 
 
     # The scene's page (scripts/equal_time.py report) shows the crops' runs, the path tracer's slowest
     # and the progressive run of the lowest error: every method at about equal time, and the closest each gets.
-    slowest_path = max(by_label["path tracer"], key=lambda r: r.seconds)
     closest = min(curves, key=lambda c: c[-1].error)[-1:] if curves else []
-    shown = list(dict.fromkeys([r.id for _, r in picks] + [slowest_path.id] + [r.id for r in closest]))
+    shown = list(dict.fromkeys([r.id for _, r in picks] + [slowest.id] + [r.id for r in closest]))
     page = {"runs": shown, "why": "each method's run nearest %s s (the crops'), the path tracer's slowest%s" %
             (fmt_s(crop_time), " and the progressive run of the lowest error" if closest else "")}
 
