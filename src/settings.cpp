@@ -96,6 +96,9 @@ Setting setting(std::string name, std::string help, FlagCheck check, Membership 
 }
 
 constexpr int64_t kMaxSeed = std::numeric_limits<int64_t>::max();
+// --spp's and --edge-spp's largest: a sparse reference's half needs 6M paths a pixel for 0.1% noise
+// in the office, and --edge-spp must be able to reach any --spp (it is at least --spp).
+constexpr int kMaxSamplesPerPixel = 1 << 24;
 constexpr unsigned kSky = kSkyKey | kVplKey | kGatherKey;  // the sky lights the VPLs and is seen by the gather points
 
 }  // namespace
@@ -121,15 +124,14 @@ const std::vector<Setting>& settings() {
         setting("spp",
                 "samples per pixel: 1 = the pixel centre; more = stratified jittered samples, averaged "
                 "(a box-filtered pixel); for --method path, paths per pixel",
-                // 2^24: a sparse reference's half needs 6M paths a pixel for 0.1% noise in the office
-                whole_range(1, 1 << 24), {G::Scene, kEveryMethod, kGatherKey},
+                whole_range(1, kMaxSamplesPerPixel), {G::Scene, kEveryMethod, kGatherKey},
                 [](auto& a) -> auto& { return a.settings.spp; }),
         setting("edge-spp",
                 "samples of each pixel that straddles an edge (a neighbour's centre hit is on another mesh or "
                 "material, differs in emission, or its normal is over 25 degrees away or its depth over 2% off "
                 "the pixel's own surface plane): M stratified samples there, --spp elsewhere, each pixel the mean "
                 "of its own; at least --spp; for --method path, paths at edge pixels; 0 = off",
-                whole_range(0, 1 << 20), {G::Scene, kEveryMethod, kGatherKey},
+                whole_range(0, kMaxSamplesPerPixel), {G::Scene, kEveryMethod, kGatherKey},
                 [](auto& a) -> auto& { return a.settings.edge_spp; }),
         setting("seed", "seed of every random choice (VPLs, pixel samples, paths)", whole_range(0, kMaxSeed),
                 {G::Scene, kEveryMethod, kVplKey | kGatherKey}, [](auto& a) -> auto& { return a.settings.seed; }),

@@ -136,5 +136,15 @@ TEST(Settings, TheReportsParametersAreTheSettingsTheMethodReads) {
     }
 }
 
+// --edge-spp is at least --spp, so it must take every --spp there is.
+TEST(Settings, EdgeSppTakesEverySpp) {
+    const FlagCheck& spp = find_setting("spp")->check;
+    const FlagCheck& edge_spp = find_setting("edge-spp")->check;
+    std::string top = "16777216", past = "16777217";
+    EXPECT_EQ(spp.check(top), "");
+    EXPECT_NE(spp.check(past), "");
+    EXPECT_EQ(edge_spp.check(top), "") << "--spp " << top << " takes no --edge-spp";
+}
+
 }  // namespace
 }  // namespace mrcs
