@@ -693,13 +693,24 @@ Scene load_gltf(const std::string& path, std::vector<std::string>* warnings) {
 }
 
 std::optional<glm::ivec2> gltf_image_size(const std::string& path) {
+    std::error_code error;
+    const uintmax_t file_size = std::filesystem::file_size(path, error);
+    if (error) return std::nullopt;
     std::ifstream in(path, std::ios::binary);
-    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    // A .glb: a 12-byte header, then the JSON chunk's length, its type and the JSON.
-    if (text.size() >= 20 && text.compare(0, 4, "glTF") == 0) {
+    // A .glb: a 12-byte header, then the JSON chunk's length, its type and the JSON. Only the JSON
+    // is read: the BIN chunk after it can be hundreds of megabytes, and every pass asks.
+    char header[20];
+    std::string text;
+    if (in.read(header, sizeof header) && std::memcmp(header, "glTF", 4) == 0) {
         uint32_t length = 0;
-        std::memcpy(&length, text.data() + 12, 4);
-        text = text.substr(20, length);
+        std::memcpy(&length, header + 12, 4);
+        if (length > file_size - sizeof header) return std::nullopt;
+        text.resize(length);
+        if (!in.read(text.data(), length)) return std::nullopt;
+    } else {
+        in.clear();
+        in.seekg(0);
+        text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
     }
     const nlohmann::json doc = nlohmann::json::parse(text, nullptr, false);
     if (!doc.is_object() || !doc.contains("scenes") || !doc["scenes"].is_array()) return std::nullopt;

@@ -11,8 +11,10 @@
 
 #include <sys/stat.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 namespace mrcs {
 namespace {
@@ -369,9 +371,34 @@ TEST(GltfLoader, MorphTargetsAtTheNodesWeightsElseTheMeshsAnimationsAndSkinsIgno
 TEST(GltfLoader, ReadsTheImageSizeFromExtras) {
     test::GltfWriter w = test::lit_quad();
     w.doc["scenes"][0]["extras"]["image_size"] = {320, 200};
-    const Scene s = load_gltf(w.write("extras"));
-    ASSERT_TRUE(s.image_size.has_value());
-    EXPECT_EQ(*s.image_size, glm::ivec2(320, 200));
+    for (const std::string& path : {w.write("extras"), w.write_glb("extras")}) {
+        const Scene s = load_gltf(path);
+        ASSERT_TRUE(s.image_size.has_value()) << path;
+        EXPECT_EQ(*s.image_size, glm::ivec2(320, 200)) << path;
+        // From the JSON alone, before any load: the same size.
+        EXPECT_EQ(gltf_image_size(path), std::optional<glm::ivec2>(glm::ivec2(320, 200))) << path;
+    }
+}
+
+// A .glb whose JSON chunk claims more bytes than the file has, a file too short for a header, no
+// file: no size (the load then says what is wrong).
+TEST(GltfLoader, TheImageSizeOfABrokenFileIsNone) {
+    test::GltfWriter w = test::lit_quad();
+    w.doc["scenes"][0]["extras"]["image_size"] = {320, 200};
+    const std::string glb = w.write_glb("broken_size");
+    std::string bytes;
+    {
+        std::ifstream in(glb, std::ios::binary);
+        bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    }
+    const uint32_t too_long = 0xfffffff0u;  // 4 GB: nothing may be allocated for it
+    std::memcpy(bytes.data() + 12, &too_long, 4);
+    std::ofstream(glb, std::ios::binary) << bytes;
+    EXPECT_FALSE(gltf_image_size(glb).has_value());
+    const std::string stub = (std::filesystem::path(glb).parent_path() / "stub.glb").string();
+    std::ofstream(stub, std::ios::binary) << "glTF";
+    EXPECT_FALSE(gltf_image_size(stub).has_value());
+    EXPECT_FALSE(gltf_image_size(stub + ".missing").has_value());
 }
 
 TEST(GltfLoader, LoadsTheShippedScenes) {
