@@ -24,6 +24,8 @@ STUDY = {
          "sweep": {"seed": SEEDS}},
         {"id": "edge{edge-spp}-s{seed}", "method": "full", "area-samples": 2, "hemicube": [2], "reference": "ref",
          "sweep": {"edge-spp": [4, 8], "seed": SEEDS}},
+        {"id": "spp{spp}-s{seed}", "method": "full", "area-samples": 2, "hemicube": [2], "reference": "ref",
+         "sweep": {"spp": [4], "seed": SEEDS}},
         {"id": "bc-s{seed}", "method": "full", "area-samples": 2, "hemicube": [2], "bias-compensation": True,
          "reference": "ref", "sweep": {"seed": SEEDS}},
     ],
@@ -72,9 +74,10 @@ def test_shares_and_residual_add_up_to_the_total(tiny):
     rows, output = tiny
     r = floor.floor_table(rows, output)["references"]["ref"]
     assert r["seeds"] == 3 and r["baseline"] == "full"
-    # The limits: the largest --edge-spp, and --bias-compensation.
-    assert [(c["component"].split()[0], c["setting"]) for c in r["components"]] == [("edges", "edge8"),
-                                                                                  ("clamping", "bc")]
+    # The limits: the largest --edge-spp, --spp, and --bias-compensation.
+    assert [(c["component"], c["setting"]) for c in r["components"]] == [
+        ("edges (--edge-spp)", "edge8"), ("the gather point's place in its pixel (--spp)", "spp4"),
+        ("clamping (--bias-compensation)", "bc")]
     parts = r["variance"] + r["noise"] + sum(c["share"] for c in r["components"]) + r["residual"]
     assert parts == pytest.approx(r["total"], rel=1e-9)
     # The reference's noise is a quarter of the twin's e² against ref, as the batch measured it.

@@ -33,6 +33,7 @@ GROUPS = 8  # pixel groups of the jackknife over the reference's sample
 # in one way ({flag: value}), the one that removes it or pushes it to its limit (the largest value).
 LIMITS: list[tuple[str, str]] = [
     ("edges (--edge-spp)", "edge-spp"),
+    ("the gather point's place in its pixel (--spp)", "spp"),
     ("emitters' discretisation (--area-samples)", "area-samples"),
     ("clamping (--bias-compensation)", "bias-compensation"),
     ("hemicube resolution (--hemicube)", "hemicube"),
