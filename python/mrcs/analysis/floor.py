@@ -14,7 +14,8 @@ and a delete-a-group jackknife over the reference's sampled pixels (GROUPS group
 quadrature. Shares overlap where components interact: they are not forced to be disjoint.
 
 A reference R other than `ref` (`ref-L0`: the direct light alone, max-bounces 0) has its own
-baseline `full` + R[3:] (`full-L0`); its b² and c are a check of the depth's match, not a share.
+baseline `full` + R[3:] (`full-L0`) and its own variants (`edge32-L0`, ...), decomposed alike: a
+check of the depth's match and of where the direct light's own error comes from.
 """
 from __future__ import annotations
 
