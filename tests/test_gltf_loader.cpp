@@ -11,10 +11,8 @@
 
 #include <sys/stat.h>
 
-#include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 
 namespace mrcs {
 namespace {
@@ -386,14 +384,10 @@ TEST(GltfLoader, TheImageSizeOfABrokenFileIsNone) {
     test::GltfWriter w = test::lit_quad();
     w.doc["scenes"][0]["extras"]["image_size"] = {320, 200};
     const std::string glb = w.write_glb("broken_size");
-    std::string bytes;
-    {
-        std::ifstream in(glb, std::ios::binary);
-        bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-    }
     const uint32_t too_long = 0xfffffff0u;  // 4 GB: nothing may be allocated for it
-    std::memcpy(bytes.data() + 12, &too_long, 4);
-    std::ofstream(glb, std::ios::binary) << bytes;
+    std::fstream(glb, std::ios::in | std::ios::out | std::ios::binary)
+        .seekp(12)  // the JSON chunk's length
+        .write(reinterpret_cast<const char*>(&too_long), sizeof too_long);
     EXPECT_FALSE(gltf_image_size(glb).has_value());
     const std::string stub = (std::filesystem::path(glb).parent_path() / "stub.glb").string();
     std::ofstream(stub, std::ios::binary) << "glTF";
